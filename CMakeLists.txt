@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.16)
+project(gavel VERSION 0.1.0 DESCRIPTION "DEM simulator and analysis toolkit for quasistatic avalanches in granular media" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17 CACHE STRING "C++ standard (Kokkos 5 raises it to 20)")
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GAVEL_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(GAVEL_BUILD_BENCH "Build the benchmarks under bench/" ON)
+option(GAVEL_WERROR "Treat warnings in project code as errors (CI)" OFF)
+set(GAVEL_SANITIZE "" CACHE STRING "Sanitizers for project code, e.g. address,undefined")
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GavelDependencies)
+include(GavelWarnings)
+
+# Version information for run files.
+find_package(Git QUIET)
+set(GAVEL_GIT_COMMIT "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _commit
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
+  if(_rc EQUAL 0 AND _commit)
+    set(GAVEL_GIT_COMMIT ${_commit})
+  endif()
+endif()
+
+add_subdirectory(kernels)
+add_subdirectory(analysis)
+add_subdirectory(host)
+if(GAVEL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GAVEL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

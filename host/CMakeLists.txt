@@ -1,0 +1,2 @@
+# Host layer: owns state, orders kernel calls, I/O, configuration, the command line.
+add_subdirectory(io)

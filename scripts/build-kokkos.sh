@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Builds Kokkos 3.4.01 from Debian's `trilinos` source package (packages/kokkos) into a cache
+# outside the clone, keyed by Kokkos version, backend set and compiler, and prints the install
+# prefix on its last line of stdout. Reuses a finished install when present; rebuilds when absent.
+#
+# Usage: scripts/build-kokkos.sh [--backend openmp|cuda] [--cuda-arch sm_90]
+#   openmp (default): Serial + OpenMP host backends.
+#   cuda:             Serial + Cuda (see docs/gpu.md), with the patches in cmake/kokkos-patches/.
+# Environment: GAVEL_CACHE (cache root), CXX (host compiler), GAVEL_JOBS (build parallelism).
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source "$here/gavel-env.sh"
+
+backend=openmp
+cuda_arch=sm_90
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --backend) backend=$2; shift 2 ;;
+    --cuda-arch) cuda_arch=$2; shift 2 ;;
+    *) echo "build-kokkos.sh: unknown argument '$1' (expected --backend openmp|cuda, --cuda-arch sm_XY)" >&2; exit 2 ;;
+  esac
+done
+case "$backend" in openmp|cuda) ;; *) echo "build-kokkos.sh: --backend must be openmp or cuda, got '$backend'" >&2; exit 2 ;; esac
+
+cxx=${CXX:-c++}
+cxx_id=$("$cxx" -dumpfullversion -dumpversion 2>/dev/null | head -n1)
+cxx_tag="$(basename "$cxx")-${cxx_id}"
+patch_tag=""
+if [ "$backend" = cuda ]; then
+  patch_tag="-$(cat "$here"/../cmake/kokkos-patches/*.patch 2>/dev/null | sha1sum | cut -c1-8)-${cuda_arch}"
+fi
+prefix="$GAVEL_CACHE/kokkos-${GAVEL_KOKKOS_VERSION}-${backend}-${cxx_tag}${patch_tag}"
+
+if [ -f "$prefix/.complete" ]; then
+  echo "gavel: using cached Kokkos in $prefix" >&2
+  echo "$prefix"; exit 0
+fi
+
+mkdir -p "$GAVEL_CACHE"
+src="$GAVEL_CACHE/src/kokkos-${GAVEL_KOKKOS_VERSION}"
+if [ ! -f "$src/.complete" ]; then
+  work=$(mktemp -d "$GAVEL_CACHE/download.XXXXXX")
+  trap 'rm -rf "$work"' EXIT
+  echo "gavel: fetching Debian's trilinos source package for Kokkos ${GAVEL_KOKKOS_VERSION}" >&2
+  if ! (cd "$work" && apt-get source --download-only trilinos >&2); then
+    echo "gavel: 'apt-get source trilinos' failed; run scripts/install-system-deps.sh as root first (it adds deb-src entries)" >&2
+    exit 1
+  fi
+  tarball=$(ls "$work"/trilinos_*.orig.tar.* | head -n1)
+  tar -xf "$tarball" -C "$work" --wildcards '*/packages/kokkos/*'
+  kokkos_dir=$(ls -d "$work"/*/packages/kokkos)
+  version=$(grep -E 'tag: *3\.' "$kokkos_dir/master_history.txt" | tail -n1 | awk '{print $2}')
+  if [ "$version" != "$GAVEL_KOKKOS_VERSION" ]; then
+    echo "gavel: trilinos ships Kokkos '$version', expected ${GAVEL_KOKKOS_VERSION}" >&2; exit 1
+  fi
+  rm -rf "$src"; mkdir -p "$(dirname "$src")"
+  mv "$kokkos_dir" "$src"
+  touch "$src/.complete"
+  rm -rf "$work"; trap - EXIT
+fi
+
+build=$(mktemp -d "$GAVEL_CACHE/build.XXXXXX")
+trap 'rm -rf "$build"' EXIT
+srcdir="$src"
+options=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_STANDARD=17 -DCMAKE_CXX_EXTENSIONS=OFF
+         -DBUILD_SHARED_LIBS=OFF -DCMAKE_POSITION_INDEPENDENT_CODE=ON
+         -DKokkos_ENABLE_SERIAL=ON -DKokkos_ENABLE_TESTS=OFF -DKokkos_ENABLE_EXAMPLES=OFF)
+if [ "$backend" = openmp ]; then
+  options+=(-DKokkos_ENABLE_OPENMP=ON -DCMAKE_CXX_COMPILER="$cxx")
+else
+  # CUDA: patched copy of the source, nvcc_wrapper as the compiler, explicit architecture.
+  srcdir="$build/src"; cp -r "$src" "$srcdir"
+  for p in "$here"/../cmake/kokkos-patches/*.patch; do
+    [ -f "$p" ] || continue
+    patch -d "$srcdir" -p1 --forward --quiet < "$p" >&2
+  done
+  export NVCC_WRAPPER_DEFAULT_COMPILER="$cxx"
+  options+=(-DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON -DKokkos_ARCH_AMPERE80=ON
+            -DCMAKE_CXX_COMPILER="$srcdir/bin/nvcc_wrapper" -DCMAKE_CXX_FLAGS="-arch=${cuda_arch}")
+fi
+echo "gavel: building Kokkos ${GAVEL_KOKKOS_VERSION} ($backend) into $prefix" >&2
+cmake -S "$srcdir" -B "$build/b" -DCMAKE_INSTALL_PREFIX="$prefix.partial" "${options[@]}" >&2
+cmake --build "$build/b" -j "${GAVEL_JOBS:-$(nproc)}" >&2
+rm -rf "$prefix.partial"
+cmake --install "$build/b" >&2
+if [ "$backend" = cuda ]; then cp "$srcdir/bin/nvcc_wrapper" "$prefix.partial/bin/" 2>/dev/null || true; fi
+rm -rf "$prefix"; mv "$prefix.partial" "$prefix"
+touch "$prefix/.complete"
+echo "$prefix"
