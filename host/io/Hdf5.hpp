@@ -1,0 +1,189 @@
+#pragma once
+/// \file Hdf5.hpp
+/// A small RAII wrapper over the HDF5 C API (1.10+), shared by the run-file writer (host/) and
+/// the run-file reader (analysis/). It covers what shared/spec/format.md needs: files, groups,
+/// scalar attributes (string, int64, double), fixed 1-D/2-D numeric datasets, a scalar string
+/// dataset, and extendible chunked 1-D column datasets with `append` and `truncate`.
+///
+/// Every HDF5 call is checked; a failure throws gavel::Error naming the file, the object and
+/// the operation, followed by the innermost message of HDF5's error stack, e.g.
+///   gavel::hdf5: cannot open dataset 'catalog/energy_drop' in run.h5 (HDF5: object not found)
+/// HDF5's own printing of its error stack is switched off inside the wrapper.
+///
+/// Element types: double, std::int32_t, std::int64_t. Reads convert from whatever numeric type
+/// the file holds (HDF5 type conversion), so an int64 column can be read as double.
+/// Strings are written as variable-length UTF-8 (h5py reads them as str); fixed-length strings
+/// written by other tools are read too.
+#include "host/Error.hpp"
+
+#include <hdf5.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace gavel::host::hdf5 {
+
+/// How an existing file is opened.
+enum class Access { ReadOnly, ReadWrite };
+
+namespace detail {
+/// Owns one HDF5 identifier and closes it with the matching H5?close function.
+class Handle {
+public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : _id(id), _closer(closer) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& other) noexcept : _id(other._id), _closer(other._closer) { other._id = -1; }
+  Handle& operator=(Handle&& other) noexcept;
+  ~Handle() { reset(); }
+  hid_t get() const { return _id; }
+  bool valid() const { return _id >= 0; }
+  void reset();
+
+private:
+  hid_t _id = -1;
+  Closer _closer = nullptr;
+};
+} // namespace detail
+
+/// Anything that carries attributes: a file (its root group), a group or a dataset.
+class Object {
+public:
+  hid_t id() const { return _handle.get(); }
+  const std::string& fileName() const { return _file; }
+  /// Path of the object inside the file, "/" for the root.
+  const std::string& objectPath() const { return _path; }
+
+  bool hasAttribute(const std::string& name) const;
+  std::vector<std::string> attributeNames() const;
+  /// Scalar attributes; an existing attribute of the same name is replaced.
+  void writeAttribute(const std::string& name, const std::string& value);
+  void writeAttribute(const std::string& name, const char* value);
+  void writeAttribute(const std::string& name, std::int64_t value);
+  void writeAttribute(const std::string& name, double value);
+  /// Any other integer type (int, bool, ...) is written as int64.
+  template <class Integer, std::enable_if_t<std::is_integral_v<Integer>, int> = 0>
+  void writeAttribute(const std::string& name, Integer value) {
+    writeAttribute(name, static_cast<std::int64_t>(value));
+  }
+  /// T = std::string, std::int64_t or double; numeric attributes convert between each other.
+  template <class T>
+  T readAttribute(const std::string& name) const;
+
+protected:
+  Object(detail::Handle handle, std::string file, std::string path)
+      : _handle(std::move(handle)), _file(std::move(file)), _path(std::move(path)) {}
+  /// "'<path>' in <file>", for messages.
+  std::string where() const;
+  std::string where(const std::string& child) const;
+  std::string childPath(const std::string& child) const;
+
+  detail::Handle _handle;
+  std::string _file;
+  std::string _path;
+};
+
+/// A dataset of any shape; read whole or by its first rows.
+class Dataset : public Object {
+public:
+  /// Extent of each dimension.
+  std::vector<hsize_t> shape() const;
+  /// Number of rows (extent of the first dimension; 1 for a scalar dataset).
+  hsize_t rows() const;
+  /// The whole dataset, flattened in row-major order, converted to T.
+  template <class T>
+  std::vector<T> read() const;
+  /// The first `count` rows of a 1-D dataset (count <= rows()).
+  template <class T>
+  std::vector<T> readRows(hsize_t count) const;
+  /// A scalar (or one-element) string dataset.
+  std::string readString() const;
+  /// The `unit` attribute, or "" when it is absent.
+  std::string unit() const;
+
+protected:
+  friend class Group;
+  using Object::Object;
+};
+
+/// An extendible chunked 1-D dataset (a column of format.md): created empty, grown by append.
+template <class T>
+class Column : public Dataset {
+public:
+  void append(const T* values, std::size_t count);
+  void append(const std::vector<T>& values) { append(values.data(), values.size()); }
+  void append(T value) { append(&value, 1); }
+  /// Shrinks (or grows, filling with zeros) the column to n rows (H5Dset_extent).
+  void truncate(hsize_t n);
+  hsize_t size() const { return rows(); }
+
+private:
+  friend class Group;
+  using Dataset::Dataset;
+};
+
+class Group : public Object {
+public:
+  /// Whether a link exists at the relative path (any depth; intermediate groups may be absent).
+  bool exists(const std::string& path) const;
+  bool isGroup(const std::string& path) const;
+  bool isDataset(const std::string& path) const;
+  /// Names of the direct members (groups and datasets), in name order.
+  std::vector<std::string> members() const;
+
+  /// Creates a group (and missing intermediate groups).
+  Group createGroup(const std::string& path);
+  Group openGroup(const std::string& path) const;
+  /// Opens the group when it exists, creates it otherwise.
+  Group requireGroup(const std::string& path);
+  /// Unlinks a member (its space is not reclaimed by HDF5).
+  void remove(const std::string& path);
+
+  Dataset openDataset(const std::string& path) const;
+  /// Fixed 1-D dataset with `unit` and `description` attributes.
+  template <class T>
+  Dataset writeDataset(const std::string& name, const std::vector<T>& values,
+                       const std::string& unit, const std::string& description);
+  /// Fixed 2-D dataset (rows x cols, row-major) with `unit` and `description` attributes.
+  template <class T>
+  Dataset writeDataset2D(const std::string& name, const T* values, hsize_t rows, hsize_t cols,
+                         const std::string& unit, const std::string& description);
+  /// Scalar variable-length UTF-8 string dataset (e.g. /config/toml).
+  Dataset writeStringDataset(const std::string& name, const std::string& text,
+                             const std::string& description);
+
+  /// Empty extendible column with `unit` and `description`; chunk_rows rows per chunk.
+  template <class T>
+  Column<T> createColumn(const std::string& name, const std::string& unit,
+                         const std::string& description, hsize_t chunk_rows = 4096);
+  /// An existing 1-D extendible column of element type T.
+  template <class T>
+  Column<T> openColumn(const std::string& name) const;
+
+protected:
+  friend class File;
+  using Object::Object;
+};
+
+/// An open HDF5 file; as a Group it is the root group "/", and root attributes are its own.
+class File : public Group {
+public:
+  /// Creates a file (default file-creation and access properties, so no SWMR status flags).
+  /// overwrite = false fails when the file exists.
+  static File create(const std::string& file_name, bool overwrite = true);
+  static File open(const std::string& file_name, Access access);
+  /// True when the file exists and has an HDF5 signature.
+  static bool isHdf5(const std::string& file_name);
+  /// Writes buffered data of the whole file to disk.
+  void flush();
+
+private:
+  using Group::Group;
+};
+
+} // namespace gavel::host::hdf5
