@@ -5,7 +5,11 @@
 #
 # Usage: scripts/build-kokkos.sh [--backend openmp|cuda] [--cuda-arch sm_90]
 #   openmp (default): Serial + OpenMP host backends.
-#   cuda:             Serial + Cuda (see docs/gpu.md), with the patches in cmake/kokkos-patches/.
+#   cuda:             Serial + Cuda (see docs/gpu.md), with the patches in cmake/kokkos-patches/,
+#                     nvcc_wrapper around CXX as the host compiler, lambda support, and the
+#                     architecture given explicitly (-arch in CMAKE_CXX_FLAGS plus the matching
+#                     Kokkos_ARCH_* option). nvcc is taken from PATH, $CUDA_HOME/bin or
+#                     /usr/local/cuda/bin. Needs no GPU: builds on a CPU-only machine.
 # Environment: GAVEL_CACHE (cache root), CXX (host compiler), GAVEL_JOBS (build parallelism).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -27,7 +31,31 @@ cxx_id=$("$cxx" -dumpfullversion -dumpversion 2>/dev/null | head -n1)
 cxx_tag="$(basename "$cxx")-${cxx_id}"
 patch_tag=""
 if [ "$backend" = cuda ]; then
-  patch_tag="-$(cat "$here"/../cmake/kokkos-patches/*.patch 2>/dev/null | sha1sum | cut -c1-8)-${cuda_arch}"
+  # Kokkos 3.4.01's option for each architecture nvcc 13 still accepts (HOPPER90 comes from
+  # cmake/kokkos-patches/0003-hopper90-arch.patch).
+  case "$cuda_arch" in
+    sm_75) kokkos_arch=TURING75 ;;
+    sm_80) kokkos_arch=AMPERE80 ;;
+    sm_86) kokkos_arch=AMPERE86 ;;
+    sm_90) kokkos_arch=HOPPER90 ;;
+    *) echo "build-kokkos.sh: --cuda-arch must be one of sm_75, sm_80, sm_86, sm_90, got '$cuda_arch'" >&2; exit 2 ;;
+  esac
+  if ! command -v nvcc >/dev/null 2>&1; then
+    for d in "${CUDA_HOME:-}" "${CUDA_PATH:-}" /usr/local/cuda; do
+      if [ -n "$d" ] && [ -x "$d/bin/nvcc" ]; then export PATH="$d/bin:$PATH"; break; fi
+    done
+  fi
+  if ! command -v nvcc >/dev/null 2>&1; then
+    echo "build-kokkos.sh: --backend cuda needs nvcc: not on PATH, nor in \$CUDA_HOME/bin, \$CUDA_PATH/bin or /usr/local/cuda/bin" >&2
+    exit 1
+  fi
+  nvcc_version=$(nvcc --version | sed -nE 's/.*release ([0-9]+\.[0-9]+).*/\1/p')
+  patches=("$here"/../cmake/kokkos-patches/*.patch)
+  if [ ! -f "${patches[0]}" ]; then
+    echo "build-kokkos.sh: no patches in $here/../cmake/kokkos-patches/ (expected the three Kokkos 3.4.01 CUDA patches)" >&2
+    exit 1
+  fi
+  patch_tag="-nvcc${nvcc_version}-$(cat "${patches[@]}" | sha1sum | cut -c1-8)-${cuda_arch}"
 fi
 prefix="$GAVEL_CACHE/kokkos-${GAVEL_KOKKOS_VERSION}-${backend}-${cxx_tag}${patch_tag}"
 
@@ -70,12 +98,16 @@ if [ "$backend" = openmp ]; then
 else
   # CUDA: patched copy of the source, nvcc_wrapper as the compiler, explicit architecture.
   srcdir="$build/src"; cp -r "$src" "$srcdir"
-  for p in "$here"/../cmake/kokkos-patches/*.patch; do
-    [ -f "$p" ] || continue
-    patch -d "$srcdir" -p1 --forward --quiet < "$p" >&2
+  for p in "${patches[@]}"; do
+    if ! patch -d "$srcdir" -p1 --forward --quiet < "$p" >&2; then
+      echo "build-kokkos.sh: patch $(basename "$p") does not apply to Kokkos ${GAVEL_KOKKOS_VERSION} in $src" >&2
+      exit 1
+    fi
   done
+  command -v "$cxx" >/dev/null 2>&1 || { echo "build-kokkos.sh: host compiler '$cxx' (CXX) not found" >&2; exit 1; }
   export NVCC_WRAPPER_DEFAULT_COMPILER="$cxx"
-  options+=(-DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON -DKokkos_ARCH_AMPERE80=ON
+  echo "gavel: nvcc $(command -v nvcc) (CUDA ${nvcc_version}), host compiler $cxx ${cxx_id}, Kokkos_ARCH_${kokkos_arch}" >&2
+  options+=(-DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON -DKokkos_ARCH_${kokkos_arch}=ON
             -DCMAKE_CXX_COMPILER="$srcdir/bin/nvcc_wrapper" -DCMAKE_CXX_FLAGS="-arch=${cuda_arch}")
 fi
 echo "gavel: building Kokkos ${GAVEL_KOKKOS_VERSION} ($backend) into $prefix" >&2
