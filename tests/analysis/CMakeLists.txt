@@ -1,4 +1,12 @@
-add_executable(gavel_analysis_tests TestMain.cpp Hdf5Test.cpp)
-target_link_libraries(gavel_analysis_tests PRIVATE gavel_hdf5io Catch2::Catch2)
+add_executable(gavel_analysis_tests
+  TestMain.cpp
+  BiTestTest.cpp
+  BinningTest.cpp
+  CorrelationTest.cpp
+  Hdf5Test.cpp
+  IntereventTest.cpp
+  PowerLawFitTest.cpp
+)
+target_link_libraries(gavel_analysis_tests PRIVATE gavel_analysis gavel_hdf5io Catch2::Catch2)
 gavel_target_options(gavel_analysis_tests)
 catch_discover_tests(gavel_analysis_tests TEST_PREFIX "analysis: ")
