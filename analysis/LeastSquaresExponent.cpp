@@ -14,14 +14,16 @@ double LeastSquaresExponent::evaluate(double x) const {
 
 LeastSquaresExponent fitConditionalExponent(const ConditionalAverage& average, double x_lower,
                                             double x_upper, bool weighted,
-                                            std::size_t minimum_points) {
+                                            std::size_t minimum_points,
+                                            std::size_t minimum_bin_events) {
   std::vector<double> log_x;
   std::vector<double> log_y;
   std::vector<double> weight;
   std::size_t events = 0;
   for (std::size_t k = 0; k < average.centre.size(); ++k) {
     const double x = average.centre[k];
-    if (x < x_lower || x > x_upper || average.count[k] == 0 || !(average.mean[k] > 0.0)) {
+    if (x < x_lower || x > x_upper || average.count[k] == 0 ||
+        average.count[k] < minimum_bin_events || !(average.mean[k] > 0.0)) {
       continue;
     }
     if (weighted && !(average.standard_error[k] > 0.0)) continue;

@@ -31,10 +31,11 @@ struct LeastSquaresExponent {
   double evaluate(double x) const;
 };
 
-/// Throws gavel::Error when fewer than minimum_points bins qualify (at least 3, so that the
-/// error has one degree of freedom).
+/// Bins with fewer than minimum_bin_events events are left out. Throws gavel::Error when fewer
+/// than minimum_points bins qualify (at least 3, so that the error has one degree of freedom).
 LeastSquaresExponent fitConditionalExponent(const ConditionalAverage& average, double x_lower,
                                             double x_upper, bool weighted = false,
-                                            std::size_t minimum_points = 3);
+                                            std::size_t minimum_points = 3,
+                                            std::size_t minimum_bin_events = 1);
 
 } // namespace gavel::analysis

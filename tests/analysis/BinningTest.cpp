@@ -3,7 +3,7 @@
 #include "analysis/ConditionalAverage.hpp"
 #include "analysis/FiniteSizeScaling.hpp"
 #include "analysis/LeastSquaresExponent.hpp"
-#include "analysis/LogBinnedDensity.hpp"
+#include "analysis/BinnedDensity.hpp"
 #include "analysis/PowerLawFit.hpp"
 #include "analysis/Sampling.hpp"
 #include "analysis/ScalingRelation.hpp"
@@ -34,12 +34,12 @@ TEST_CASE("log bins: edges on the anchor's grid, half-open bins, closed last bin
 TEST_CASE("log-binned density: counts, normalisations and Poisson errors", "[binning]") {
   const std::vector<double> x = {1.0, 1.5, 2.0, 3.0, 9.0, 10.0, 50.0, NAN, -1.0};
   const LogBins bins(1.0, 1.0, 0, 2); // [1, 10), [10, 100]
-  const LogBinnedDensity total = logBinnedDensity(x, bins, DensityNormalisation::Total);
+  const BinnedDensity total = logBinnedDensity(x, bins, DensityNormalisation::Total);
   CHECK(total.count == std::vector<std::size_t>{5, 2});
   CHECK(total.normalisation_count == 8); // finite values, including the negative one
   CHECK(total.density[0] == Approx(5.0 / (8.0 * 9.0)));
   CHECK(total.error[1] == Approx(std::sqrt(2.0) / (8.0 * 90.0)));
-  const LogBinnedDensity in_range = logBinnedDensity(x, bins, DensityNormalisation::InRange);
+  const BinnedDensity in_range = logBinnedDensity(x, bins, DensityNormalisation::InRange);
   CHECK(in_range.normalisation_count == 7);
   double integral = 0.0;
   for (std::size_t k = 0; k < 2; ++k) {
@@ -52,7 +52,7 @@ TEST_CASE("log-binned density: matches the exact density of a power law", "[binn
   std::mt19937_64 generator(11);
   const double alpha = 1.5, a = 1.0, b = 1e3;
   const std::vector<double> x = sampleTruncatedPowerLaw(alpha, a, b, 200000, generator);
-  const LogBinnedDensity density = logBinnedDensity(x, LogBins(1.0, 5.0, 0, 15));
+  const BinnedDensity density = logBinnedDensity(x, LogBins(1.0, 5.0, 0, 15));
   for (std::size_t k = 0; k < density.centre.size(); ++k) {
     // Expected: the CDF mass of the bin over its width.
     const double mass = truncatedPowerLawCdf(density.upper_edge[k], alpha, a, b) -
@@ -158,4 +158,13 @@ TEST_CASE("scaling relation: gamma = (1-kappa)/(1-epsilon) and its propagated er
   CHECK(check.difference == Approx(1.95 - 0.62 / 0.32));
   CHECK(check.z == Approx(check.difference / std::hypot(0.05, gamma.error)));
   CHECK_THROWS_WITH(gammaFromExponents({1.5, 0.1}, {1.0, 0.1}), Catch::Contains("epsilon = 1"));
+}
+
+TEST_CASE("linear-binned density: bins [k w, (k+1) w) from zero", "[binning]") {
+  const BinnedDensity density = linearBinnedDensity({0.0, 0.1, 0.3, 0.55, 0.6, NAN, -0.2}, 0.25);
+  CHECK(density.count == std::vector<std::size_t>{2, 1, 2});
+  CHECK(density.normalisation_count == 6);
+  CHECK(density.centre[1] == Approx(0.375));
+  CHECK(density.density[2] == Approx(2.0 / (6.0 * 0.25)));
+  CHECK_THROWS_WITH(linearBinnedDensity({1.0}, 0.0), Catch::Contains("positive"));
 }

@@ -1,0 +1,136 @@
+#include "analysis/RunFile.hpp"
+
+#include "host/Error.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <limits>
+
+namespace gavel::analysis {
+
+namespace hdf5 = host::hdf5;
+
+RunFile::RunFile(const std::string& path)
+    : _path(path), _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
+  if (!_file.hasAttribute("format")) {
+    throw Error(path + ": not a gavel run file (the root attribute 'format' is missing; "
+                       "expected \"gavel-run\", shared/spec/format.md)");
+  }
+  std::string format;
+  try {
+    format = _file.readAttribute<std::string>("format");
+  } catch (const Error&) {
+    throw Error(path + ": not a gavel run file (the root attribute 'format' is not a string)");
+  }
+  if (format != "gavel-run") {
+    throw Error(path + ": not a gavel run file (root attribute format = \"" + format +
+                "\", expected \"gavel-run\")");
+  }
+}
+
+std::string RunFile::stem() const { return std::filesystem::path(_path).stem().string(); }
+
+std::string RunFile::preset() const { return stringAttribute("preset").value_or(""); }
+
+std::int64_t RunFile::formatVersion() const {
+  if (!_file.hasAttribute("format_version")) return 0;
+  return _file.readAttribute<std::int64_t>("format_version");
+}
+
+std::optional<double> RunFile::numberAttribute(const std::string& group,
+                                               const std::string& name) const {
+  if (group != "/" && !_file.isGroup(group)) return std::nullopt;
+  const hdf5::Group location = group == "/" ? _file.openGroup("/") : _file.openGroup(group);
+  if (!location.hasAttribute(name)) return std::nullopt;
+  try {
+    return location.readAttribute<double>(name);
+  } catch (const Error&) {
+    return std::nullopt; // present but not a number: treated as absent
+  }
+}
+
+std::optional<double> RunFile::numberAttribute(const std::string& name) const {
+  if (auto root = numberAttribute("/", name)) return root;
+  return numberAttribute("sample", name);
+}
+
+std::optional<std::string> RunFile::stringAttribute(const std::string& name) const {
+  if (!_file.hasAttribute(name)) return std::nullopt;
+  try {
+    return _file.readAttribute<std::string>(name);
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+}
+
+bool RunFile::hasGroup(const std::string& group) const { return _file.isGroup(group); }
+
+std::vector<std::string> RunFile::columnNames(const std::string& group) const {
+  std::vector<std::string> names;
+  if (!hasGroup(group)) return names;
+  const hdf5::Group location = _file.openGroup(group);
+  for (const std::string& member : location.members()) {
+    if (!location.isDataset(member)) continue;
+    if (location.openDataset(member).shape().size() == 1) names.push_back(member);
+  }
+  return names;
+}
+
+bool RunFile::hasColumn(const std::string& group, const std::string& name) const {
+  return hasGroup(group) && _file.isDataset(group + "/" + name);
+}
+
+void RunFile::measure(const std::string& group) const {
+  if (_lengths.count(group) > 0) return;
+  std::size_t shortest = std::numeric_limits<std::size_t>::max(), longest = 0;
+  for (const std::string& name : columnNames(group)) {
+    const auto rows = static_cast<std::size_t>(_file.openDataset(group + "/" + name).rows());
+    shortest = std::min(shortest, rows);
+    longest = std::max(longest, rows);
+  }
+  if (longest == 0) shortest = 0;
+  _lengths[group] = {shortest, longest};
+}
+
+std::size_t RunFile::rows(const std::string& group) const {
+  measure(group);
+  return _lengths[group].first;
+}
+
+std::size_t RunFile::longestColumn(const std::string& group) const {
+  measure(group);
+  return _lengths[group].second;
+}
+
+std::vector<double> RunFile::column(const std::string& group, const std::string& name) const {
+  if (!hasColumn(group, name)) {
+    throw Error(_path + ": column '/" + group + "/" + name + "' is missing");
+  }
+  const hdf5::Dataset dataset = _file.openDataset(group + "/" + name);
+  if (dataset.shape().size() != 1) {
+    throw Error(_path + ": '/" + group + "/" + name + "' is not a 1-D column");
+  }
+  return dataset.readRows<double>(rows(group));
+}
+
+std::string RunFile::unit(const std::string& group, const std::string& name) const {
+  if (!hasColumn(group, name)) return "";
+  return _file.openDataset(group + "/" + name).unit();
+}
+
+std::vector<std::string> RunFile::traces() const {
+  std::vector<std::string> names;
+  if (!hasGroup("traces")) return names;
+  const hdf5::Group traces = _file.openGroup("traces");
+  for (const std::string& member : traces.members()) {
+    if (traces.isGroup(member)) names.push_back(member);
+  }
+  return names;
+}
+
+std::string RunFile::configToml() const {
+  if (!_file.isDataset("config/toml")) return "";
+  return _file.openDataset("config/toml").readString();
+}
+
+} // namespace gavel::analysis

@@ -1,0 +1,66 @@
+#pragma once
+/// \file RunFile.hpp
+/// Read access to a gavel run file (shared/spec/format.md): root and /sample attributes, the
+/// column groups /timeseries and /catalog (read to their common, i.e. minimum, length, since a
+/// run that stopped early may leave columns of unequal length), the /traces/<k> groups and
+/// /config/toml. Columns are read on demand and converted to double.
+#include "host/io/Hdf5.hpp"
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gavel::analysis {
+
+class RunFile {
+public:
+  /// The format this reader knows (format.md); newer files are read with a warning.
+  static constexpr std::int64_t supported_format_version = 1;
+
+  /// Opens read-only; throws gavel::Error when the file is missing, is not HDF5, or has no root
+  /// attribute format = "gavel-run".
+  explicit RunFile(const std::string& path);
+
+  const std::string& path() const { return _path; }
+  /// File name without directories and extension.
+  std::string stem() const;
+  /// Root attribute `preset`, or "".
+  std::string preset() const;
+  /// Root attribute `format_version`, or 0 when absent.
+  std::int64_t formatVersion() const;
+
+  /// A numeric attribute of the root group or of `/sample` (the root one wins).
+  std::optional<double> numberAttribute(const std::string& name) const;
+  /// A numeric attribute of `group` ("/" for the root).
+  std::optional<double> numberAttribute(const std::string& group, const std::string& name) const;
+  std::optional<std::string> stringAttribute(const std::string& name) const;
+
+  bool hasGroup(const std::string& group) const;
+  /// 1-D datasets of the group, in name order.
+  std::vector<std::string> columnNames(const std::string& group) const;
+  bool hasColumn(const std::string& group, const std::string& name) const;
+  /// Common length of the group's 1-D datasets (0 for an absent or empty group).
+  std::size_t rows(const std::string& group) const;
+  /// The longest column of the group (for the unequal-length warning).
+  std::size_t longestColumn(const std::string& group) const;
+  /// The first rows(group) entries of the column; throws gavel::Error when it is absent.
+  std::vector<double> column(const std::string& group, const std::string& name) const;
+  /// The column's `unit` attribute ("" when absent).
+  std::string unit(const std::string& group, const std::string& name) const;
+
+  /// Names of the groups under /traces (the avalanche indices as written), in name order.
+  std::vector<std::string> traces() const;
+  /// /config/toml, or "" when absent.
+  std::string configToml() const;
+
+private:
+  void measure(const std::string& group) const;
+
+  std::string _path;
+  host::hdf5::File _file;
+  mutable std::map<std::string, std::pair<std::size_t, std::size_t>> _lengths; ///< min, max
+};
+
+} // namespace gavel::analysis
