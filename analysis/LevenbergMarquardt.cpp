@@ -80,14 +80,23 @@ LeastSquaresFit levenbergMarquardt(const LeastSquaresModel& model, const Eigen::
   fit.residual_sum_of_squares = rss;
   fit.points = static_cast<std::size_t>(m);
   fit.iterations = iteration;
-  const Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(normal);
+  // cov = s^2 (J^T J)^-1, computed on the column-equilibrated Jacobian J D (D = 1/|J_j|) so that
+  // parameters of very different scales (sigma_c ~ 1e7 N/m against eps0 ~ 1e-2) stay invertible.
+  const Eigen::VectorXd column_norm = jacobian.colwise().norm().transpose();
+  Eigen::Index flat_parameter = 0;
+  if (!(column_norm.minCoeff(&flat_parameter) > 0.0)) {
+    throw Error(what + ": the model does not depend on parameter " +
+                std::to_string(flat_parameter) + " at the minimum; parameter errors are undefined");
+  }
+  const Eigen::MatrixXd scaled = jacobian * column_norm.cwiseInverse().asDiagonal();
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(scaled.transpose() * scaled);
   if (!lu.isInvertible()) {
     throw Error(what + ": the Jacobian is rank deficient at the minimum; parameter errors are "
                        "undefined");
   }
   const double residual_variance = rss / static_cast<double>(m - p);
-  fit.covariance = residual_variance * lu.inverse();
+  fit.covariance = residual_variance * column_norm.cwiseInverse().asDiagonal() * lu.inverse() *
+                   column_norm.cwiseInverse().asDiagonal();
   fit.errors = fit.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
   return fit;
 }

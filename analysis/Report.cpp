@@ -1,5 +1,6 @@
 #include "analysis/Report.hpp"
 
+#include "analysis/WeibullRenewal.hpp"
 #include "analysis/detail/JsonWriter.hpp"
 #include "analysis/detail/Numerics.hpp"
 #include "host/Error.hpp"
@@ -505,7 +506,27 @@ void writeJson(std::ostream& out, const AnalysisReport& report) {
   }
   json.endObject().key("errors");
   writeProblems(json, report.pooled.errors);
-  json.endObject().endObject();
+  json.endObject();
+  bool details = false;
+  for (const RunReport& run : report.runs) details = details || run.details.has_value();
+  if (details) {
+    // The Weibull renewal curves of Fig. 9 (statistics.md 4), in both forms, for the figures.
+    std::vector<double> x;
+    for (int i = 1; i <= 400; ++i) x.push_back(std::pow(10.0, -3.0 + 4.0 * i / 400.0));
+    json.key("curves").beginObject().field("x", x).field("theta", std::vector<double>{0.0, 0.5, 1.0});
+    for (const WeibullForm form : {WeibullForm::Paper, WeibullForm::UnitMean}) {
+      json.key("weibull_" + toString(form)).beginArray();
+      for (const double theta : {0.0, 0.5, 1.0}) {
+        const WeibullRenewal model(theta, form);
+        std::vector<double> density;
+        for (double value : x) density.push_back(model.density(value));
+        json.value(density);
+      }
+      json.endArray();
+    }
+    json.endObject();
+  }
+  json.endObject();
 }
 
 std::string runJson(const RunReport& run, const AnalysisOptions& options) {

@@ -308,8 +308,9 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
       if (s > relaxation) {
         kinetic = kinetic_reference * (1.0 - 0.85 * std::exp(-(s - relaxation) / (0.05 * relaxation)));
       }
-      const double released =
-          s <= 0 ? 0.0 : s >= relaxation ? 1.0 : 1.0 - std::exp(-3.0 * s / relaxation);
+      const double released = s <= 0            ? 0.0
+                              : s >= relaxation ? 1.0
+                                                : -std::expm1(-3.0 * s / relaxation) / -std::expm1(-3.0);
       const bool driving = s < 0 || s > relaxation;
       const double strain = c_strain_y.values[k] +
                             (s < 0 ? s : s > relaxation ? s - relaxation : 0.0) * spec.strain_rate;
