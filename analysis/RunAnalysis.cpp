@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
@@ -736,10 +737,10 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
 RunReport analyzeRun(const std::string& path, const AnalysisOptions& options) {
   RunReport report;
   report.file = path;
+  report.name = std::filesystem::path(path).stem().string();
   std::unique_ptr<RunFile> run;
   try {
     run = std::make_unique<RunFile>(path);
-    report.name = run->stem();
     report.preset = run->preset();
     report.format_version = run->formatVersion();
     if (report.format_version > RunFile::supported_format_version) {

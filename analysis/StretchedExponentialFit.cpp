@@ -41,21 +41,38 @@ StretchedExponentialFit fitStretchedExponential(const std::vector<double>& acf,
   result.lag_max = lag_max;
   result.points = static_cast<std::size_t>(m);
 
-  if (form == StretchedExponentialForm::Literal) {
-    // Start: A from C(1) = A/e (or the first lag), xi the median of ln(-ln(C/A))/ln j.
-    const double amplitude0 = std::max(data(0) * std::exp(std::pow(lag(0), 0.5)), 1e-3);
-    std::vector<double> exponents;
-    for (Eigen::Index i = 0; i < m; ++i) {
-      if (lag(i) > 1.0 && data(i) > 0.0 && data(i) < amplitude0) {
-        exponents.push_back(std::log(-std::log(data(i) / amplitude0)) / std::log(lag(i)));
+  // Start from the best point of a coarse grid over (tau, xi), with A solved linearly
+  // (A = sum y g / sum g^2 for g = exp(-(j/tau)^xi)): robust for fast and for very slow decays.
+  const bool literal = form == StretchedExponentialForm::Literal;
+  double best_rss = INFINITY, amplitude0 = 1.0, scale0 = 1.0, exponent0 = 0.5;
+  const double log_scale_min = std::log(0.1 * lag(0)), log_scale_max = std::log(1e6 * lag(m - 1));
+  for (int a = 0; a < (literal ? 1 : 60); ++a) {
+    const double scale =
+        literal ? 1.0 : std::exp(log_scale_min + (log_scale_max - log_scale_min) * a / 59.0);
+    for (int b = 0; b < 40; ++b) {
+      const double exponent = 0.05 * std::pow(60.0, b / 39.0); // 0.05 ... 3
+      double s_yg = 0.0, s_gg = 0.0;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double g = std::exp(-std::pow(lag(i) / scale, exponent));
+        s_yg += data(i) * g;
+        s_gg += g * g;
+      }
+      if (!(s_gg > 0.0)) continue;
+      const double amplitude = s_yg / s_gg;
+      double rss = 0.0;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double r = amplitude * std::exp(-std::pow(lag(i) / scale, exponent)) - data(i);
+        rss += r * r;
+      }
+      if (rss < best_rss) {
+        best_rss = rss;
+        amplitude0 = amplitude;
+        scale0 = scale;
+        exponent0 = exponent;
       }
     }
-    double exponent0 = 0.5;
-    if (!exponents.empty()) {
-      std::nth_element(exponents.begin(), exponents.begin() + exponents.size() / 2,
-                       exponents.end());
-      exponent0 = std::clamp(exponents[exponents.size() / 2], 0.05, 3.0);
-    }
+  }
+  if (literal) {
     const LeastSquaresModel model = [&lag](const Eigen::VectorXd& p, Eigen::VectorXd& f,
                                            Eigen::MatrixXd& jacobian) {
       for (Eigen::Index i = 0; i < lag.size(); ++i) {
@@ -76,52 +93,27 @@ StretchedExponentialFit fitStretchedExponential(const std::vector<double>& acf,
     result.residual_sum_of_squares = fit.residual_sum_of_squares;
     return result;
   }
-
-  // Scaled form. Start: A slightly above the largest C; then ln(-ln(C/A)) = xi ln j - xi ln tau
-  // is a straight line in ln j.
-  const double amplitude0 = std::max(1.05 * data.maxCoeff(), 1e-3);
-  double s_x = 0.0, s_y = 0.0, s_xx = 0.0, s_xy = 0.0, count = 0.0;
-  for (Eigen::Index i = 0; i < m; ++i) {
-    if (data(i) > 0.0 && data(i) < amplitude0) {
-      const double x = std::log(lag(i));
-      const double y = std::log(-std::log(data(i) / amplitude0));
-      s_x += x;
-      s_y += y;
-      s_xx += x * x;
-      s_xy += x * y;
-      count += 1.0;
-    }
-  }
-  double exponent0 = 0.5;
-  double scale0 = lag(m / 2);
-  if (count >= 2.0 && count * s_xx - s_x * s_x > 0.0) {
-    const double slope = (count * s_xy - s_x * s_y) / (count * s_xx - s_x * s_x);
-    const double intercept = (s_y - slope * s_x) / count;
-    if (slope > 0.02) {
-      exponent0 = std::min(slope, 3.0);
-      scale0 = std::exp(-intercept / slope);
-    }
-  }
-  if (!std::isfinite(scale0) || !(scale0 > 0.0)) scale0 = lag(m / 2);
+  // Scaled form, with u = ln tau as the parameter (tau stays positive and its steps relative);
+  // at the minimum cov(tau) = tau^2 cov(u) exactly, the same as fitting tau itself.
   const LeastSquaresModel model = [&lag](const Eigen::VectorXd& p, Eigen::VectorXd& f,
                                          Eigen::MatrixXd& jacobian) {
     for (Eigen::Index i = 0; i < lag.size(); ++i) {
-      const double ratio = lag(i) / p(1);
-      const double power = std::pow(ratio, p(2)); // (j/tau)^xi
+      const double log_ratio = std::log(lag(i)) - p(1);
+      const double power = std::exp(p(2) * log_ratio); // (j/tau)^xi
       const double decay = std::exp(-power);
       f(i) = p(0) * decay;
       jacobian(i, 0) = decay;
-      jacobian(i, 1) = p(0) * decay * power * p(2) / p(1);
-      jacobian(i, 2) = -p(0) * decay * power * std::log(ratio);
+      jacobian(i, 1) = p(0) * decay * power * p(2);
+      jacobian(i, 2) = -p(0) * decay * power * log_ratio;
     }
   };
   Eigen::VectorXd initial(3);
-  initial << amplitude0, scale0, exponent0;
-  const LeastSquaresFit fit = levenbergMarquardt(model, data, initial, what);
+  initial << amplitude0, std::log(scale0), exponent0;
+  const LeastSquaresFit fit = levenbergMarquardt(model, data, initial, what, 5000);
   result.amplitude = fit.parameters(0);
   result.amplitude_error = fit.errors(0);
-  result.scale = fit.parameters(1);
-  result.scale_error = fit.errors(1);
+  result.scale = std::exp(fit.parameters(1));
+  result.scale_error = result.scale * fit.errors(1);
   result.exponent = fit.parameters(2);
   result.exponent_error = fit.errors(2);
   result.residual_sum_of_squares = fit.residual_sum_of_squares;

@@ -160,7 +160,7 @@ TEST_CASE("scaling relation: gamma = (1-kappa)/(1-epsilon) and its propagated er
   CHECK_THROWS_WITH(gammaFromExponents({1.5, 0.1}, {1.0, 0.1}), Catch::Contains("epsilon = 1"));
 }
 
-TEST_CASE("linear-binned density: bins [k w, (k+1) w) from zero", "[binning]") {
+TEST_CASE("linear-binned density: bins of width w from zero", "[binning]") {
   const BinnedDensity density = linearBinnedDensity({0.0, 0.1, 0.3, 0.55, 0.6, NAN, -0.2}, 0.25);
   CHECK(density.count == std::vector<std::size_t>{2, 1, 2});
   CHECK(density.normalisation_count == 6);

@@ -23,7 +23,7 @@ double informationPerEvent(double alpha, double a, double b) {
 }
 } // namespace
 
-TEST_CASE("power law: the statistics.md example alpha = 1.5 on [1, 1000], n = 2000",
+TEST_CASE("power law: the statistics.md example alpha = 1.5 on 1 to 1000, n = 2000",
           "[powerlaw]") {
   std::mt19937_64 generator(20240611);
   const std::vector<double> x = sampleTruncatedPowerLaw(1.5, 1.0, 1000.0, 2000, generator);
