@@ -83,6 +83,9 @@ double normalQuantile(double p) {
     throw Error("gavel::analysis::normalQuantile: probability must be in (0, 1), got " +
                 std::to_string(p));
   }
+  // Upper half by symmetry, so that the refinement below works on a lower-tail Phi, which
+  // keeps its relative precision (1 - p is exact for p >= 1/2).
+  if (p > 0.5) return -normalQuantile(1.0 - p);
   // Acklam's rational approximation (relative error 1.15e-9) ...
   static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
                              -2.759285104469687e+02, 1.383577518672690e+02,

@@ -1,0 +1,87 @@
+#!/usr/bin/python3
+"""End-to-end check of the analysis commands as a user runs them.
+
+    cli_smoke.py BIN_DIR
+
+BIN_DIR holds gavel-analysis and gavel-synthetic-run. Writes two synthetic runs, checks that
+`gavel-analysis analyze --format json` gives valid JSON with the keys scripts read, that md and
+csv work, and, when h5py and matplotlib import, that `gavel-analysis plot` writes the figures.
+Exit 0 on success, 1 on a failure, 77 when h5py/matplotlib are missing (plot part skipped).
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+REQUIRED = ["events", "kappa", "kappa_error", "epsilon", "epsilon_error", "gamma", "gamma_error",
+            "ks_statistic", "p_value"]
+FIGURES = ["fig01_stress_strain", "fig03_avalanche_closeup", "fig04_energy_stress",
+           "fig05_stage_distributions", "fig06_distributions", "fig07_conditional_averages",
+           "fig08_exponents", "fig09_interevent", "fig10_correlations", "figS1_durations",
+           "figS6_first_quartile", "figS7_energy_squared", "figS_exponent_maps"]
+
+
+def run(*command, expect=0):
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != expect:
+        print("command %s exited %d (expected %d)\nstdout:\n%s\nstderr:\n%s"
+              % (" ".join(command), result.returncode, expect, result.stdout, result.stderr))
+        sys.exit(1)
+    return result
+
+
+def main():
+    bin_dir = sys.argv[1]
+    analysis = os.path.join(bin_dir, "gavel-analysis")
+    synthetic = os.path.join(bin_dir, "gavel-synthetic-run")
+    with tempfile.TemporaryDirectory() as folder:
+        runs = []
+        for sample in ("D5kSc5", "L5kSc5"):
+            path = os.path.join(folder, sample + ".h5")
+            run(synthetic, path, "--sample", sample, "--seed", "3")
+            runs.append(path)
+        report = os.path.join(folder, "report.json")
+        run(analysis, "analyze", *runs, "--format", "json", "--out", report, "--store", "none")
+        with open(report) as f:
+            data = json.load(f)
+        assert len(data["runs"]) == 2, "two runs expected"
+        for entry in data["runs"]:
+            for key in REQUIRED:
+                assert key in entry, "key %s missing" % key
+                assert entry[key] is not None, "key %s is null for %s" % (key, entry["name"])
+            assert 1.2 < entry["kappa"] < 2.1 and 1.1 < entry["epsilon"] < 1.7, entry["name"]
+        assert data["pooled"]["runs"] == 2
+        print("analyze json: ok (kappa %s)" % ", ".join("%.3f" % r["kappa"] for r in data["runs"]))
+        markdown = run(analysis, "analyze", *runs, "--store", "none").stdout
+        assert "## Exponents (Table II)" in markdown and "| D5kSc5 |" in markdown
+        csv = run(analysis, "analyze", *runs, "--format", "csv", "--store", "none").stdout.splitlines()
+        assert len(csv) == 3 and csv[0].startswith("file,name,preset")
+        # The stored /analysis group, read with h5py when available.
+        run(analysis, "analyze", runs[0], "--store", "run", "--out", os.devnull)
+        try:
+            import h5py  # noqa: F401
+            import matplotlib  # noqa: F401
+        except ImportError as error:
+            print("plot part skipped (%s)" % error)
+            return 77
+        with h5py.File(runs[0], "r") as f:
+            group = f["analysis"]
+            assert abs(group.attrs["kappa"] - data["runs"][0]["kappa"]) < 1e-12
+            assert json.loads(group["report_json"][()])["events"] == data["runs"][0]["events"]
+        figures = os.path.join(folder, "figures")
+        result = run(analysis, "plot", runs[0], "--out", figures)  # one run keeps CI fast
+        for name in FIGURES:
+            path = os.path.join(figures, name + ".png")
+            assert os.path.getsize(path) > 10000, "figure %s missing or empty" % name
+        print("plot: ok (%d figures)" % len(result.stdout.split()))
+        # No usable Python: a clear message and exit 2 before any work.
+        result = run(analysis, "plot", runs[0], "--out", figures, "--python", "/nonexistent/python",
+                     expect=2)
+        assert "no Python that imports h5py" in result.stderr
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
