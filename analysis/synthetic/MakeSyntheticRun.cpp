@@ -10,7 +10,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"Write a synthetic gavel run file with known avalanche statistics"};
   std::string out, sample;
-  std::optional<std::size_t> events, driving_rows;
+  std::optional<std::size_t> events, driving_rows, stride;
   std::optional<std::uint64_t> seed;
   std::optional<double> particles, confining_stress, kappa, gamma, theta, mean_interval;
   app.add_option("out", out, "run file to write")->required();
@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--theta", theta, "Weibull renewal exponent of the interevent strains");
   app.add_option("--mean-interval", mean_interval, "<Delta eps_y> (default: 0.05 / events)");
   app.add_option("--driving-rows", driving_rows, "time-series rows between two events");
+  app.add_option("--timeseries-stride", stride, "time-series rows only around every k-th event");
   CLI11_PARSE(app, argc, argv);
   try {
     gavel::analysis::SyntheticRunSpec spec =
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
     if (theta) spec.theta = *theta;
     if (mean_interval) spec.mean_interval = *mean_interval;
     if (driving_rows) spec.driving_rows_per_event = *driving_rows;
+    if (stride) spec.timeseries_event_stride = *stride;
     gavel::analysis::writeSyntheticRun(out, spec);
   } catch (const std::exception& error) {
     std::cerr << "gavel-synthetic-run: " << error.what() << "\n";

@@ -113,7 +113,9 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
   const double time_step = 1e-6; // s per step, for the step counter
   double time = 0.0, strain_previous = 0.0, stress_previous = sigma_x, elastic = 1.0;
   double friction_total = 0.0, damping_total = 0.0, work_x_total = 0.0, work_y_total = 0.0;
+  bool write_rows = true; // false between the events of timeseries_event_stride
   const auto addRow = [&](double eps, double stress_y, double kinetic, bool driving) {
+    if (!write_rows) return;
     t_step.values.push_back(std::floor(time / time_step));
     t_time.values.push_back(time);
     t_strain_y.values.push_back(eps);
@@ -136,7 +138,9 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
     t_driving.values.push_back(driving ? 1.0 : 0.0);
   };
   addRow(0.0, sigma_x, kinetic_reference, true);
+  const std::size_t stride = std::max<std::size_t>(spec.timeseries_event_stride, 1);
   for (std::size_t k = 0; k < n; ++k) {
+    write_rows = k % stride == 0;
     const double eps = spec.strain_start + onsets[k];
     const double stress_drop =
         energy_drop[k] / (spec.energy_stress_coefficient * n_particles * std::pow(sigma_x, 0.85));

@@ -47,6 +47,7 @@ struct SyntheticRunSpec {
   double critical_stress = 2e5;          ///< sigma_c of the deviatoric stress [N/m]
   double strain_scale = 0.012;           ///< eps0
   std::size_t driving_rows_per_event = 3; ///< time-series rows between two events
+  std::size_t timeseries_event_stride = 1; ///< time-series rows only around every k-th event
   std::size_t traces = 3;                ///< high-rate traces of the first avalanches
   std::size_t trace_rows = 400;
   bool write_confining_stress = true;    ///< /sample attribute confining_stress
