@@ -42,6 +42,8 @@ t_start=$(date +%s)
 
 note() { echo "$*" | tee -a "$summary"; }
 # step NAME COMMAND...: runs COMMAND with its output in $logs/NAME.log; on failure prints the tail.
+# (A step called left of || or in an if runs with set -e ignored: the functions below return
+# their failures explicitly.)
 step() {
   local name=$1; shift
   local t0 rc
@@ -101,17 +103,17 @@ if [ -z "$use_hdf5" ]; then
 fi
 unpack() {
   (cd .carry && grep -v '^#' MANIFEST | sha256sum --check --quiet) || { echo "run-on-gpu.sh: .carry/ does not match its MANIFEST" >&2; return 1; }
-  rm -rf "$GAVEL_CACHE/src" "$deps"
-  mkdir -p "$GAVEL_CACHE/src" "$deps"
-  tar -xzf .carry/kokkos-*.tar.gz -C "$GAVEL_CACHE/src"
-  ls "$GAVEL_CACHE"/src/kokkos-*/.complete
+  rm -rf "$GAVEL_CACHE/src" "$deps" || return 1
+  mkdir -p "$GAVEL_CACHE/src" "$deps" || return 1
+  tar -xzf .carry/kokkos-*.tar.gz -C "$GAVEL_CACHE/src" || return 1
+  ls "$GAVEL_CACHE"/src/kokkos-*/.complete || return 1
   local deb
   for deb in .carry/debs/*.deb; do
     case "$(basename "$deb")" in
       libhdf5*|libsz2*|libaec0*) [ "$use_hdf5" = carried ] || continue ;;
     esac
     echo "dpkg -x $deb"
-    dpkg -x "$deb" "$deps"
+    dpkg -x "$deb" "$deps" || { echo "run-on-gpu.sh: dpkg -x $deb failed" >&2; return 1; }
   done
 }
 step unpack-carry unpack || finish
@@ -120,7 +122,7 @@ note "gavel-gpu: HDF5 from the $use_hdf5 packages"
 # --- 3. Kokkos --------------------------------------------------------------------------------
 kokkos_build() {
   # build-kokkos.sh prints the install prefix on its last line of stdout, everything else on stderr.
-  GAVEL_JOBS="$jobs" bash scripts/build-kokkos.sh --backend cuda --cuda-arch "$arch" > "$work/kokkos-prefix.txt"
+  GAVEL_JOBS="$jobs" bash scripts/build-kokkos.sh --backend cuda --cuda-arch "$arch" > "$work/kokkos-prefix.txt" || return 1
   cat "$work/kokkos-prefix.txt"
 }
 step kokkos-build kokkos_build || finish
