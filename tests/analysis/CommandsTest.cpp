@@ -90,7 +90,8 @@ TEST_CASE("gavel analyze: options with negative numbers and the settable default
   CHECK(run({"analyze", goodRun(), "--energy-window", "-12", "-13", "--store", "none"}) == 2);
   CHECK(run({"analyze", goodRun(), "--bi-range", "loose", "--store", "none"}) == 2);
   CHECK(run({"analyze", "--help"}) == 0);
-  CHECK(run({"analyze", scratch("missing_file.h5")}) != 0); // CLI11's ExistingFile check
+  CHECK(run({"analyze", scratch("missing_file.h5"), "--store", "none"}) == 2);
+  CHECK(run({"analyze"}) != 0); // no file at all: CLI11's usage error
 }
 
 TEST_CASE("gavel analyze: partial reports exit 1, unreadable input exits 2", "[cli]") {
