@@ -254,37 +254,43 @@ void loadCatalog(const RunFile& run, const AnalysisOptions& options, RunReport& 
   }
 }
 
+/// A value given on the command line, else the attribute of the root, else of /sample.
+bool fromOptionOrAttribute(const RunFile& run, const std::optional<double>& option,
+                           const std::string& attribute, std::optional<double>& value,
+                           std::string& source) {
+  if (option) {
+    value = option;
+    source = "command line";
+  } else if ((value = run.numberAttribute("/", attribute))) {
+    source = "root attribute " + attribute;
+  } else if ((value = run.numberAttribute("sample", attribute))) {
+    source = "/sample attribute " + attribute;
+  }
+  return value.has_value();
+}
+
 void determineSample(const RunFile& run, const AnalysisOptions& options, const Catalog& catalog,
                      RunReport& report) {
-  if (options.particles) {
-    report.particles = options.particles;
-    report.particles_source = "command line";
-  } else if (auto root = run.numberAttribute("/", "N")) {
-    report.particles = root;
-    report.particles_source = "root attribute N";
-  } else if (auto sample = run.numberAttribute("sample", "N")) {
-    report.particles = sample;
-    report.particles_source = "/sample attribute N";
+  fromOptionOrAttribute(run, options.particles, "N", report.particles, report.particles_source);
+  if (fromOptionOrAttribute(run, options.confining_stress, "confining_stress",
+                            report.confining_stress, report.confining_stress_source)) {
+    return;
   }
-  if (options.confining_stress) {
-    report.confining_stress = options.confining_stress;
-    report.confining_stress_source = "command line";
-  } else if (auto root = run.numberAttribute("/", "confining_stress")) {
-    report.confining_stress = root;
-    report.confining_stress_source = "root attribute confining_stress";
-  } else if (auto sample = run.numberAttribute("sample", "confining_stress")) {
-    report.confining_stress = sample;
-    report.confining_stress_source = "/sample attribute confining_stress";
-  } else if (catalog.has("stress_x0") && !finiteValues(catalog["stress_x0"]).empty()) {
-    report.confining_stress = detail::mean(finiteValues(catalog["stress_x0"]));
+  // No attribute: the mean measured confining stress, at the onsets or over the time series.
+  std::vector<double> stress_x;
+  if (catalog.has("stress_x0")) {
+    stress_x = finiteValues(catalog["stress_x0"]);
     report.confining_stress_source = "mean of /catalog/stress_x0";
-  } else if (run.hasColumn("timeseries", "stress_x")) {
-    const std::vector<double> stress_x = finiteValues(run.column("timeseries", "stress_x"));
-    if (!stress_x.empty()) {
-      report.confining_stress = detail::mean(stress_x);
-      report.confining_stress_source = "mean of /timeseries/stress_x";
-    }
   }
+  if (stress_x.empty() && run.hasColumn("timeseries", "stress_x")) {
+    stress_x = finiteValues(run.column("timeseries", "stress_x"));
+    report.confining_stress_source = "mean of /timeseries/stress_x";
+  }
+  if (stress_x.empty()) {
+    report.confining_stress_source.clear();
+    return;
+  }
+  report.confining_stress = detail::mean(stress_x);
 }
 
 /// N and sigma_x for the rescaling, or a gavel::Error saying what is missing.
