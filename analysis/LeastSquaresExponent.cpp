@@ -42,6 +42,9 @@ LeastSquaresExponent fitConditionalExponent(const ConditionalAverage& average, d
     throw Error("gavel::analysis::fitConditionalExponent: " + std::to_string(log_x.size()) +
                 " usable bins in [" + detail::formatNumber(x_lower) + ", " +
                 detail::formatNumber(x_upper) + "]" + (weighted ? " (with a standard error)" : "") +
+                (minimum_bin_events > 1
+                     ? " (bins of at least " + std::to_string(minimum_bin_events) + " events)"
+                     : "") +
                 "; at least " + std::to_string(needed) + " are needed");
   }
   // Weighted means and sums about them (w = 1 for OLS).

@@ -99,6 +99,12 @@ def save(fig, out, name, made):
     made.append(path)
 
 
+def legend(ax, **options):
+    """A legend only when something carries a label (matplotlib warns otherwise)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**options)
+
+
 def run_label(run):
     return run["name"]
 
@@ -153,7 +159,7 @@ def fig_stress_strain(report, runs, out, made):
     ax.set_xlabel(r"$\epsilon_y$")
     ax.set_ylabel(r"$\sigma_y / \sigma_x$")
     ax.set_title("Stress-strain; thick: catalog interval; dashed: stage split A|B", fontsize=9)
-    ax.legend(fontsize=7)
+    legend(ax, fontsize=7)
     save(fig, out, "fig01_stress_strain", made)
 
 
@@ -217,7 +223,7 @@ def fig_closeup(report, runs, out, made):
             ax[1].set_ylabel("energy since trace start (J)")
             ax[2].set_ylabel(r"$\sigma_y$ (N/m)")
             ax[3].set_ylabel(r"$\epsilon_y$")
-            ax[1].legend(fontsize=7, ncol=2)
+            legend(ax[1], fontsize=7, ncol=2)
     fig.suptitle("dashed: $K_h = 3K_D$ and $K_r = 0.15K_D$; dotted: $K_D$; grey: driving halted", fontsize=9)
     save(fig, out, "fig03_avalanche_closeup", made)
 
@@ -253,14 +259,15 @@ def fig_energy_stress(report, runs, out, made):
         ax.set_xlabel(r"$\Delta\sigma_y / \sigma_x$")
         ax.set_ylabel(name)
     axes[0].set_title(r"bars: std. dev.; dashed: $c\,N\sigma_x^{1.85}$ (large avalanches)", fontsize=9)
-    axes[0].legend(fontsize=7)
+    legend(axes[0], fontsize=7)
     save(fig, out, "fig04_energy_stress", made)
 
 
 def fig_stages(report, runs, out, made):
     # The paper compares L5kSc5 and D5kSc5; take those when present, else the first two runs.
-    preferred = [r for r in runs if any(k in (r["preset"] + r["name"]) for k in ("L5kSc5", "D5kSc5"))]
-    shown = (preferred or runs)[:2]
+    usable = [r for r in runs if "energy_drop_stage_A" in r.get("details", {}).get("densities", {})]
+    preferred = [r for r in usable if any(k in (r["preset"] + r["name"]) for k in ("L5kSc5", "D5kSc5"))]
+    shown = (preferred or usable)[:2]
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     drawn = False
     styles = {"stage_A": ("s", "", "A"), "stage_B": ("^", "", "B"), "": ("", "-", "all")}
@@ -286,7 +293,7 @@ def fig_stages(report, runs, out, made):
                 label="SMFT slope -%.3g" % exponent)
         ax.set_xlabel(name)
         ax.set_ylabel("P (1/J)")
-        ax.legend(fontsize=6)
+        legend(ax, fontsize=6)
     axes[0].set_title("stages A (before the split strain) and B (after)", fontsize=9)
     save(fig, out, "fig05_stage_distributions", made)
 
@@ -339,7 +346,7 @@ def fig_distributions(report, runs, out, made):
         for v in (lo, hi):
             axes[row][1].axvline(10 ** v, color="k", ls="--", lw=0.8)
         axes[row][1].axvline(10 ** options[window_high][0], color="k", ls=":", lw=0.8)
-    axes[0][0].legend(fontsize=7)
+    legend(axes[0][0], fontsize=7)
     axes[0][1].set_title("rescaled; dashed: windows (dotted: $\\sigma_x \\geq 10^6$), fitted power laws",
                          fontsize=8)
     save(fig, out, "fig06_distributions", made)
@@ -375,7 +382,7 @@ def fig_conditional(report, runs, out, made):
         ax.set_xlabel(r"$\widetilde{\Delta U}$")
     axes[0].set_title(r"bars: std. dev.; dashed: least-squares fits in the $\widetilde{\Delta U}$ window",
                       fontsize=8)
-    axes[0].legend(fontsize=7)
+    legend(axes[0], fontsize=7)
     save(fig, out, "fig07_conditional_averages", made)
 
 
@@ -414,7 +421,7 @@ def fig_exponents(report, runs, out, made):
     ax.set_xlabel(r"$\sigma_x$ (N/m)")
     ax.set_ylabel("exponent")
     ax.set_title("ML exponents (bars: curvature of the likelihood); dashed: SMFT", fontsize=9)
-    ax.legend(fontsize=7)
+    legend(ax, fontsize=7)
     save(fig, out, "fig08_exponents", made)
 
 
@@ -481,8 +488,8 @@ def interevent_rows(report, shown, out, made, name):
         sign = first["sign"] if first else "?"
         axes[row][0].set_title("%s: interevent strains" % run_label(run), fontsize=9)
         axes[row][2].set_title("Bi test: %s profile (below: regular S, above: clustered Z)" % sign, fontsize=9)
-        axes[row][0].legend(fontsize=6)
-        axes[row][2].legend(fontsize=6, loc="lower right")
+        legend(axes[row][0], fontsize=6)
+        legend(axes[row][2], fontsize=6, loc="lower right")
     save(fig, out, name, made)
 
 
@@ -506,7 +513,7 @@ def fig_correlations(report, runs, out, made):
             axes[0][0].plot(cat["strain_y0"][a:b], cat["stress_y_plus"][a:b], "k:", lw=0.8, label=r"$\sigma_y(t^+)$")
         axes[0][0].set_xlabel(r"$\epsilon_y$")
         axes[0][0].set_ylabel(r"$\sigma_y$ (N/m)")
-        axes[0][0].legend(fontsize=7)
+        legend(axes[0][0], fontsize=7)
         axes[0][0].set_title("%s: 25 avalanches" % run_label(run), fontsize=9)
     acf = run.get("details", {}).get("autocorrelation", {})
     summary = run["autocorrelation"]
@@ -528,7 +535,7 @@ def fig_correlations(report, runs, out, made):
                             lw=1, label=r"$A e^{-(j/\tau)^\xi}$, $\xi = %.3g$" % f["exponent"])
     axes[0][1].set_xlabel("j")
     axes[0][1].set_ylabel("C(j) (%s)" % summary.get("estimator", ""))
-    axes[0][1].legend(fontsize=6)
+    legend(axes[0][1], fontsize=6)
     cond = run.get("details", {}).get("conditional_averages", {})
     for ax, key, which, fit_key in ((axes[1][0], "interval_given_previous_drop", "previous", "previous_exponent"),
                                     (axes[1][1], "interval_given_next_drop", "next", "next_exponent")):
@@ -557,7 +564,7 @@ def fig_correlations(report, runs, out, made):
         ax.set_ylabel(r"$\Delta\epsilon_y$")
         if pearson:
             ax.set_title("r(log, log) = %.3f, p = %.2g" % (pearson["r"], pearson["p_value"]), fontsize=9)
-        ax.legend(fontsize=7)
+        legend(ax, fontsize=7)
     save(fig, out, "fig10_correlations", made)
 
 
@@ -580,7 +587,7 @@ def fig_durations(report, runs, out, made):
     ax.plot(x, math.sqrt(ylo * yhi) * (x / math.sqrt(lo * hi)) ** -2.0, "k-", lw=1, label="slope -2 (guide)")
     ax.set_xlabel("T (s)")
     ax.set_ylabel("P(T) (1/s)")
-    ax.legend(fontsize=7)
+    legend(ax, fontsize=7)
     save(fig, out, "figS1_durations", made)
 
 
@@ -604,7 +611,7 @@ def fig_first_quartile(report, runs, out, made):
     axes[1].set_xscale("log")
     axes[1].set_xlabel("N")
     axes[1].set_ylabel("mean over the thresholds")
-    axes[0].legend(fontsize=7)
+    legend(axes[0], fontsize=7)
     save(fig, out, "figS6_first_quartile", made)
 
 
@@ -634,7 +641,7 @@ def fig_energy_squared(report, runs, out, made):
     ax.plot(x, math.sqrt(ylo * yhi) * x / math.sqrt(lo * hi), color="0.5", ls="--", lw=1, label="proportionality (guide)")
     ax.set_xlabel("K (J)")
     ax.set_ylabel(r"$\Delta(U^2) = \int (dU/dt)^2 dt$ (J$^2$/s)")
-    ax.legend(fontsize=7)
+    legend(ax, fontsize=7)
     save(fig, out, "figS7_energy_squared", made)
 
 
@@ -660,7 +667,7 @@ def fig_maps(report, runs, out, made):
             if e:
                 lo, hi = e["window_log10"]
                 ax.plot([hi], [lo], "r*", ms=12, label="fitting window")
-                ax.legend(fontsize=7)
+                legend(ax, fontsize=7)
             ax.set_xlabel(r"$\log_{10} x_{max}$")
             ax.set_ylabel(r"$\log_{10} x_{min}$")
             ax.set_title("%s: ML map of $%s$" % (run_label(run), name), fontsize=9)
