@@ -23,9 +23,9 @@ enum class SmftStress { Deviatoric, Axial };
 
 struct AnalysisOptions {
   // Power-law windows in log10 of the FSS-rescaled variables (paper, section 0).
-  LogWindow energy_window{-13.05, -12.05};             ///< Delta U~, sigma_x below the switch
+  LogWindow energy_window{-13.05, -12.05};               ///< Delta U~, sigma_x below the switch
   LogWindow energy_window_high_pressure{-13.55, -12.05}; ///< Delta U~, sigma_x at/above it
-  LogWindow kinetic_window{-11.3, -9.8};               ///< K~
+  LogWindow kinetic_window{-11.3, -9.8};                 ///< K~
   LogWindow kinetic_window_high_pressure{-11.8, -9.8};
   /// sigma_x [N/m] from which the high-pressure windows apply. The paper's rule is
   /// "sigma_x >= 1e6" for runs at 1e5, 1e6 and 1e7; the switch sits at their geometric midpoint
@@ -34,9 +34,9 @@ struct AnalysisOptions {
   FiniteSizeScaling energy_scaling = FiniteSizeScaling::energyDropPaper();
   FiniteSizeScaling kinetic_scaling = FiniteSizeScaling::kineticPeakPaper();
 
-  double bins_per_decade = 10.0;             ///< densities and conditional averages
-  std::size_t minimum_events = 10;           ///< fewer events in a window: not computed
-  bool weighted_gamma = false;               ///< report the weighted LS gamma as the main one
+  double bins_per_decade = 10.0;   ///< densities and conditional averages
+  std::size_t minimum_events = 10; ///< fewer events in a window: not computed
+  bool weighted_gamma = false;     ///< report the weighted LS gamma as the main one
 
   // Interevent strains (section 4): fractions of events kept, or absolute K thresholds [J].
   std::vector<double> interevent_fractions{1.0, 0.5, 0.1};
@@ -53,26 +53,26 @@ struct AnalysisOptions {
   std::size_t acf_lag_max = 30;
 
   // Windowed macro quantities and Pearson correlations (section 7).
-  double macro_window = 0.005;               ///< Delta eps of the strain windows [1]
+  double macro_window = 0.005; ///< Delta eps of the strain windows [1]
   double pearson_confidence = 0.95;
 
   // SMFT fit (section 8).
   SmftStress smft_stress = SmftStress::Deviatoric; ///< sigma_y - sigma_x, or sigma_y
-  std::optional<double> smft_origin = 0.0;   ///< eps_origin held fixed; nullopt: fitted
+  std::optional<double> smft_origin = 0.0;         ///< eps_origin held fixed; nullopt: fitted
 
   // Event selection.
-  bool exclude_restart_artefacts = true;     ///< drop catalog rows with restart_artefact = 1
-  std::optional<double> strain_min;          ///< keep events with strain_y0 >= this
-  std::optional<double> strain_max;          ///< and strain_y0 <= this
-  std::optional<double> stage_split;         ///< strain between stages A and B (Fig. 5)
+  bool exclude_restart_artefacts = true; ///< drop catalog rows with restart_artefact = 1
+  std::optional<double> strain_min;      ///< keep events with strain_y0 >= this
+  std::optional<double> strain_max;      ///< and strain_y0 <= this
+  std::optional<double> stage_split;     ///< strain between stages A and B (Fig. 5)
 
   // Overrides of what the run file says.
-  std::optional<double> confining_stress;    ///< sigma_x [N/m]
-  std::optional<double> particles;           ///< N
+  std::optional<double> confining_stress; ///< sigma_x [N/m]
+  std::optional<double> particles;        ///< N
 
   // Output.
-  bool details = false;                      ///< binned curves for the figures (gavel plot)
-  std::size_t map_points = 25;               ///< ML-map grid per axis (details only)
+  bool details = false;        ///< binned curves for the figures (gavel plot)
+  std::size_t map_points = 25; ///< ML-map grid per axis (details only)
 };
 
 } // namespace gavel::analysis

@@ -9,9 +9,12 @@ namespace gavel::analysis {
 
 std::string toString(AutocorrelationEstimator estimator) {
   switch (estimator) {
-  case AutocorrelationEstimator::Standard: return "standard";
-  case AutocorrelationEstimator::Unbiased: return "unbiased";
-  case AutocorrelationEstimator::Pearson: return "pearson";
+  case AutocorrelationEstimator::Standard:
+    return "standard";
+  case AutocorrelationEstimator::Unbiased:
+    return "unbiased";
+  case AutocorrelationEstimator::Pearson:
+    return "pearson";
   }
   return "unknown";
 }
@@ -21,7 +24,8 @@ AutocorrelationEstimator parseAutocorrelationEstimator(const std::string& name) 
   if (name == "unbiased") return AutocorrelationEstimator::Unbiased;
   if (name == "pearson") return AutocorrelationEstimator::Pearson;
   throw Error("gavel::analysis: autocorrelation estimator must be standard, unbiased or "
-              "pearson, got '" + name + "'");
+              "pearson, got '" +
+              name + "'");
 }
 
 std::vector<double> autocorrelation(const std::vector<double>& s, std::size_t max_lag,

@@ -20,8 +20,8 @@ AutocorrelationEstimator parseAutocorrelationEstimator(const std::string& name);
 
 /// C(0) ... C(max_lag). Throws gavel::Error for a non-finite entry, a constant series or
 /// max_lag >= n - 1.
-std::vector<double> autocorrelation(const std::vector<double>& series, std::size_t max_lag,
-                                    AutocorrelationEstimator estimator =
-                                        AutocorrelationEstimator::Standard);
+std::vector<double>
+autocorrelation(const std::vector<double>& series, std::size_t max_lag,
+                AutocorrelationEstimator estimator = AutocorrelationEstimator::Standard);
 
 } // namespace gavel::analysis

@@ -85,8 +85,8 @@ std::vector<double> biTestValues(const std::vector<double>& t, BiTestRange range
   return h;
 }
 
-BiTest biTest(std::vector<double> times, BiTestRange range,
-              const std::vector<double>& confidences, std::size_t minimum_events) {
+BiTest biTest(std::vector<double> times, BiTestRange range, const std::vector<double>& confidences,
+              std::size_t minimum_events) {
   for (double time : times) {
     if (!std::isfinite(time)) {
       throw Error("gavel::analysis::biTest: event times must be finite, got " +

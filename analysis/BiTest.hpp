@@ -44,20 +44,20 @@ std::vector<double> biTestValues(const std::vector<double>& sorted_times, BiTest
                                  std::size_t* skipped = nullptr);
 
 struct BiTestCriticalValue {
-  double confidence = 0.0;  ///< e.g. 0.95 or 0.9995
+  double confidence = 0.0;                                          ///< e.g. 0.95 or 0.9995
   double critical_value = std::numeric_limits<double>::quiet_NaN(); ///< exact D_crit(n, 1-c)
   double asymptotic_critical_value = std::numeric_limits<double>::quiet_NaN(); ///< K/sqrt(n)
-  bool rejected = false;    ///< Poisson rejected at this confidence (p < 1 - c)
+  bool rejected = false; ///< Poisson rejected at this confidence (p < 1 - c)
 };
 
 struct BiTest {
   BiTestRange range = BiTestRange::Strict;
-  std::size_t events = 0;         ///< event times offered
-  std::size_t skipped = 0;        ///< h values left out (zero-length pairs)
-  std::vector<double> h;          ///< h_i in event order
-  UniformKsStatistic ks;          ///< KS of the h_i against Uniform(0, 1)
+  std::size_t events = 0;  ///< event times offered
+  std::size_t skipped = 0; ///< h values left out (zero-length pairs)
+  std::vector<double> h;   ///< h_i in event order
+  UniformKsStatistic ks;   ///< KS of the h_i against Uniform(0, 1)
   double p_value = std::numeric_limits<double>::quiet_NaN(); ///< P(D_n >= observed)
-  char sign = '?';                ///< 'S' (regular) or 'Z' (clustered)
+  char sign = '?';                                           ///< 'S' (regular) or 'Z' (clustered)
   std::vector<BiTestCriticalValue> critical_values;
 };
 

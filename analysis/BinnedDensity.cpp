@@ -12,7 +12,7 @@ std::string toString(DensityNormalisation normalisation) {
 }
 
 BinnedDensity logBinnedDensity(const std::vector<double>& x, const LogBins& bins,
-                                  DensityNormalisation normalisation) {
+                               DensityNormalisation normalisation) {
   BinnedDensity result;
   result.normalisation = normalisation;
   result.count.assign(bins.size(), 0);
@@ -42,7 +42,7 @@ BinnedDensity logBinnedDensity(const std::vector<double>& x, const LogBins& bins
 }
 
 BinnedDensity logBinnedDensity(const std::vector<double>& x, double bins_per_decade,
-                                  DensityNormalisation normalisation) {
+                               DensityNormalisation normalisation) {
   return logBinnedDensity(x, LogBins::coveringValues(x, bins_per_decade), normalisation);
 }
 

@@ -18,20 +18,19 @@ enum class DensityNormalisation { Total, InRange };
 std::string toString(DensityNormalisation normalisation);
 
 struct BinnedDensity {
-  std::vector<double> lower_edge;   ///< b_k [unit of x]
-  std::vector<double> upper_edge;   ///< b_{k+1} [unit of x]
-  std::vector<double> centre;       ///< sqrt(b_k b_{k+1}) (log) or midpoint (linear) [unit of x]
-  std::vector<std::size_t> count;   ///< n_k
-  std::vector<double> density;      ///< p_k [1/unit of x]
-  std::vector<double> error;        ///< sqrt(n_k)/(N_norm width) [1/unit of x]
+  std::vector<double> lower_edge;      ///< b_k [unit of x]
+  std::vector<double> upper_edge;      ///< b_{k+1} [unit of x]
+  std::vector<double> centre;          ///< sqrt(b_k b_{k+1}) (log) or midpoint (linear) [unit of x]
+  std::vector<std::size_t> count;      ///< n_k
+  std::vector<double> density;         ///< p_k [1/unit of x]
+  std::vector<double> error;           ///< sqrt(n_k)/(N_norm width) [1/unit of x]
   std::size_t normalisation_count = 0; ///< N_norm
   DensityNormalisation normalisation = DensityNormalisation::Total;
 };
 
 /// Density of the positive finite values of x on `bins`.
 BinnedDensity logBinnedDensity(const std::vector<double>& x, const LogBins& bins,
-                                  DensityNormalisation normalisation =
-                                      DensityNormalisation::Total);
+                               DensityNormalisation normalisation = DensityNormalisation::Total);
 
 /// Density on the grid of bins_per_decade anchored at 1 covering the values of x.
 BinnedDensity logBinnedDensity(const std::vector<double>& x, double bins_per_decade,

@@ -38,9 +38,8 @@ ConditionalAverage conditionalAverage(const std::vector<double>& x, const std::v
     const double deviation =
         count[k] > 1 ? std::sqrt(squared_deviations[k] / static_cast<double>(count[k] - 1)) : nan;
     result.standard_deviation.push_back(deviation);
-    result.standard_error.push_back(count[k] > 1
-                                        ? deviation / std::sqrt(static_cast<double>(count[k]))
-                                        : nan);
+    result.standard_error.push_back(
+        count[k] > 1 ? deviation / std::sqrt(static_cast<double>(count[k])) : nan);
   }
   return result;
 }

@@ -12,13 +12,13 @@
 namespace gavel::analysis {
 
 struct ConditionalAverage {
-  std::vector<double> lower_edge;          ///< [unit of x]
-  std::vector<double> upper_edge;          ///< [unit of x]
-  std::vector<double> centre;              ///< geometric bin centre x_k [unit of x]
-  std::vector<std::size_t> count;          ///< events in the bin
-  std::vector<double> mean;                ///< <y|x>_k [unit of y]
-  std::vector<double> standard_deviation;  ///< sample std. deviation of y (n-1) [unit of y]
-  std::vector<double> standard_error;      ///< standard_deviation / sqrt(n) [unit of y]
+  std::vector<double> lower_edge;         ///< [unit of x]
+  std::vector<double> upper_edge;         ///< [unit of x]
+  std::vector<double> centre;             ///< geometric bin centre x_k [unit of x]
+  std::vector<std::size_t> count;         ///< events in the bin
+  std::vector<double> mean;               ///< <y|x>_k [unit of y]
+  std::vector<double> standard_deviation; ///< sample std. deviation of y (n-1) [unit of y]
+  std::vector<double> standard_error;     ///< standard_deviation / sqrt(n) [unit of y]
 };
 
 /// Pairs with a non-finite x or y are left out; x outside the bins is ignored.

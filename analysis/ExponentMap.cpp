@@ -59,17 +59,17 @@ ExponentMap exponentMap(const std::vector<double>& x, std::size_t points,
   map.untruncated_error.assign(points, nan);
   for (std::size_t i = 0; i < points; ++i) {
     const double a = map.x_min[i];
-    const auto begin = static_cast<std::size_t>(
-        std::lower_bound(sorted.begin(), sorted.end(), a) - sorted.begin());
+    const auto begin = static_cast<std::size_t>(std::lower_bound(sorted.begin(), sorted.end(), a) -
+                                                sorted.begin());
     for (std::size_t j = i + 1; j < points; ++j) {
       const double b = map.x_max[j];
-      const auto end = static_cast<std::size_t>(
-          std::upper_bound(sorted.begin(), sorted.end(), b) - sorted.begin());
+      const auto end = static_cast<std::size_t>(std::upper_bound(sorted.begin(), sorted.end(), b) -
+                                                sorted.begin());
       const std::size_t n = end > begin ? end - begin : 0;
       map.events(i, j) = static_cast<double>(n);
       try {
-        const PowerLawFit fit = fitTruncatedPowerLawFromSums(
-            n, prefix_log[end] - prefix_log[begin], a, b, minimum_events);
+        const PowerLawFit fit = fitTruncatedPowerLawFromSums(n, prefix_log[end] - prefix_log[begin],
+                                                             a, b, minimum_events);
         map.exponent(i, j) = fit.exponent;
         map.error(i, j) = fit.error;
       } catch (const Error&) {

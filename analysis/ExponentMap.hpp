@@ -12,11 +12,11 @@
 namespace gavel::analysis {
 
 struct ExponentMap {
-  std::vector<double> x_min;   ///< lower cut-offs [unit of x]
-  std::vector<double> x_max;   ///< upper cut-offs [unit of x]
-  Eigen::MatrixXd exponent;    ///< alpha_hat(x_min[i], x_max[j])
-  Eigen::MatrixXd error;       ///< sigma_alpha
-  Eigen::MatrixXd events;      ///< n in the window
+  std::vector<double> x_min;                ///< lower cut-offs [unit of x]
+  std::vector<double> x_max;                ///< upper cut-offs [unit of x]
+  Eigen::MatrixXd exponent;                 ///< alpha_hat(x_min[i], x_max[j])
+  Eigen::MatrixXd error;                    ///< sigma_alpha
+  Eigen::MatrixXd events;                   ///< n in the window
   std::vector<double> untruncated_exponent; ///< alpha_hat(x_min[i], inf)
   std::vector<double> untruncated_error;
 };

@@ -11,7 +11,8 @@ double FiniteSizeScaling::scale(double particles, double confining_stress) const
   if (!(particles > 0.0) || !(confining_stress > 0.0) || !std::isfinite(particles) ||
       !std::isfinite(confining_stress)) {
     throw Error("gavel::analysis::FiniteSizeScaling: N and sigma_x must be positive and finite, "
-                "got N = " + detail::formatNumber(particles) +
+                "got N = " +
+                detail::formatNumber(particles) +
                 ", sigma_x = " + detail::formatNumber(confining_stress) + " N/m");
   }
   return std::pow(particles, gamma_N) * std::pow(confining_stress, gamma_sigma);

@@ -25,10 +25,11 @@ std::vector<double> thresholdsForFractions(const std::vector<double>& energy,
   for (double fraction : fractions) {
     if (!(fraction > 0.0) || !(fraction <= 1.0)) {
       throw Error("gavel::analysis::thresholdsForFractions: fraction of events to keep must be "
-                  "in (0, 1], got " + detail::formatNumber(fraction));
+                  "in (0, 1], got " +
+                  detail::formatNumber(fraction));
     }
-    const auto keep = static_cast<std::size_t>(
-        std::ceil(fraction * static_cast<double>(sorted.size()) - 1e-9));
+    const auto keep =
+        static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(sorted.size()) - 1e-9));
     thresholds.push_back(sorted[std::max<std::size_t>(keep, 1) - 1]);
   }
   return thresholds;

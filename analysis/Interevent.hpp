@@ -15,15 +15,15 @@ namespace gavel::analysis {
 inline constexpr double exponential_first_quartile = 0.28768207245178090;
 
 struct IntereventSet {
-  double threshold = 0.0;          ///< K_th [unit of the energy]; events with K >= K_th kept
+  double threshold = 0.0; ///< K_th [unit of the energy]; events with K >= K_th kept
   double target_fraction = std::numeric_limits<double>::quiet_NaN(); ///< asked-for fraction
-  std::size_t events_total = 0;    ///< events offered (finite strain and energy)
-  std::size_t events_kept = 0;     ///< events with K >= K_th
-  double fraction_kept = 0.0;      ///< events_kept / events_total
-  std::vector<double> onset_strain;   ///< eps_y(t0) of the kept events, ascending [1]
-  std::vector<double> interval;       ///< Delta eps [1]
+  std::size_t events_total = 0;     ///< events offered (finite strain and energy)
+  std::size_t events_kept = 0;      ///< events with K >= K_th
+  double fraction_kept = 0.0;       ///< events_kept / events_total
+  std::vector<double> onset_strain; ///< eps_y(t0) of the kept events, ascending [1]
+  std::vector<double> interval;     ///< Delta eps [1]
   double mean_interval = std::numeric_limits<double>::quiet_NaN(); ///< <Delta eps> [1]
-  std::vector<double> rescaled;       ///< x = Delta eps/<Delta eps> [1]
+  std::vector<double> rescaled; ///< x = Delta eps/<Delta eps> [1]
   double first_quartile_fraction = std::numeric_limits<double>::quiet_NaN(); ///< f
   double first_quartile_ratio = std::numeric_limits<double>::quiet_NaN();    ///< f/(1/4)
 };

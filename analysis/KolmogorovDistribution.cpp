@@ -19,7 +19,8 @@ double logNFactorialOverNPowerN(std::size_t n) {
 }
 } // namespace
 
-KolmogorovDistribution::KolmogorovDistribution(std::size_t sample_size) : _n(sample_size) {
+KolmogorovDistribution::KolmogorovDistribution(std::size_t sample_size)
+    : _n(sample_size) {
   if (sample_size == 0) {
     throw Error("gavel::analysis::KolmogorovDistribution: the sample size must be positive");
   }
@@ -100,8 +101,9 @@ double KolmogorovDistribution::pelzGoodCdf(double d) const {
     k1 += weight * (pi2 / 4.0 * m2 - z2);
     k2 += weight * ((6.0 * z6 + 2.0 * z4) + (2.0 * z4 - 5.0 * z2) * pi2 / 4.0 * m2 +
                     pi4 * (1.0 - 2.0 * z2) / 16.0 * m4);
-    k3 += weight * ((-30.0 * z6 - 90.0 * z8) + pi2 * (135.0 * z4 - 96.0 * z6) / 4.0 * m2 +
-                    pi4 * (212.0 * z4 - 60.0 * z2) / 16.0 * m4 + pi6 * (5.0 - 30.0 * z2) / 64.0 * m6);
+    k3 +=
+        weight * ((-30.0 * z6 - 90.0 * z8) + pi2 * (135.0 * z4 - 96.0 * z6) / 4.0 * m2 +
+                  pi4 * (212.0 * z4 - 60.0 * z2) / 16.0 * m4 + pi6 * (5.0 - 30.0 * z2) / 64.0 * m6);
   }
   const double root_two_pi = std::sqrt(2.0 * pi);
   k0 *= root_two_pi / z;

@@ -77,8 +77,7 @@ LeastSquaresExponent fitConditionalExponent(const ConditionalAverage& average, d
   const double residual_variance = weighted ? 1.0 : chi_squared / dof;
   fit.error = std::sqrt(residual_variance / s_xx);
   fit.intercept_error = std::sqrt(residual_variance * (1.0 / sum_w + mean_x * mean_x / s_xx));
-  fit.reduced_chi_squared = weighted ? chi_squared / dof
-                                     : std::numeric_limits<double>::quiet_NaN();
+  fit.reduced_chi_squared = weighted ? chi_squared / dof : std::numeric_limits<double>::quiet_NaN();
   fit.points = log_x.size();
   fit.events = events;
   fit.weighted = weighted;

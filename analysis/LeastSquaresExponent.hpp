@@ -16,16 +16,16 @@
 namespace gavel::analysis {
 
 struct LeastSquaresExponent {
-  double exponent = std::numeric_limits<double>::quiet_NaN();        ///< gamma [1]
-  double error = std::numeric_limits<double>::quiet_NaN();           ///< sigma_gamma [1]
-  double intercept = std::numeric_limits<double>::quiet_NaN();       ///< c = log10 prefactor
-  double intercept_error = std::numeric_limits<double>::quiet_NaN(); ///< sigma_c
+  double exponent = std::numeric_limits<double>::quiet_NaN();            ///< gamma [1]
+  double error = std::numeric_limits<double>::quiet_NaN();               ///< sigma_gamma [1]
+  double intercept = std::numeric_limits<double>::quiet_NaN();           ///< c = log10 prefactor
+  double intercept_error = std::numeric_limits<double>::quiet_NaN();     ///< sigma_c
   double reduced_chi_squared = std::numeric_limits<double>::quiet_NaN(); ///< weighted only
-  std::size_t points = 0;   ///< bins used
-  std::size_t events = 0;   ///< events in those bins
+  std::size_t points = 0;                                                ///< bins used
+  std::size_t events = 0;                                                ///< events in those bins
   bool weighted = false;
-  double x_lower = 0.0;     ///< [unit of x]
-  double x_upper = 0.0;     ///< [unit of x]
+  double x_lower = 0.0; ///< [unit of x]
+  double x_upper = 0.0; ///< [unit of x]
 
   /// The fitted power law 10^c x^gamma [unit of y].
   double evaluate(double x) const;

@@ -48,8 +48,8 @@ LeastSquaresFit levenbergMarquardt(const LeastSquaresModel& model, const Eigen::
       model(trial, trial_values, trial_jacobian);
       const Eigen::VectorXd trial_residual = trial_values - data;
       const double trial_rss = trial_residual.squaredNorm();
-      const double step_size = step.cwiseAbs().cwiseQuotient(
-                                       parameters.cwiseAbs().cwiseMax(1e-300)).maxCoeff();
+      const double step_size =
+          step.cwiseAbs().cwiseQuotient(parameters.cwiseAbs().cwiseMax(1e-300)).maxCoeff();
       if (std::isfinite(trial_rss) && trial_rss <= rss && trial_jacobian.allFinite()) {
         const double improvement = rss - trial_rss;
         parameters = trial;
@@ -72,8 +72,8 @@ LeastSquaresFit levenbergMarquardt(const LeastSquaresModel& model, const Eigen::
     if (!accepted && !converged) break;
   }
   if (!converged) {
-    throw Error(what + ": Levenberg-Marquardt did not converge in " +
-                std::to_string(iteration) + " iterations (RSS " + std::to_string(rss) + ")");
+    throw Error(what + ": Levenberg-Marquardt did not converge in " + std::to_string(iteration) +
+                " iterations (RSS " + std::to_string(rss) + ")");
   }
   LeastSquaresFit fit;
   fit.parameters = parameters;

@@ -14,17 +14,16 @@ namespace gavel::analysis {
 
 struct LeastSquaresFit {
   Eigen::VectorXd parameters;
-  Eigen::VectorXd errors;      ///< sqrt(diag(cov))
-  Eigen::MatrixXd covariance;  ///< s^2 (J^T J)^-1
+  Eigen::VectorXd errors;     ///< sqrt(diag(cov))
+  Eigen::MatrixXd covariance; ///< s^2 (J^T J)^-1
   double residual_sum_of_squares = 0.0;
   std::size_t points = 0;
   std::size_t iterations = 0;
 };
 
 /// Fills model values f(x_i; p) (size m) and the Jacobian df_i/dp_j (m x p) for parameters p.
-using LeastSquaresModel =
-    std::function<void(const Eigen::VectorXd& parameters, Eigen::VectorXd& model,
-                       Eigen::MatrixXd& jacobian)>;
+using LeastSquaresModel = std::function<void(const Eigen::VectorXd& parameters,
+                                             Eigen::VectorXd& model, Eigen::MatrixXd& jacobian)>;
 
 /// Throws gavel::Error naming `what` when m <= p, the start is not finite, the iteration does not
 /// converge in max_iterations, or J^T J is singular at the minimum.

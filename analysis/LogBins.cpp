@@ -9,13 +9,15 @@
 namespace gavel::analysis {
 
 LogBins::LogBins(double anchor, double bins_per_decade, long first_index, std::size_t count)
-    : _anchor(anchor), _bins_per_decade(bins_per_decade), _first_index(first_index),
-      _count(count) {
+    : _anchor(anchor)
+    , _bins_per_decade(bins_per_decade)
+    , _first_index(first_index)
+    , _count(count) {
   if (!(anchor > 0.0) || !std::isfinite(anchor) || !(bins_per_decade > 0.0) ||
       !std::isfinite(bins_per_decade)) {
     throw Error("gavel::analysis::LogBins: anchor and bins per decade must be positive and "
-                "finite, got " + detail::formatNumber(anchor) + " and " +
-                detail::formatNumber(bins_per_decade));
+                "finite, got " +
+                detail::formatNumber(anchor) + " and " + detail::formatNumber(bins_per_decade));
   }
 }
 
@@ -31,8 +33,7 @@ long LogBins::gridIndex(double x) const {
   return k;
 }
 
-LogBins LogBins::covering(double lowest, double highest, double bins_per_decade,
-                          double anchor) {
+LogBins LogBins::covering(double lowest, double highest, double bins_per_decade, double anchor) {
   if (!(lowest > 0.0) || !(highest >= lowest) || !std::isfinite(highest)) {
     throw Error("gavel::analysis::LogBins: range [" + detail::formatNumber(lowest) + ", " +
                 detail::formatNumber(highest) + "] must be positive and finite");
@@ -69,8 +70,9 @@ double LogBins::upperEdge(std::size_t bin) const {
 }
 
 double LogBins::centre(std::size_t bin) const {
-  return _anchor * std::pow(10.0, (static_cast<double>(_first_index + static_cast<long>(bin)) +
-                                   0.5) / _bins_per_decade);
+  return _anchor *
+         std::pow(10.0, (static_cast<double>(_first_index + static_cast<long>(bin)) + 0.5) /
+                            _bins_per_decade);
 }
 
 std::size_t LogBins::find(double x) const {

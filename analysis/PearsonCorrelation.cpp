@@ -20,7 +20,8 @@ PearsonCorrelation pearsonCorrelation(const std::vector<double>& x, const std::v
     throw Error(what + ": " + std::to_string(x.size()) + " pairs; at least 3 are needed");
   }
   if (detail::countNonFinite(x) + detail::countNonFinite(y) > 0) {
-    throw Error(what + ": " + std::to_string(detail::countNonFinite(x) + detail::countNonFinite(y)) +
+    throw Error(what + ": " +
+                std::to_string(detail::countNonFinite(x) + detail::countNonFinite(y)) +
                 " values are not finite");
   }
   if (detail::isConstant(x) || detail::isConstant(y)) {

@@ -15,9 +15,9 @@ struct PearsonCorrelation {
   std::size_t n = 0;
   double r = std::numeric_limits<double>::quiet_NaN();
   double t_statistic = std::numeric_limits<double>::quiet_NaN();
-  double p_value = std::numeric_limits<double>::quiet_NaN();  ///< two-sided
+  double p_value = std::numeric_limits<double>::quiet_NaN(); ///< two-sided
   double confidence = 0.95;
-  double lower = std::numeric_limits<double>::quiet_NaN();    ///< Fisher interval (n > 3)
+  double lower = std::numeric_limits<double>::quiet_NaN(); ///< Fisher interval (n > 3)
   double upper = std::numeric_limits<double>::quiet_NaN();
 };
 

@@ -11,9 +11,12 @@ using detail::formatNumber;
 
 std::string toString(PowerLawMethod method) {
   switch (method) {
-  case PowerLawMethod::Truncated: return "truncated";
-  case PowerLawMethod::Untruncated: return "untruncated";
-  case PowerLawMethod::UntruncatedUnbiased: return "untruncated_unbiased";
+  case PowerLawMethod::Truncated:
+    return "truncated";
+  case PowerLawMethod::Untruncated:
+    return "untruncated";
+  case PowerLawMethod::UntruncatedUnbiased:
+    return "untruncated_unbiased";
   }
   return "unknown";
 }
@@ -37,7 +40,8 @@ double truncatedExponentialVarianceFraction(double s) {
 double solveTruncatedExponentialRate(double t) {
   if (!(t > 0.0) || !(t < 1.0)) {
     throw Error("gavel::analysis::solveTruncatedExponentialRate: mean(u)/U must be in (0, 1), "
-                "got " + formatNumber(t));
+                "got " +
+                formatNumber(t));
   }
   // g(-s) = 1 - g(s): solve on s >= 0 for t <= 1/2 and mirror.
   if (t > 0.5) return -solveTruncatedExponentialRate(1.0 - t);
@@ -48,8 +52,10 @@ double solveTruncatedExponentialRate(double t) {
   double s = std::min(upper, 12.0 * (0.5 - t)); // near s = 0, g ~ 1/2 - s/12
   for (int iteration = 0; iteration < 200; ++iteration) {
     const double residual = truncatedExponentialMeanFraction(s) - t; // decreasing in s
-    if (residual > 0.0) lower = s;
-    else upper = s;
+    if (residual > 0.0)
+      lower = s;
+    else
+      upper = s;
     const double slope = -truncatedExponentialVarianceFraction(s); // g'(s) = -v(s)
     double next = s - residual / slope;
     if (!(next > lower && next < upper)) next = 0.5 * (lower + upper); // safeguarded Newton
@@ -110,15 +116,15 @@ PowerLawFit fitTruncatedPowerLawFromSums(std::size_t n, double sum_log_x, double
   const std::size_t needed = std::max<std::size_t>(minimum_events, 2);
   if (n < needed) {
     throw Error("gavel::analysis::fitTruncatedPowerLaw: window " + window + " holds " +
-                std::to_string(n) + " events; at least " + std::to_string(needed) +
-                " are needed");
+                std::to_string(n) + " events; at least " + std::to_string(needed) + " are needed");
   }
-  const double range = std::log(x_max / x_min);                                  // U
-  const double mean_u = sum_log_x / static_cast<double>(n) - std::log(x_min);    // mean ln(x/a)
+  const double range = std::log(x_max / x_min);                               // U
+  const double mean_u = sum_log_x / static_cast<double>(n) - std::log(x_min); // mean ln(x/a)
   const double t = mean_u / range;
   if (!(t > 1e-12) || !(t < 1.0 - 1e-12)) {
     throw Error("gavel::analysis::fitTruncatedPowerLaw: all " + std::to_string(n) +
-                " events of window " + window + " sit on one edge; the likelihood has no "
+                " events of window " + window +
+                " sit on one edge; the likelihood has no "
                 "finite maximum");
   }
   const double s = detail::solveTruncatedExponentialRate(t);
@@ -152,7 +158,8 @@ PowerLawFit fitUntruncatedPowerLaw(const std::vector<double>& x, double x_min, b
                                    std::size_t minimum_events) {
   if (!(x_min > 0.0) || !std::isfinite(x_min)) {
     throw Error("gavel::analysis::fitUntruncatedPowerLaw: x_min must be positive and finite, "
-                "got " + formatNumber(x_min));
+                "got " +
+                formatNumber(x_min));
   }
   std::size_t n = 0;
   double sum_log_ratio = 0.0; // S = sum ln(x_i/x_min)
@@ -183,8 +190,8 @@ PowerLawFit fitUntruncatedPowerLaw(const std::vector<double>& x, double x_min, b
   fit.x_min = x_min;
   const double beta = fit.exponent - 1.0;
   // ln L = n ln(beta) + n beta ln(x_min) - alpha sum ln x_i.
-  fit.log_likelihood = count * std::log(beta) + count * beta * std::log(x_min) -
-                       fit.exponent * sum_log_x;
+  fit.log_likelihood =
+      count * std::log(beta) + count * beta * std::log(x_min) - fit.exponent * sum_log_x;
   return fit;
 }
 

@@ -28,8 +28,8 @@ struct PowerLawFit {
   PowerLawMethod method = PowerLawMethod::Truncated;
   double exponent = std::numeric_limits<double>::quiet_NaN(); ///< alpha_hat [1]
   double error = std::numeric_limits<double>::quiet_NaN();    ///< sigma_alpha [1]
-  std::size_t events = 0;            ///< n, events with x_min <= x <= x_max
-  double x_min = 0.0;                ///< a [unit of x]
+  std::size_t events = 0;                                 ///< n, events with x_min <= x <= x_max
+  double x_min = 0.0;                                     ///< a [unit of x]
   double x_max = std::numeric_limits<double>::infinity(); ///< b [unit of x] (inf: untruncated)
   double log_likelihood = std::numeric_limits<double>::quiet_NaN(); ///< ln L(alpha_hat)
 };

@@ -74,8 +74,8 @@ void writeExponent(JsonWriter& json, const ExponentResult& result) {
       .field("gamma_sigma", result.scaling.gamma_sigma)
       .endObject()
       .field("scale", result.scale)
-      .field("window_log10", std::vector<double>{result.window.log10_lower,
-                                                 result.window.log10_upper})
+      .field("window_log10",
+             std::vector<double>{result.window.log10_lower, result.window.log10_upper})
       .field("window", std::vector<double>{result.truncated.x_min * result.scale,
                                            result.truncated.x_max * result.scale})
       .field("high_pressure_window", result.high_pressure)
@@ -84,8 +84,10 @@ void writeExponent(JsonWriter& json, const ExponentResult& result) {
       .field("error", result.truncated.error)
       .field("log_likelihood", result.truncated.log_likelihood);
   json.key("untruncated");
-  if (result.untruncated) writePowerLaw(json, *result.untruncated);
-  else json.null();
+  if (result.untruncated)
+    writePowerLaw(json, *result.untruncated);
+  else
+    json.null();
   json.endObject();
 }
 
@@ -107,8 +109,10 @@ template <class T, class Writer>
 void writeOptional(JsonWriter& json, const std::string& name, const std::optional<T>& value,
                    Writer&& writer) {
   json.key(name);
-  if (value) writer(json, *value);
-  else json.null();
+  if (value)
+    writer(json, *value);
+  else
+    json.null();
 }
 
 void writePearson(JsonWriter& json, const PearsonCorrelation& pearson) {
@@ -315,8 +319,10 @@ void writeRun(JsonWriter& json, const RunReport& run, const AnalysisOptions& opt
       .field("ks_statistic", bi ? bi->ks.statistic : NAN)
       .field("p_value", bi ? bi->p_value : NAN);
   json.key("bi_sign");
-  if (bi) json.value(std::string(1, bi->sign));
-  else json.null();
+  if (bi)
+    json.value(std::string(1, bi->sign));
+  else
+    json.null();
   writeOptional(json, "energy_exponent", run.kappa, writeExponent);
   writeOptional(json, "kinetic_exponent", run.epsilon, writeExponent);
   writeOptional(json, "gamma_fit", run.gamma, writeLeastSquares);
@@ -513,7 +519,8 @@ void writeJson(std::ostream& out, const AnalysisReport& report) {
     // The Weibull renewal curves of Fig. 9 (statistics.md 4), in both forms, for the figures.
     std::vector<double> x;
     for (int i = 1; i <= 400; ++i) x.push_back(std::pow(10.0, -3.0 + 4.0 * i / 400.0));
-    json.key("curves").beginObject().field("x", x).field("theta", std::vector<double>{0.0, 0.5, 1.0});
+    json.key("curves").beginObject().field("x", x).field("theta",
+                                                         std::vector<double>{0.0, 0.5, 1.0});
     for (const WeibullForm form : {WeibullForm::Paper, WeibullForm::UnitMean}) {
       json.key("weibull_" + toString(form)).beginArray();
       for (const double theta : {0.0, 0.5, 1.0}) {
@@ -547,29 +554,30 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
   const AnalysisOptions& options = report.options;
   out << "# gavel analysis\n\n";
   out << "Windows (log10 of the rescaled sizes): Delta U~ " << options.energy_window.log10_lower
-      << " to " << options.energy_window.log10_upper << " (sigma_x >= "
-      << number(options.high_pressure_from, "%.3g") << " N/m: "
-      << options.energy_window_high_pressure.log10_lower << " to "
+      << " to " << options.energy_window.log10_upper
+      << " (sigma_x >= " << number(options.high_pressure_from, "%.3g")
+      << " N/m: " << options.energy_window_high_pressure.log10_lower << " to "
       << options.energy_window_high_pressure.log10_upper << "), K~ "
-      << options.kinetic_window.log10_lower << " to " << options.kinetic_window.log10_upper
-      << " (" << options.kinetic_window_high_pressure.log10_lower << " to "
+      << options.kinetic_window.log10_lower << " to " << options.kinetic_window.log10_upper << " ("
+      << options.kinetic_window_high_pressure.log10_lower << " to "
       << options.kinetic_window_high_pressure.log10_upper << "). Rescaling Delta U~ = Delta U / "
-      << "(N^" << options.energy_scaling.gamma_N << " sigma_x^" << options.energy_scaling.gamma_sigma
-      << "), K~ = K / (N^" << options.kinetic_scaling.gamma_N << " sigma_x^"
-      << options.kinetic_scaling.gamma_sigma << "). Errors in brackets: one standard deviation "
+      << "(N^" << options.energy_scaling.gamma_N << " sigma_x^"
+      << options.energy_scaling.gamma_sigma << "), K~ = K / (N^" << options.kinetic_scaling.gamma_N
+      << " sigma_x^" << options.kinetic_scaling.gamma_sigma
+      << "). Errors in brackets: one standard deviation "
       << "(curvature of the likelihood for kappa and epsilon, OLS for gamma).\n\n";
 
   out << "## Exponents (Table II)\n\n";
-  out << "| run | N | sigma_x (N/m) | events | in windows (Delta U, K) | kappa | epsilon | gamma (LS) "
+  out << "| run | N | sigma_x (N/m) | events | in windows (Delta U, K) | kappa | epsilon | gamma "
+         "(LS) "
          "| (1-kappa)/(1-epsilon) | z | <T|Delta U~> exponent |\n";
   out << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RunReport& run : report.runs) {
     const auto& gamma = run.mainGamma(options);
     out << "| " << run.name << " | " << (run.particles ? number(*run.particles, "%.0f") : "—")
         << " | " << (run.confining_stress ? number(*run.confining_stress, "%.3g") : "—") << " | "
-        << run.events << " | "
-        << (run.kappa ? std::to_string(run.kappa->truncated.events) : "—") << ", "
-        << (run.epsilon ? std::to_string(run.epsilon->truncated.events) : "—") << " | "
+        << run.events << " | " << (run.kappa ? std::to_string(run.kappa->truncated.events) : "—")
+        << ", " << (run.epsilon ? std::to_string(run.epsilon->truncated.events) : "—") << " | "
         << (run.kappa ? formatWithError(run.kappa->truncated.exponent, run.kappa->truncated.error)
                       : "—")
         << " | "
@@ -580,8 +588,7 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
         << (run.scaling_relation ? formatWithError(run.scaling_relation->gamma_predicted.value,
                                                    run.scaling_relation->gamma_predicted.error)
                                  : "—")
-        << " | " << (run.scaling_relation ? number(run.scaling_relation->z, "%+.2f") : "—")
-        << " | "
+        << " | " << (run.scaling_relation ? number(run.scaling_relation->z, "%+.2f") : "—") << " | "
         << (run.duration_exponent
                 ? formatWithError(run.duration_exponent->exponent, run.duration_exponent->error)
                 : "—")
@@ -591,7 +598,8 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
          "estimator above the lower window edge, for comparison: ";
   bool first = true;
   for (const RunReport& run : report.runs) {
-    if (!run.kappa || !run.epsilon || !run.kappa->untruncated || !run.epsilon->untruncated) continue;
+    if (!run.kappa || !run.epsilon || !run.kappa->untruncated || !run.epsilon->untruncated)
+      continue;
     out << (first ? "" : "; ") << run.name << " kappa "
         << formatWithError(run.kappa->untruncated->exponent, run.kappa->untruncated->error)
         << ", epsilon "
@@ -678,7 +686,8 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
       << options.macro_window << " (windows with at least " << options.minimum_events
       << " events; r [" << number(100.0 * options.pearson_confidence, "%.0f")
       << " % Fisher interval], two-sided p):\n\n";
-  out << "| run | windows | rho(E_y, r) | rho(E_y, <Delta sigma_y^r>) | rho(E_y, <Delta sigma_y>) |\n";
+  out << "| run | windows | rho(E_y, r) | rho(E_y, <Delta sigma_y^r>) | rho(E_y, <Delta sigma_y>) "
+         "|\n";
   out << "|---|---|---|---|---|\n";
   const auto correlationRow = [&out](const std::string& name, std::size_t windows,
                                      const std::vector<NamedCorrelation>& correlations) {
@@ -713,8 +722,9 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
                   ? formatWithError(tp.previous_exponent->exponent, tp.previous_exponent->error)
                   : "—")
           << " | " << pearsonCell(tp.next_log) << " | "
-          << (tp.next_exponent ? formatWithError(tp.next_exponent->exponent, tp.next_exponent->error)
-                               : "—")
+          << (tp.next_exponent
+                  ? formatWithError(tp.next_exponent->exponent, tp.next_exponent->error)
+                  : "—")
           << " |\n";
     } else {
       out << "— | — | — | — |\n";
@@ -742,8 +752,9 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
 
   out << "\n## Runs\n\n";
   for (const RunReport& run : report.runs) {
-    out << "- " << run.name << " (" << run.file << ")" << (run.preset.empty() ? "" : ", preset " + run.preset)
-        << ": " << run.catalog_rows << " catalog rows, " << run.events << " analysed";
+    out << "- " << run.name << " (" << run.file << ")"
+        << (run.preset.empty() ? "" : ", preset " + run.preset) << ": " << run.catalog_rows
+        << " catalog rows, " << run.events << " analysed";
     if (run.excluded_artefacts + run.excluded_strain_range > 0) {
       out << " (" << run.excluded_artefacts << " restart artefacts and "
           << run.excluded_strain_range << " outside the strain range left out)";
@@ -757,7 +768,8 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
   }
 
   bool any_problem = !report.pooled.errors.empty();
-  for (const RunReport& run : report.runs) any_problem |= !run.errors.empty() || !run.warnings.empty();
+  for (const RunReport& run : report.runs)
+    any_problem |= !run.errors.empty() || !run.warnings.empty();
   if (any_problem) {
     out << "\n## Problems\n\n";
     for (const RunReport& run : report.runs) {
@@ -777,7 +789,9 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
 
 void writeCsv(std::ostream& out, const AnalysisReport& report) {
   const AnalysisOptions& options = report.options;
-  const auto cell = [](double value) { return std::isfinite(value) ? JsonWriter::number(value) : std::string(); };
+  const auto cell = [](double value) {
+    return std::isfinite(value) ? JsonWriter::number(value) : std::string();
+  };
   const auto quoted = [](const std::string& text) {
     std::string escaped = "\"";
     for (char c : text) escaped += c == '"' ? std::string("\"\"") : std::string(1, c);
@@ -834,16 +848,21 @@ void writeCsv(std::ostream& out, const AnalysisReport& report) {
         << cell(run.smft ? run.smft->critical_stress : NAN) << ','
         << cell(run.smft ? run.smft->critical_stress_error : NAN) << ','
         << cell(run.smft ? run.smft->strain_scale : NAN) << ','
-        << cell(run.smft ? run.smft->strain_scale_error : NAN) << ',' << run.errors.size()
-        << '\n';
+        << cell(run.smft ? run.smft->strain_scale_error : NAN) << ',' << run.errors.size() << '\n';
   }
 }
 
 void writeReport(std::ostream& out, const AnalysisReport& report, ReportFormat format) {
   switch (format) {
-  case ReportFormat::Markdown: writeMarkdown(out, report); break;
-  case ReportFormat::Json: writeJson(out, report); break;
-  case ReportFormat::Csv: writeCsv(out, report); break;
+  case ReportFormat::Markdown:
+    writeMarkdown(out, report);
+    break;
+  case ReportFormat::Json:
+    writeJson(out, report);
+    break;
+  case ReportFormat::Csv:
+    writeCsv(out, report);
+    break;
   }
 }
 

@@ -20,12 +20,14 @@ StoreTarget parseStoreTarget(const std::string& name) {
 
 std::string storePath(const std::string& run_file, StoreTarget target) {
   switch (target) {
-  case StoreTarget::RunFile: return run_file;
+  case StoreTarget::RunFile:
+    return run_file;
   case StoreTarget::Sidecar: {
     std::filesystem::path path(run_file);
     return (path.parent_path() / (path.stem().string() + ".analysis.h5")).string();
   }
-  case StoreTarget::None: return "";
+  case StoreTarget::None:
+    return "";
   }
   return "";
 }
@@ -34,9 +36,10 @@ void storeResults(const RunReport& run, const AnalysisOptions& options, StoreTar
   if (target == StoreTarget::None) return;
   const std::string path = storePath(run.file, target);
   try {
-    hdf5::File file = target == StoreTarget::RunFile ? hdf5::File::open(path, hdf5::Access::ReadWrite)
-                      : std::filesystem::exists(path) ? hdf5::File::open(path, hdf5::Access::ReadWrite)
-                                                      : hdf5::File::create(path);
+    hdf5::File file =
+        target == StoreTarget::RunFile  ? hdf5::File::open(path, hdf5::Access::ReadWrite)
+        : std::filesystem::exists(path) ? hdf5::File::open(path, hdf5::Access::ReadWrite)
+                                        : hdf5::File::create(path);
     if (target == StoreTarget::Sidecar) {
       file.writeAttribute("format", "gavel-analysis");
       file.writeAttribute("run_file", run.file);

@@ -43,9 +43,8 @@ public:
   /// Columns that may be read (format.md /catalog).
   static const std::vector<std::string>& names() {
     static const std::vector<std::string> list = {
-        "strain_y0",   "stress_y_minus", "stress_y_plus", "stress_x0",
-        "energy_drop", "kinetic_peak",   "duration",      "stress_drop",
-        "dissipation", "energy_drop_squared"};
+        "strain_y0",    "stress_y_minus", "stress_y_plus", "stress_x0",   "energy_drop",
+        "kinetic_peak", "duration",       "stress_drop",   "dissipation", "energy_drop_squared"};
     return list;
   }
 
@@ -96,7 +95,8 @@ double median(std::vector<double> values) {
   std::nth_element(values.begin(), values.begin() + static_cast<long>(middle), values.end());
   const double upper = values[middle];
   if (values.size() % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + static_cast<long>(middle)));
+  return 0.5 *
+         (upper + *std::max_element(values.begin(), values.begin() + static_cast<long>(middle)));
 }
 
 std::string describeWindow(const LogWindow& window) {
@@ -172,9 +172,8 @@ void loadCatalog(const RunFile& run, const AnalysisOptions& options, RunReport& 
   if (run.longestColumn("catalog") != report.catalog_rows) {
     report.warnings.push_back("/catalog has columns of unequal length (" +
                               std::to_string(report.catalog_rows) + " to " +
-                              std::to_string(run.longestColumn("catalog")) +
-                              " rows): the first " + std::to_string(report.catalog_rows) +
-                              " rows are read");
+                              std::to_string(run.longestColumn("catalog")) + " rows): the first " +
+                              std::to_string(report.catalog_rows) + " rows are read");
   }
   std::map<std::string, std::vector<double>> raw;
   for (const std::string& name : Catalog::names()) {
@@ -227,9 +226,8 @@ void loadCatalog(const RunFile& run, const AnalysisOptions& options, RunReport& 
     if (!ordered) {
       std::vector<std::size_t> order(strain.size());
       std::iota(order.begin(), order.end(), 0);
-      std::stable_sort(order.begin(), order.end(), [&strain](std::size_t a, std::size_t b) {
-        return strain[a] < strain[b];
-      });
+      std::stable_sort(order.begin(), order.end(),
+                       [&strain](std::size_t a, std::size_t b) { return strain[a] < strain[b]; });
       for (auto& [name, values] : catalog.columns()) {
         std::vector<double> sorted(values.size());
         for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = values[order[i]];
@@ -307,8 +305,10 @@ std::pair<double, double> sampleScales(const RunReport& report) {
 }
 
 void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunReport& report) {
-  const bool high = report.confining_stress && *report.confining_stress >= options.high_pressure_from;
-  const LogWindow energy_window = high ? options.energy_window_high_pressure : options.energy_window;
+  const bool high =
+      report.confining_stress && *report.confining_stress >= options.high_pressure_from;
+  const LogWindow energy_window =
+      high ? options.energy_window_high_pressure : options.energy_window;
   const LogWindow kinetic_window =
       high ? options.kinetic_window_high_pressure : options.kinetic_window;
   attempt(report, "kappa", [&] {
@@ -408,8 +408,7 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
   });
 }
 
-void analyzeInterevents(const Catalog& catalog, const AnalysisOptions& options,
-                        RunReport& report) {
+void analyzeInterevents(const Catalog& catalog, const AnalysisOptions& options, RunReport& report) {
   std::vector<double> strain, energy;
   try {
     finitePairs(catalog["strain_y0"], catalog["kinetic_peak"], strain, energy);
@@ -435,9 +434,9 @@ void analyzeInterevents(const Catalog& catalog, const AnalysisOptions& options,
   for (std::size_t t = 0; t < thresholds.size(); ++t) {
     IntereventResult result;
     result.target_fraction = fractions[t];
-    const std::string label =
-        std::isnan(fractions[t]) ? "K >= " + formatNumber(thresholds[t]) + " J"
-                                 : formatNumber(100.0 * fractions[t]) + " %";
+    const std::string label = std::isnan(fractions[t])
+                                  ? "K >= " + formatNumber(thresholds[t]) + " J"
+                                  : formatNumber(100.0 * fractions[t]) + " %";
     attempt(report, "interevent[" + label + "]", [&] {
       result.set = intereventSet(strain, energy, thresholds[t], options.minimum_events);
       result.set->target_fraction = fractions[t];
@@ -466,14 +465,13 @@ void analyzeCorrelations(const Catalog& catalog, const AnalysisOptions& options,
     });
     if (!result.acf.empty()) {
       attempt(report, "acf_fit_literal[" + series + "]", [&] {
-        result.literal = fitStretchedExponential(result.acf, options.acf_lag_min,
-                                                 options.acf_lag_max,
-                                                 StretchedExponentialForm::Literal);
+        result.literal =
+            fitStretchedExponential(result.acf, options.acf_lag_min, options.acf_lag_max,
+                                    StretchedExponentialForm::Literal);
       });
       attempt(report, "acf_fit_scaled[" + series + "]", [&] {
-        result.scaled = fitStretchedExponential(result.acf, options.acf_lag_min,
-                                                options.acf_lag_max,
-                                                StretchedExponentialForm::Scaled);
+        result.scaled = fitStretchedExponential(
+            result.acf, options.acf_lag_min, options.acf_lag_max, StretchedExponentialForm::Scaled);
       });
     }
     report.autocorrelations.push_back(std::move(result));
@@ -547,7 +545,8 @@ void analyzeCorrelations(const Catalog& catalog, const AnalysisOptions& options,
       log_next[i] = std::log10(next[i]);
     }
     attempt(report, "time_predictability[previous]", [&] {
-      result.previous_log = pearsonCorrelation(log_previous, log_interval, options.pearson_confidence);
+      result.previous_log =
+          pearsonCorrelation(log_previous, log_interval, options.pearson_confidence);
       const LogBins bins = LogBins::coveringValues(previous, options.bins_per_decade);
       result.previous_exponent = fitConditionalExponent(
           conditionalAverage(previous, interval, bins), 0.0, INFINITY, false, 3, 5);
@@ -568,17 +567,15 @@ void analyzeSmft(const RunFile& run, const Catalog& catalog, const AnalysisOptio
     std::vector<double> strain, stress;
     const bool deviatoric = options.smft_stress == SmftStress::Deviatoric;
     if (run.hasColumn("timeseries", "strain_y") && run.hasColumn("timeseries", "stress_y") &&
-        run.rows("timeseries") >= 10 &&
-        (!deviatoric || run.hasColumn("timeseries", "stress_x"))) {
+        run.rows("timeseries") >= 10 && (!deviatoric || run.hasColumn("timeseries", "stress_x"))) {
       const std::vector<double> eps = run.column("timeseries", "strain_y");
       const std::vector<double> sigma_y = run.column("timeseries", "stress_y");
       const std::vector<double> sigma_x =
           deviatoric ? run.column("timeseries", "stress_x") : std::vector<double>(eps.size(), 0.0);
       std::vector<double> driving;
       if (run.hasColumn("timeseries", "driving")) driving = run.column("timeseries", "driving");
-      const bool use_driving =
-          !driving.empty() && std::any_of(driving.begin(), driving.end(),
-                                          [](double v) { return v == 1.0; });
+      const bool use_driving = !driving.empty() && std::any_of(driving.begin(), driving.end(),
+                                                               [](double v) { return v == 1.0; });
       for (std::size_t i = 0; i < eps.size(); ++i) {
         if (use_driving && driving[i] != 1.0) continue;
         if ((options.strain_min && eps[i] < *options.strain_min) ||
@@ -588,7 +585,8 @@ void analyzeSmft(const RunFile& run, const Catalog& catalog, const AnalysisOptio
         strain.push_back(eps[i]);
         stress.push_back(sigma_y[i] - sigma_x[i]);
       }
-      report.smft_source = std::string("/timeseries") + (use_driving ? " rows with driving = 1" : "");
+      report.smft_source =
+          std::string("/timeseries") + (use_driving ? " rows with driving = 1" : "");
     } else {
       const std::vector<double>& eps = catalog["strain_y0"];
       const std::vector<double>& sigma_y = catalog["stress_y_minus"];
@@ -673,9 +671,9 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
   }
   if (have_scales && catalog.has("kinetic_peak")) {
     attempt(report, "details[kinetic_map]", [&] {
-      details.kinetic_map = exponentMap(
-          options.kinetic_scaling.rescale(catalog["kinetic_peak"], particles, stress),
-          options.map_points, options.minimum_events);
+      details.kinetic_map =
+          exponentMap(options.kinetic_scaling.rescale(catalog["kinetic_peak"], particles, stress),
+                      options.map_points, options.minimum_events);
     });
   }
   if (report.confining_stress && catalog.has("stress_drop")) {
@@ -686,8 +684,8 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
       addConditional("energy_given_stress_drop", "1", "J", normalised, catalog["energy_drop"], 1.0);
     }
     if (catalog.has("dissipation")) {
-      addConditional("dissipation_given_stress_drop", "1", "J", normalised,
-                     catalog["dissipation"], 1.0);
+      addConditional("dissipation_given_stress_drop", "1", "J", normalised, catalog["dissipation"],
+                     1.0);
     }
   }
   if (catalog.has("kinetic_peak") && catalog.has("energy_drop_squared")) {
@@ -713,7 +711,8 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
     curve.threshold = result.set->threshold;
     attempt(report, "details[interevent]", [&] {
       curve.log_density = logBinnedDensity(result.set->rescaled, 0.5 * m);
-      curve.linear_density = linearBinnedDensity(result.set->rescaled, options.interevent_bin_width);
+      curve.linear_density =
+          linearBinnedDensity(result.set->rescaled, options.interevent_bin_width);
       if (result.bi_test) ecdfOnGrid(result.bi_test->h, 201, curve.ecdf_h, curve.ecdf_value);
     });
     details.interevents.push_back(std::move(curve));
@@ -808,9 +807,9 @@ PooledCorrelations poolMacroCorrelations(const std::vector<RunReport>& reports,
     try {
       correlation.value = pearsonCorrelation(modulus, other, options.pearson_confidence);
     } catch (const std::exception& error) {
-      pooled.errors.push_back({"pooled_pearson[" + name + "]",
-                               "over " + std::to_string(modulus.size()) + " pooled windows: " +
-                                   error.what()});
+      pooled.errors.push_back(
+          {"pooled_pearson[" + name + "]",
+           "over " + std::to_string(modulus.size()) + " pooled windows: " + error.what()});
     }
     pooled.correlations.push_back(std::move(correlation));
   };

@@ -32,24 +32,24 @@ struct Problem {
 
 /// A power-law exponent of a rescaled avalanche size in its window.
 struct ExponentResult {
-  std::string variable;          ///< catalog column, e.g. "energy_drop"
+  std::string variable; ///< catalog column, e.g. "energy_drop"
   FiniteSizeScaling scaling;
-  double scale = 0.0;            ///< N^gamma_N sigma_x^gamma_sigma [unit of x / unit of x~]
-  LogWindow window;              ///< log10 of x~
-  bool high_pressure = false;    ///< the sigma_x >= switch window was used
-  PowerLawFit truncated;         ///< on x~ in the window (the paper's estimator)
+  double scale = 0.0;         ///< N^gamma_N sigma_x^gamma_sigma [unit of x / unit of x~]
+  LogWindow window;           ///< log10 of x~
+  bool high_pressure = false; ///< the sigma_x >= switch window was used
+  PowerLawFit truncated;      ///< on x~ in the window (the paper's estimator)
   std::optional<PowerLawFit> untruncated; ///< on x~ >= the window's lower edge
 };
 
 struct IntereventResult {
-  double target_fraction = 0.0;  ///< NaN when an absolute threshold was given
+  double target_fraction = 0.0; ///< NaN when an absolute threshold was given
   std::optional<IntereventSet> set;
   std::optional<BiTest> bi_test;
 };
 
 struct AutocorrelationResult {
-  std::string series;            ///< "stress_y_minus" or "stress_y_plus"
-  std::vector<double> acf;       ///< C(0) ... C(lag_max)
+  std::string series;      ///< "stress_y_minus" or "stress_y_plus"
+  std::vector<double> acf; ///< C(0) ... C(lag_max)
   std::optional<StretchedExponentialFit> literal;
   std::optional<StretchedExponentialFit> scaled;
 };
@@ -72,9 +72,9 @@ struct TimePredictability {
 /// Fig. 4: Delta U and D against Delta sigma_y; the coefficients c with
 /// Delta U ~ c N sigma_x^0.85 Delta sigma_y for the larger half of the avalanches.
 struct EnergyStressResult {
-  double energy_per_stress_drop = 0.0;       ///< median Delta U/Delta sigma_y [J/(N/m)]
-  double dissipation_per_stress_drop = 0.0;  ///< median D/Delta sigma_y [J/(N/m)]
-  double energy_coefficient = 0.0;           ///< the first over N sigma_x^0.85
+  double energy_per_stress_drop = 0.0;      ///< median Delta U/Delta sigma_y [J/(N/m)]
+  double dissipation_per_stress_drop = 0.0; ///< median D/Delta sigma_y [J/(N/m)]
+  double energy_coefficient = 0.0;          ///< the first over N sigma_x^0.85
   double dissipation_coefficient = 0.0;
   std::size_t events = 0;
 };
@@ -86,52 +86,52 @@ struct NamedDensity {
   BinnedDensity density;
 };
 struct NamedConditional {
-  std::string name;     ///< e.g. "kinetic_rescaled_given_energy_rescaled"
+  std::string name; ///< e.g. "kinetic_rescaled_given_energy_rescaled"
   std::string x_unit, y_unit;
   ConditionalAverage average;
 };
 struct IntereventDetails {
   double threshold = 0.0;
-  BinnedDensity log_density;    ///< of x = Delta eps/<Delta eps>
+  BinnedDensity log_density; ///< of x = Delta eps/<Delta eps>
   BinnedDensity linear_density;
-  std::vector<double> ecdf_h;        ///< H grid
-  std::vector<double> ecdf_value;    ///< F_n(H)
+  std::vector<double> ecdf_h;     ///< H grid
+  std::vector<double> ecdf_value; ///< F_n(H)
 };
 struct RunDetails {
   std::vector<NamedDensity> densities;
   std::vector<NamedConditional> conditionals;
-  std::optional<ExponentMap> energy_map;   ///< of Delta U~
-  std::optional<ExponentMap> kinetic_map;  ///< of K~
+  std::optional<ExponentMap> energy_map;  ///< of Delta U~
+  std::optional<ExponentMap> kinetic_map; ///< of K~
   std::vector<IntereventDetails> interevents;
-  std::vector<double> completeness;        ///< Fig. S6a: fraction of events kept ...
-  std::vector<double> completeness_ratio;  ///< ... and the first-quartile ratio f/(1/4)
-  double stage_split = 0.0;                ///< strain between stages A and B
-  std::vector<StrainWindow> windows;       ///< of the windowed macro quantities
+  std::vector<double> completeness;       ///< Fig. S6a: fraction of events kept ...
+  std::vector<double> completeness_ratio; ///< ... and the first-quartile ratio f/(1/4)
+  double stage_split = 0.0;               ///< strain between stages A and B
+  std::vector<StrainWindow> windows;      ///< of the windowed macro quantities
 };
 
 struct RunReport {
   std::string file;
-  std::string name;              ///< file stem
+  std::string name; ///< file stem
   std::string preset;
   std::int64_t format_version = 0;
-  std::vector<Problem> errors;   ///< statistics that could not be computed
+  std::vector<Problem> errors; ///< statistics that could not be computed
   std::vector<std::string> warnings;
 
-  std::optional<double> particles;   ///< N
+  std::optional<double> particles; ///< N
   std::string particles_source;
   std::optional<double> confining_stress; ///< sigma_x [N/m]
   std::string confining_stress_source;
 
-  std::size_t catalog_rows = 0;      ///< rows of /catalog (common length)
-  std::size_t events = 0;            ///< events analysed after the selection
+  std::size_t catalog_rows = 0; ///< rows of /catalog (common length)
+  std::size_t events = 0;       ///< events analysed after the selection
   std::size_t excluded_artefacts = 0;
   std::size_t excluded_strain_range = 0;
-  double strain_first = 0.0;         ///< onset strain of the first and last analysed event
+  double strain_first = 0.0; ///< onset strain of the first and last analysed event
   double strain_last = 0.0;
 
-  std::optional<ExponentResult> kappa;    ///< Delta U
-  std::optional<ExponentResult> epsilon;  ///< K
-  std::optional<LeastSquaresExponent> gamma;          ///< <K~|Delta U~>, OLS
+  std::optional<ExponentResult> kappa;       ///< Delta U
+  std::optional<ExponentResult> epsilon;     ///< K
+  std::optional<LeastSquaresExponent> gamma; ///< <K~|Delta U~>, OLS
   std::optional<LeastSquaresExponent> gamma_weighted;
   std::optional<LeastSquaresExponent> duration_exponent; ///< <T|Delta U~>
   std::optional<ScalingRelationCheck> scaling_relation;

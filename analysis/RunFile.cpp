@@ -11,7 +11,8 @@ namespace gavel::analysis {
 namespace hdf5 = host::hdf5;
 
 RunFile::RunFile(const std::string& path)
-    : _path(path), _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
+    : _path(path)
+    , _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
   if (!_file.hasAttribute("format")) {
     throw Error(path + ": not a gavel run file (the root attribute 'format' is missing; "
                        "expected \"gavel-run\", shared/spec/format.md)");
@@ -28,9 +29,13 @@ RunFile::RunFile(const std::string& path)
   }
 }
 
-std::string RunFile::stem() const { return std::filesystem::path(_path).stem().string(); }
+std::string RunFile::stem() const {
+  return std::filesystem::path(_path).stem().string();
+}
 
-std::string RunFile::preset() const { return stringAttribute("preset").value_or(""); }
+std::string RunFile::preset() const {
+  return stringAttribute("preset").value_or("");
+}
 
 std::int64_t RunFile::formatVersion() const {
   if (!_file.hasAttribute("format_version")) return 0;
@@ -63,7 +68,9 @@ std::optional<std::string> RunFile::stringAttribute(const std::string& name) con
   }
 }
 
-bool RunFile::hasGroup(const std::string& group) const { return _file.isGroup(group); }
+bool RunFile::hasGroup(const std::string& group) const {
+  return _file.isGroup(group);
+}
 
 std::vector<std::string> RunFile::columnNames(const std::string& group) const {
   std::vector<std::string> names;

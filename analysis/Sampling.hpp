@@ -26,8 +26,8 @@ std::vector<double> sampleTruncatedPowerLaw(double alpha, double a, double b, st
 
 /// Event times of a renewal process with unit-mean Weibull intervals of shape 1 + theta scaled
 /// to mean_interval (theta = 0: homogeneous Poisson process). Starts at t = 0.
-std::vector<double> sampleWeibullRenewalTimes(double theta, double mean_interval,
-                                              std::size_t count, std::mt19937_64& generator);
+std::vector<double> sampleWeibullRenewalTimes(double theta, double mean_interval, std::size_t count,
+                                              std::mt19937_64& generator);
 
 /// Event times of a Poisson-cluster (Neyman-Scott) process: parents at rate 1/parent_interval,
 /// each followed by Poisson(mean_offspring) offspring at exponential delays of mean

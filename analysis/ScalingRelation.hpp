@@ -25,13 +25,13 @@ Estimate epsilonFromScaling(Estimate kappa, Estimate gamma);
 
 /// The consistency check of Table II: the least-squares gamma against (1-kappa)/(1-epsilon).
 struct ScalingRelationCheck {
-  Estimate gamma_measured;     ///< least-squares gamma of <K~|DeltaU~>
-  Estimate gamma_predicted;    ///< (1-kappa)/(1-epsilon)
-  double difference = std::numeric_limits<double>::quiet_NaN();      ///< measured - predicted
+  Estimate gamma_measured;  ///< least-squares gamma of <K~|DeltaU~>
+  Estimate gamma_predicted; ///< (1-kappa)/(1-epsilon)
+  double difference = std::numeric_limits<double>::quiet_NaN();       ///< measured - predicted
   double difference_error = std::numeric_limits<double>::quiet_NaN(); ///< errors in quadrature
-  double z = std::numeric_limits<double>::quiet_NaN();  ///< difference / difference_error
-  Estimate kappa_from_scaling;   ///< 1 - gamma (1 - epsilon)
-  Estimate epsilon_from_scaling; ///< 1 - (1 - kappa)/gamma
+  double z = std::numeric_limits<double>::quiet_NaN(); ///< difference / difference_error
+  Estimate kappa_from_scaling;                         ///< 1 - gamma (1 - epsilon)
+  Estimate epsilon_from_scaling;                       ///< 1 - (1 - kappa)/gamma
 };
 
 ScalingRelationCheck checkScalingRelation(Estimate kappa, Estimate epsilon, Estimate gamma);

@@ -37,8 +37,7 @@ SmftFit fitSmft(const std::vector<double>& strain, const std::vector<double>& st
     throw Error(what + ": the largest stress is " + detail::formatNumber(sigma_max) +
                 " N/m; the SMFT curve needs a positive one");
   }
-  const double origin0 =
-      fixed_origin ? *fixed_origin : *std::min_element(eps.begin(), eps.end());
+  const double origin0 = fixed_origin ? *fixed_origin : *std::min_element(eps.begin(), eps.end());
   // eps0 start: first strain where sigma reaches (1 - 1/e) of its maximum (points in strain order).
   std::vector<std::size_t> order(eps.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;

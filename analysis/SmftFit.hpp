@@ -18,8 +18,8 @@ struct SmftFit {
   double critical_stress_error = std::numeric_limits<double>::quiet_NaN(); ///< [N/m]
   double strain_scale = std::numeric_limits<double>::quiet_NaN();          ///< eps0 [1]
   double strain_scale_error = std::numeric_limits<double>::quiet_NaN();
-  double strain_origin = 0.0;                                              ///< eps_origin [1]
-  double strain_origin_error = std::numeric_limits<double>::quiet_NaN();   ///< NaN when fixed
+  double strain_origin = 0.0;                                            ///< eps_origin [1]
+  double strain_origin_error = std::numeric_limits<double>::quiet_NaN(); ///< NaN when fixed
   bool origin_fitted = false;
   double residual_sum_of_squares = std::numeric_limits<double>::quiet_NaN(); ///< [(N/m)^2]
   std::size_t points = 0;

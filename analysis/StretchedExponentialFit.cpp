@@ -17,8 +17,8 @@ double StretchedExponentialFit::evaluate(double lag) const {
   return amplitude * std::exp(-std::pow(reduced, exponent));
 }
 
-StretchedExponentialFit fitStretchedExponential(const std::vector<double>& acf,
-                                                std::size_t lag_min, std::size_t lag_max,
+StretchedExponentialFit fitStretchedExponential(const std::vector<double>& acf, std::size_t lag_min,
+                                                std::size_t lag_max,
                                                 StretchedExponentialForm form) {
   const std::string what = "gavel::analysis::fitStretchedExponential (" + toString(form) + ")";
   if (lag_min < 1 || lag_max < lag_min || lag_max >= acf.size()) {

@@ -21,11 +21,11 @@ std::string toString(StretchedExponentialForm form);
 
 struct StretchedExponentialFit {
   StretchedExponentialForm form = StretchedExponentialForm::Literal;
-  double amplitude = std::numeric_limits<double>::quiet_NaN();       ///< A [1]
+  double amplitude = std::numeric_limits<double>::quiet_NaN(); ///< A [1]
   double amplitude_error = std::numeric_limits<double>::quiet_NaN();
-  double exponent = std::numeric_limits<double>::quiet_NaN();        ///< xi [1]
+  double exponent = std::numeric_limits<double>::quiet_NaN(); ///< xi [1]
   double exponent_error = std::numeric_limits<double>::quiet_NaN();
-  double scale = std::numeric_limits<double>::quiet_NaN();           ///< tau [lags] (scaled)
+  double scale = std::numeric_limits<double>::quiet_NaN(); ///< tau [lags] (scaled)
   double scale_error = std::numeric_limits<double>::quiet_NaN();
   double residual_sum_of_squares = std::numeric_limits<double>::quiet_NaN();
   std::size_t lag_min = 0;
@@ -37,8 +37,7 @@ struct StretchedExponentialFit {
 
 /// Fits C(j) for j = lag_min ... lag_max, where acf[j] is C(j) (acf[0] = C(0)).
 /// Throws gavel::Error when the lags exceed the ACF, a value is not finite, or the fit fails.
-StretchedExponentialFit fitStretchedExponential(const std::vector<double>& acf,
-                                                std::size_t lag_min, std::size_t lag_max,
-                                                StretchedExponentialForm form);
+StretchedExponentialFit fitStretchedExponential(const std::vector<double>& acf, std::size_t lag_min,
+                                                std::size_t lag_max, StretchedExponentialForm form);
 
 } // namespace gavel::analysis

@@ -12,7 +12,9 @@ std::string toString(WeibullForm form) {
 }
 
 WeibullRenewal::WeibullRenewal(double theta, WeibullForm form)
-    : _theta(theta), _form(form), _scale(1.0) {
+    : _theta(theta)
+    , _form(form)
+    , _scale(1.0) {
   if (!(theta > -1.0) || !std::isfinite(theta)) {
     throw Error("gavel::analysis::WeibullRenewal: theta must be finite and > -1, got " +
                 detail::formatNumber(theta));
@@ -33,6 +35,8 @@ double WeibullRenewal::cdf(double x) const {
   return -std::expm1(-std::pow(x / _scale, shape()));
 }
 
-double WeibullRenewal::mean() const { return _scale * std::tgamma(1.0 + 1.0 / shape()); }
+double WeibullRenewal::mean() const {
+  return _scale * std::tgamma(1.0 + 1.0 / shape());
+}
 
 } // namespace gavel::analysis

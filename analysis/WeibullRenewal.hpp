@@ -22,7 +22,7 @@ public:
   double theta() const { return _theta; }
   WeibullForm form() const { return _form; }
   double shape() const { return 1.0 + _theta; } ///< k
-  double scale() const { return _scale; }        ///< lambda (1 for the paper's form)
+  double scale() const { return _scale; }       ///< lambda (1 for the paper's form)
   double density(double x) const;
   double cdf(double x) const;
   double mean() const; ///< lambda Gamma(1 + 1/k)

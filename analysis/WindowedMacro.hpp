@@ -18,9 +18,9 @@
 namespace gavel::analysis {
 
 struct StrainWindow {
-  double strain_begin = 0.0;   ///< [1]
-  double strain_end = 0.0;     ///< [1]
-  std::size_t events = 0;      ///< N_aval
+  double strain_begin = 0.0;                                            ///< [1]
+  double strain_end = 0.0;                                              ///< [1]
+  std::size_t events = 0;                                               ///< N_aval
   double rate = std::numeric_limits<double>::quiet_NaN();               ///< r [1/strain]
   double effective_modulus = std::numeric_limits<double>::quiet_NaN();  ///< E_y hat [N/m]
   double mean_reloading = std::numeric_limits<double>::quiet_NaN();     ///< [N/m]
@@ -28,8 +28,8 @@ struct StrainWindow {
 };
 
 struct WindowedMacro {
-  double width = 0.0;                 ///< Delta eps [1]
-  std::size_t minimum_events = 0;     ///< windows with fewer events have NaN moduli
+  double width = 0.0;             ///< Delta eps [1]
+  std::size_t minimum_events = 0; ///< windows with fewer events have NaN moduli
   std::vector<StrainWindow> windows;
 };
 

@@ -42,8 +42,9 @@ struct CommandLine {
 LogWindow windowFrom(const std::vector<double>& values, const char* option, LogWindow fallback) {
   if (values.empty()) return fallback;
   if (values.size() != 2 || !(values[0] < values[1])) {
-    throw Error(std::string("gavel: ") + option + " takes two numbers LOWER UPPER (log10 of the "
-                                                  "rescaled size), lower < upper");
+    throw Error(std::string("gavel: ") + option +
+                " takes two numbers LOWER UPPER (log10 of the "
+                "rescaled size), lower < upper");
   }
   return {values[0], values[1]};
 }
@@ -61,8 +62,8 @@ FiniteSizeScaling scalingFrom(const std::vector<double>& values, const char* opt
 void finishOptions(CommandLine& line) {
   AnalysisOptions& options = line.options;
   options.energy_window = windowFrom(line.energy_window, "--energy-window", options.energy_window);
-  options.energy_window_high_pressure = windowFrom(
-      line.energy_window_high, "--energy-window-high", options.energy_window_high_pressure);
+  options.energy_window_high_pressure = windowFrom(line.energy_window_high, "--energy-window-high",
+                                                   options.energy_window_high_pressure);
   options.kinetic_window =
       windowFrom(line.kinetic_window, "--kinetic-window", options.kinetic_window);
   options.kinetic_window_high_pressure = windowFrom(
@@ -84,9 +85,12 @@ void finishOptions(CommandLine& line) {
       throw Error("gavel: --confidence must lie in (0, 1), got " + std::to_string(confidence));
     }
   }
-  if (line.bi_range == "strict") options.bi_range = BiTestRange::Strict;
-  else if (line.bi_range == "available") options.bi_range = BiTestRange::Available;
-  else throw Error("gavel: --bi-range must be strict or available, got '" + line.bi_range + "'");
+  if (line.bi_range == "strict")
+    options.bi_range = BiTestRange::Strict;
+  else if (line.bi_range == "available")
+    options.bi_range = BiTestRange::Available;
+  else
+    throw Error("gavel: --bi-range must be strict or available, got '" + line.bi_range + "'");
   options.acf_estimator = parseAutocorrelationEstimator(line.acf_estimator);
   if (!line.acf_lags.empty()) {
     if (line.acf_lags.size() != 2 || !(line.acf_lags[0] >= 1) ||
@@ -96,9 +100,12 @@ void finishOptions(CommandLine& line) {
     options.acf_lag_min = static_cast<std::size_t>(line.acf_lags[0]);
     options.acf_lag_max = static_cast<std::size_t>(line.acf_lags[1]);
   }
-  if (line.smft_stress == "deviatoric") options.smft_stress = SmftStress::Deviatoric;
-  else if (line.smft_stress == "axial") options.smft_stress = SmftStress::Axial;
-  else throw Error("gavel: --smft-stress must be deviatoric or axial, got '" + line.smft_stress + "'");
+  if (line.smft_stress == "deviatoric")
+    options.smft_stress = SmftStress::Deviatoric;
+  else if (line.smft_stress == "axial")
+    options.smft_stress = SmftStress::Axial;
+  else
+    throw Error("gavel: --smft-stress must be deviatoric or axial, got '" + line.smft_stress + "'");
   if (line.smft_origin == "free") {
     options.smft_origin = std::nullopt;
   } else {
@@ -107,7 +114,8 @@ void finishOptions(CommandLine& line) {
       options.smft_origin = std::stod(line.smft_origin, &used);
       if (used != line.smft_origin.size()) throw std::invalid_argument("trailing text");
     } catch (const std::exception&) {
-      throw Error("gavel: --smft-origin must be a strain or 'free', got '" + line.smft_origin + "'");
+      throw Error("gavel: --smft-origin must be a strain or 'free', got '" + line.smft_origin +
+                  "'");
     }
   }
   if (!line.strain_range.empty()) {
@@ -136,13 +144,15 @@ void addAnalysisOptions(CLI::App* command, CommandLine& line) {
        "log10 window of Delta U~ for kappa and gamma [default -13.05,-12.05]");
   pair("--energy-window-high", line.energy_window_high,
        "the same for sigma_x >= --high-pressure-from [default -13.55,-12.05]");
-  pair("--kinetic-window", line.kinetic_window, "log10 window of K~ for epsilon [default -11.3,-9.8]");
+  pair("--kinetic-window", line.kinetic_window,
+       "log10 window of K~ for epsilon [default -11.3,-9.8]");
   pair("--kinetic-window-high", line.kinetic_window_high,
        "the same for sigma_x >= --high-pressure-from [default -11.8,-9.8]");
   command->add_option("--high-pressure-from", line.options.high_pressure_from,
                       "sigma_x [N/m] from which the high-pressure windows apply [default 10^5.5]");
   pair("--energy-scaling", line.energy_scaling,
-       "gamma_N,gamma_sigma of Delta U~ = Delta U/(N^gamma_N sigma_x^gamma_sigma) [default 0.5,1.85]");
+       "gamma_N,gamma_sigma of Delta U~ = Delta U/(N^gamma_N sigma_x^gamma_sigma) [default "
+       "0.5,1.85]");
   pair("--kinetic-scaling", line.kinetic_scaling, "gamma_N,gamma_sigma of K~ [default 0,1.5]");
   command->add_option("--bins-per-decade", line.options.bins_per_decade,
                       "log bins per decade for densities and conditional averages [default 10]");
@@ -150,16 +160,19 @@ void addAnalysisOptions(CLI::App* command, CommandLine& line) {
                       "fewest events a window or set needs to be fitted [default 10]");
   command->add_flag("--weighted-gamma", line.options.weighted_gamma,
                     "report the weighted least-squares gamma (default: unweighted OLS)");
-  command->add_option("--fractions", line.fractions,
-                      "fractions of events kept by the interevent thresholds [default 1,0.5,0.1]")
+  command
+      ->add_option("--fractions", line.fractions,
+                   "fractions of events kept by the interevent thresholds [default 1,0.5,0.1]")
       ->delimiter(',');
-  command->add_option("--thresholds", line.thresholds,
-                      "absolute kinetic-energy thresholds K_th [J] instead of --fractions")
+  command
+      ->add_option("--thresholds", line.thresholds,
+                   "absolute kinetic-energy thresholds K_th [J] instead of --fractions")
       ->delimiter(',');
   command->add_option("--bi-range", line.bi_range, "h values: strict (i = 2..N-3) or available")
       ->capture_default_str();
-  command->add_option("--confidence", line.confidences,
-                      "confidence levels of the Bi-test bands [default 0.95,0.9995]")
+  command
+      ->add_option("--confidence", line.confidences,
+                   "confidence levels of the Bi-test bands [default 0.95,0.9995]")
       ->delimiter(',');
   command->add_option("--acf-estimator", line.acf_estimator, "standard, unbiased or pearson")
       ->capture_default_str();
@@ -168,11 +181,13 @@ void addAnalysisOptions(CLI::App* command, CommandLine& line) {
                       "strain width of the windows for the Pearson correlations [default 0.005]");
   command->add_option("--pearson-confidence", line.options.pearson_confidence,
                       "confidence of the Fisher intervals [default 0.95]");
-  command->add_option("--smft-stress", line.smft_stress,
-                      "stress of the SMFT fit: deviatoric (sigma_y - sigma_x) or axial (sigma_y)")
+  command
+      ->add_option("--smft-stress", line.smft_stress,
+                   "stress of the SMFT fit: deviatoric (sigma_y - sigma_x) or axial (sigma_y)")
       ->capture_default_str();
-  command->add_option("--smft-origin", line.smft_origin,
-                      "strain origin of the SMFT fit, or 'free' to fit it")
+  command
+      ->add_option("--smft-origin", line.smft_origin,
+                   "strain origin of the SMFT fit, or 'free' to fit it")
       ->capture_default_str();
   pair("--strain-range", line.strain_range,
        "analyse only events with MIN <= strain_y0 <= MAX (also limits the SMFT fit)");
@@ -243,8 +258,10 @@ void runAnalyze(CommandLine& line) {
         status = 1;
       }
     }
-    if (noRunReadable(report)) status = 2;
-    else if (report.incomplete()) status = std::max(status, 1);
+    if (noRunReadable(report))
+      status = 2;
+    else if (report.incomplete())
+      status = std::max(status, 1);
   } catch (const std::exception& error) {
     std::cerr << error.what() << "\n";
     status = 2;
@@ -329,8 +346,8 @@ void runPlot(CommandLine& line) {
     }
     const int plotted = detail::runProcess({python, script, "--analysis", json, "--out", line.out});
     if (plotted != 0) {
-      std::cerr << "gavel plot: " << python << " " << script << " failed (exit status "
-                << plotted << ")\n";
+      std::cerr << "gavel plot: " << python << " " << script << " failed (exit status " << plotted
+                << ")\n";
       status = 3;
     } else if (report.incomplete()) {
       status = 1;
@@ -354,9 +371,10 @@ void addCommands(CLI::App& app) {
   analyze->add_option("--format", analyze_line->format, "report format: md, json or csv")
       ->capture_default_str();
   analyze->add_option("--out", analyze_line->out, "report file (default: standard output)");
-  analyze->add_option("--store", analyze_line->store,
-                      "where the results also go: run (an /analysis group in each run file), "
-                      "sidecar (<run>.analysis.h5) or none")
+  analyze
+      ->add_option("--store", analyze_line->store,
+                   "where the results also go: run (an /analysis group in each run file), "
+                   "sidecar (<run>.analysis.h5) or none")
       ->capture_default_str();
   analyze->add_flag("--details", analyze_line->details,
                     "add the binned curves of the figures to the JSON report");

@@ -14,7 +14,8 @@ namespace gavel::analysis::detail {
 
 class JsonWriter {
 public:
-  explicit JsonWriter(std::ostream& out) : _out(out) {}
+  explicit JsonWriter(std::ostream& out)
+      : _out(out) {}
 
   JsonWriter& beginObject();
   JsonWriter& endObject();

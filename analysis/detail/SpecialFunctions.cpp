@@ -42,8 +42,8 @@ double incompleteBetaFraction(double a, double b, double x) {
     if (std::fabs(delta - 1.0) < epsilon) return fraction;
   }
   throw Error("gavel::analysis::regularizedIncompleteBeta: continued fraction did not converge "
-              "for a = " + std::to_string(a) + ", b = " + std::to_string(b) +
-              ", x = " + std::to_string(x));
+              "for a = " +
+              std::to_string(a) + ", b = " + std::to_string(b) + ", x = " + std::to_string(x));
 }
 
 } // namespace
@@ -51,14 +51,14 @@ double incompleteBetaFraction(double a, double b, double x) {
 double regularizedIncompleteBeta(double a, double b, double x) {
   if (!(a > 0.0) || !(b > 0.0) || !(x >= 0.0) || !(x <= 1.0)) {
     throw Error("gavel::analysis::regularizedIncompleteBeta: needs a, b > 0 and x in [0, 1], "
-                "got a = " + std::to_string(a) + ", b = " + std::to_string(b) +
-                ", x = " + std::to_string(x));
+                "got a = " +
+                std::to_string(a) + ", b = " + std::to_string(b) + ", x = " + std::to_string(x));
   }
   if (x == 0.0) return 0.0;
   if (x == 1.0) return 1.0;
   // Prefactor x^a (1-x)^b / (a B(a, b)), in logarithms.
-  const double log_prefactor = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) +
-                               a * std::log(x) + b * std::log1p(-x);
+  const double log_prefactor =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   if (x < (a + 1.0) / (a + b + 2.0)) {
     return std::exp(log_prefactor) * incompleteBetaFraction(a, b, x) / a;
   }
@@ -69,14 +69,17 @@ double regularizedIncompleteBeta(double a, double b, double x) {
 double studentTwoSidedPValue(double t, double dof) {
   if (!(dof > 0.0)) {
     throw Error("gavel::analysis::studentTwoSidedPValue: degrees of freedom must be positive, "
-                "got " + std::to_string(dof));
+                "got " +
+                std::to_string(dof));
   }
   if (std::isinf(t)) return 0.0;
   if (std::isnan(t)) return std::numeric_limits<double>::quiet_NaN();
   return regularizedIncompleteBeta(0.5 * dof, 0.5, dof / (dof + t * t));
 }
 
-double normalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+double normalCdf(double z) {
+  return 0.5 * std::erfc(-z / std::sqrt(2.0));
+}
 
 double normalQuantile(double p) {
   if (!(p > 0.0) || !(p < 1.0)) {
@@ -87,17 +90,14 @@ double normalQuantile(double p) {
   // keeps its relative precision (1 - p is exact for p >= 1/2).
   if (p > 0.5) return -normalQuantile(1.0 - p);
   // Acklam's rational approximation (relative error 1.15e-9) ...
-  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
-                             -2.759285104469687e+02, 1.383577518672690e+02,
-                             -3.066479806614716e+01, 2.506628277459239e+00};
-  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
-                             -1.556989798598866e+02, 6.680131188771972e+01,
-                             -1.328068155288572e+01};
-  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
-                             -2.400758277161838e+00, -2.549732539343734e+00,
-                             4.374664141464968e+00, 2.938163982698783e+00};
-  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
-                             2.445134137142996e+00, 3.754408661907416e+00};
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
   const double p_low = 0.02425;
   double z;
   if (p < p_low) {

@@ -28,8 +28,9 @@ int main(int argc, char** argv) {
   app.add_option("--timeseries-stride", stride, "time-series rows only around every k-th event");
   CLI11_PARSE(app, argc, argv);
   try {
-    gavel::analysis::SyntheticRunSpec spec =
-        sample.empty() ? gavel::analysis::SyntheticRunSpec{} : gavel::analysis::syntheticPreset(sample);
+    gavel::analysis::SyntheticRunSpec spec = sample.empty()
+                                                 ? gavel::analysis::SyntheticRunSpec{}
+                                                 : gavel::analysis::syntheticPreset(sample);
     if (events) {
       spec.events = *events;
       spec.mean_interval = 0.05 / static_cast<double>(*events);

@@ -23,7 +23,8 @@ struct ColumnData {
   std::vector<double> values;
 };
 
-void writeColumns(hdf5::Group& group, const std::vector<std::pair<std::string, ColumnData>>& columns,
+void writeColumns(hdf5::Group& group,
+                  const std::vector<std::pair<std::string, ColumnData>>& columns,
                   const std::vector<std::string>& integer_columns) {
   for (const auto& [name, column] : columns) {
     const bool integer =
@@ -54,8 +55,8 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
   const double pivot = std::pow(10.0, spec.energy_log10_pivot);
   const double energy_min = std::pow(10.0, spec.energy_log10_min);
   const double energy_max = std::pow(10.0, spec.energy_log10_max);
-  const double mean_radius = 1e-3, density = 2650.0; // m, kg/m^3
-  const double mean_mass = density * M_PI * 1.01333e-6;  // rho pi <r^2> [kg]
+  const double mean_radius = 1e-3, density = 2650.0;    // m, kg/m^3
+  const double mean_mass = density * M_PI * 1.01333e-6; // rho pi <r^2> [kg]
   const double area = n_particles * M_PI * 1.01333e-6 / (1.0 - spec.porosity);
   const double width = std::sqrt(area / 2.0), height = 2.0 * width;
 
@@ -76,8 +77,8 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
                        std::pow(energy_rescaled / pivot, spec.duration_exponent) *
                        std::pow(10.0, 0.1 * sampleNormal(generator)));
   }
-  const std::vector<double> onsets = sampleWeibullRenewalTimes(spec.theta, spec.mean_interval,
-                                                               spec.events, generator);
+  const std::vector<double> onsets =
+      sampleWeibullRenewalTimes(spec.theta, spec.mean_interval, spec.events, generator);
   const std::size_t n = spec.events;
   ColumnData c_index{"1", "avalanche index", {}}, c_step{"1", "step at the onset", {}},
       c_time{"s", "onset time t0", {}}, c_strain_y{"1", "axial strain at the onset", {}},
@@ -96,11 +97,12 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
       c_anisotropy{"1", "fabric anisotropy at the onset", {}},
       c_artefact{"1", "1 if flagged as a restart artefact", {}};
   // Time series and stress path.
-  ColumnData t_step{"1", "step", {}}, t_time{"s", "time", {}}, t_strain_x{"1", "lateral strain", {}},
-      t_strain_y{"1", "axial strain", {}}, t_strain_v{"1", "volumetric strain", {}},
-      t_stress_x{"N/m", "lateral wall stress", {}}, t_stress_y{"N/m", "axial wall stress", {}},
-      t_porosity{"1", "porosity", {}}, t_elastic{"J", "elastic energy U", {}},
-      t_kinetic{"J", "kinetic energy E_K", {}}, t_friction{"J", "friction dissipation D_f", {}},
+  ColumnData t_step{"1", "step", {}}, t_time{"s", "time", {}},
+      t_strain_x{"1", "lateral strain", {}}, t_strain_y{"1", "axial strain", {}},
+      t_strain_v{"1", "volumetric strain", {}}, t_stress_x{"N/m", "lateral wall stress", {}},
+      t_stress_y{"N/m", "axial wall stress", {}}, t_porosity{"1", "porosity", {}},
+      t_elastic{"J", "elastic energy U", {}}, t_kinetic{"J", "kinetic energy E_K", {}},
+      t_friction{"J", "friction dissipation D_f", {}},
       t_damping{"J", "damping dissipation D_d", {}}, t_work_x{"J", "work W_x", {}},
       t_work_y{"J", "work W_y", {}}, t_residual{"J", "energy residual", {}},
       t_coordination{"1", "coordination number", {}},
@@ -150,7 +152,8 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
     const double relaxation = 20.0 * duration[k];
     // Reloading rows during driving, from the last event's end to this onset.
     for (std::size_t r = 1; r <= spec.driving_rows_per_event; ++r) {
-      const double f = static_cast<double>(r) / static_cast<double>(spec.driving_rows_per_event + 1);
+      const double f =
+          static_cast<double>(r) / static_cast<double>(spec.driving_rows_per_event + 1);
       const double row_strain = strain_previous + f * (eps - strain_previous);
       time += (eps - strain_previous) / static_cast<double>(spec.driving_rows_per_event + 1) /
               spec.strain_rate;
@@ -301,8 +304,9 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
         r_strain{"1", "axial strain", {}}, r_driving{"1", "1 while the platens move", {}};
     const double dissipated = c_dissipation.values[k];
     for (std::size_t r = 0; r < spec.trace_rows; ++r) {
-      const double t = t0 - before + (before + 1.2 * relaxation) * static_cast<double>(r) /
-                                          static_cast<double>(spec.trace_rows - 1);
+      const double t = t0 - before +
+                       (before + 1.2 * relaxation) * static_cast<double>(r) /
+                           static_cast<double>(spec.trace_rows - 1);
       const double s = t - t0; // time since the onset
       const double rise = s <= 0 ? 0.0 : s >= T ? 1.0 : std::pow(std::sin(0.5 * M_PI * s / T), 2);
       double kinetic = kinetic_reference;
@@ -310,14 +314,18 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
       if (s > T) kinetic = peak * std::exp(-decay_rate * (s - T));
       // Driving resumes at K_r = 0.15 K_D; E_K climbs back to its driving level K_D.
       if (s > relaxation) {
-        kinetic = kinetic_reference * (1.0 - 0.85 * std::exp(-(s - relaxation) / (0.05 * relaxation)));
+        kinetic =
+            kinetic_reference * (1.0 - 0.85 * std::exp(-(s - relaxation) / (0.05 * relaxation)));
       }
-      const double released = s <= 0            ? 0.0
-                              : s >= relaxation ? 1.0
-                                                : -std::expm1(-3.0 * s / relaxation) / -std::expm1(-3.0);
+      const double released = s <= 0 ? 0.0
+                              : s >= relaxation
+                                  ? 1.0
+                                  : -std::expm1(-3.0 * s / relaxation) / -std::expm1(-3.0);
       const bool driving = s < 0 || s > relaxation;
-      const double strain = c_strain_y.values[k] +
-                            (s < 0 ? s : s > relaxation ? s - relaxation : 0.0) * spec.strain_rate;
+      const double strain = c_strain_y.values[k] + (s < 0            ? s
+                                                    : s > relaxation ? s - relaxation
+                                                                     : 0.0) *
+                                                       spec.strain_rate;
       r_time.values.push_back(t);
       r_kinetic.values.push_back(kinetic);
       r_elastic.values.push_back(elastic + energy_drop[k] * (1.0 - rise));
@@ -368,8 +376,8 @@ SyntheticRunSpec syntheticPreset(const std::string& name) {
   if (found == rows.end()) {
     std::string known;
     for (const auto& [key, row] : rows) known += (known.empty() ? "" : ", ") + key;
-    throw Error("gavel::analysis::syntheticPreset: unknown sample '" + name + "' (known: " +
-                known + ")");
+    throw Error("gavel::analysis::syntheticPreset: unknown sample '" + name + "' (known: " + known +
+                ")");
   }
   const Row& row = found->second;
   SyntheticRunSpec spec;

@@ -26,31 +26,31 @@ struct SyntheticRunSpec {
   std::string preset = "synthetic";
   std::uint64_t seed = 1;
   std::size_t events = 1000;
-  double particles = 6374;               ///< N
-  double confining_stress = 1e5;         ///< sigma_x [N/m]
-  double porosity = 0.159;               ///< phi_0
-  double strain_rate = 2.4e-9;           ///< eps_dot_y [1/s]
-  double kappa = 1.6;                    ///< exponent of Delta U~
-  double energy_log10_min = -14.3;       ///< sampling range of log10 Delta U~
+  double particles = 6374;         ///< N
+  double confining_stress = 1e5;   ///< sigma_x [N/m]
+  double porosity = 0.159;         ///< phi_0
+  double strain_rate = 2.4e-9;     ///< eps_dot_y [1/s]
+  double kappa = 1.6;              ///< exponent of Delta U~
+  double energy_log10_min = -14.3; ///< sampling range of log10 Delta U~
   double energy_log10_max = -11.3;
   double energy_log10_pivot = -12.55;
-  double gamma = 1.8;                    ///< <K~|Delta U~> ~ Delta U~^gamma
+  double gamma = 1.8; ///< <K~|Delta U~> ~ Delta U~^gamma
   double kinetic_log10_at_pivot = -10.55;
-  double kinetic_noise_decades = 0.15;   ///< sd of log10 K~ at fixed Delta U~
+  double kinetic_noise_decades = 0.15;    ///< sd of log10 K~ at fixed Delta U~
   double kinetic_reference_log10 = -12.6; ///< log10 of K_D/sigma_x^1.5 (K_h = 3 K_D)
-  double duration_at_pivot = 2e-4;       ///< T at the pivot [s]
+  double duration_at_pivot = 2e-4;        ///< T at the pivot [s]
   double duration_exponent = 0.2;
   double energy_stress_coefficient = 3.5e-12; ///< c of Delta U = c N sigma_x^0.85 Delta sigma_y
-  double theta = 1.0;                    ///< Weibull renewal exponent of the interevent strains
-  double mean_interval = 5e-5;           ///< <Delta eps_y>
-  double strain_start = 0.002;           ///< onset strain of the first event
-  double critical_stress = 2e5;          ///< sigma_c of the deviatoric stress [N/m]
-  double strain_scale = 0.012;           ///< eps0
-  std::size_t driving_rows_per_event = 3; ///< time-series rows between two events
+  double theta = 1.0;                      ///< Weibull renewal exponent of the interevent strains
+  double mean_interval = 5e-5;             ///< <Delta eps_y>
+  double strain_start = 0.002;             ///< onset strain of the first event
+  double critical_stress = 2e5;            ///< sigma_c of the deviatoric stress [N/m]
+  double strain_scale = 0.012;             ///< eps0
+  std::size_t driving_rows_per_event = 3;  ///< time-series rows between two events
   std::size_t timeseries_event_stride = 1; ///< time-series rows only around every k-th event
-  std::size_t traces = 3;                ///< high-rate traces of the first avalanches
+  std::size_t traces = 3;                  ///< high-rate traces of the first avalanches
   std::size_t trace_rows = 400;
-  bool write_confining_stress = true;    ///< /sample attribute confining_stress
+  bool write_confining_stress = true; ///< /sample attribute confining_stress
   // Defects for the bad-input tests.
   std::size_t nan_energy_drops = 0;      ///< energy_drop entries set to NaN
   std::size_t restart_artefacts = 0;     ///< rows flagged restart_artefact = 1

@@ -8,7 +8,9 @@ namespace gavel::host::hdf5 {
 namespace {
 
 /// HDF5 prints its error stack to stderr unless told not to; the wrapper reports errors itself.
-void quietErrorStack() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+void quietErrorStack() {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 herr_t collectDescription(unsigned, const H5E_error2_t* error, void* data) {
   auto* descriptions = static_cast<std::vector<std::string>*>(data);
@@ -41,20 +43,32 @@ IdOrStatus check(IdOrStatus result, const std::string& what) {
 template <class T>
 hid_t nativeType();
 template <>
-hid_t nativeType<double>() { return H5T_NATIVE_DOUBLE; }
+hid_t nativeType<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
 template <>
-hid_t nativeType<std::int32_t>() { return H5T_NATIVE_INT32; }
+hid_t nativeType<std::int32_t>() {
+  return H5T_NATIVE_INT32;
+}
 template <>
-hid_t nativeType<std::int64_t>() { return H5T_NATIVE_INT64; }
+hid_t nativeType<std::int64_t>() {
+  return H5T_NATIVE_INT64;
+}
 
 template <class T>
 const char* typeName();
 template <>
-const char* typeName<double>() { return "double"; }
+const char* typeName<double>() {
+  return "double";
+}
 template <>
-const char* typeName<std::int32_t>() { return "int32"; }
+const char* typeName<std::int32_t>() {
+  return "int32";
+}
 template <>
-const char* typeName<std::int64_t>() { return "int64"; }
+const char* typeName<std::int64_t>() {
+  return "int64";
+}
 
 using detail::Handle;
 
@@ -79,11 +93,9 @@ bool isNumericClass(H5T_class_t type_class) {
 
 /// Reads a string from an attribute (is_attribute) or a dataset of one element.
 std::string readStringFrom(hid_t object, bool is_attribute, const std::string& what) {
-  Handle file_type(check(is_attribute ? H5Aget_type(object) : H5Dget_type(object), what),
-                   H5Tclose);
+  Handle file_type(check(is_attribute ? H5Aget_type(object) : H5Dget_type(object), what), H5Tclose);
   if (H5Tget_class(file_type.get()) != H5T_STRING) fail(what + ": it is not a string");
-  Handle space(check(is_attribute ? H5Aget_space(object) : H5Dget_space(object), what),
-               H5Sclose);
+  Handle space(check(is_attribute ? H5Aget_space(object) : H5Dget_space(object), what), H5Sclose);
   if (H5Sget_simple_extent_npoints(space.get()) != 1) {
     fail(what + ": expected a single string");
   }
@@ -93,10 +105,9 @@ std::string readStringFrom(hid_t object, bool is_attribute, const std::string& w
     Handle memory_type = variableStringType(what);
     check(H5Tset_cset(memory_type.get(), H5Tget_cset(file_type.get())), what);
     char* buffer = nullptr;
-    const herr_t status = is_attribute
-                              ? H5Aread(object, memory_type.get(), &buffer)
-                              : H5Dread(object, memory_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT,
-                                        &buffer);
+    const herr_t status =
+        is_attribute ? H5Aread(object, memory_type.get(), &buffer)
+                     : H5Dread(object, memory_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &buffer);
     check(status, what);
     std::string text = buffer != nullptr ? std::string(buffer) : std::string();
     H5free_memory(buffer);
@@ -148,7 +159,9 @@ void Handle::reset() {
 } // namespace detail
 
 // ---------------------------------------------------------------------------------------------
-std::string Object::where() const { return "'" + _path + "' in " + _file; }
+std::string Object::where() const {
+  return "'" + _path + "' in " + _file;
+}
 
 std::string Object::childPath(const std::string& child) const {
   if (!child.empty() && child.front() == '/') return child;
@@ -168,7 +181,8 @@ bool Object::hasAttribute(const std::string& name) const {
 std::vector<std::string> Object::attributeNames() const {
   std::vector<std::string> names;
   hsize_t index = 0;
-  check(H5Aiterate2(id(), H5_INDEX_NAME, H5_ITER_INC, &index, collectAttributeName, &names), "cannot list the attributes of " + where());
+  check(H5Aiterate2(id(), H5_INDEX_NAME, H5_ITER_INC, &index, collectAttributeName, &names),
+        "cannot list the attributes of " + where());
   return names;
 }
 
@@ -285,10 +299,12 @@ std::vector<T> Dataset::readRows(hsize_t count) const {
   std::vector<T> values(static_cast<std::size_t>(count));
   if (count == 0) return values;
   const hsize_t start = 0;
-  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr), what);
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr),
+        what);
   Handle memory_space(check(H5Screate_simple(1, &count, nullptr), what), H5Sclose);
   check(H5Dread(id(), nativeType<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT,
-                values.data()), what);
+                values.data()),
+        what);
   return values;
 }
 
@@ -304,23 +320,23 @@ std::string Dataset::unit() const {
 template <class T>
 void Column<T>::append(const T* values, std::size_t count) {
   if (count == 0) return;
-  const std::string what =
-      "cannot append " + std::to_string(count) + " rows to column " + where();
+  const std::string what = "cannot append " + std::to_string(count) + " rows to column " + where();
   const hsize_t old_size = rows();
   const hsize_t added = count;
   const hsize_t new_size = old_size + added;
   check(H5Dset_extent(id(), &new_size), what);
   Handle file_space(check(H5Dget_space(id()), what), H5Sclose);
-  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &old_size, nullptr, &added,
-                            nullptr), what);
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &old_size, nullptr, &added, nullptr),
+        what);
   Handle memory_space(check(H5Screate_simple(1, &added, nullptr), what), H5Sclose);
-  check(H5Dwrite(id(), nativeType<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT,
-                 values), what);
+  check(H5Dwrite(id(), nativeType<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT, values),
+        what);
 }
 
 template <class T>
 void Column<T>::truncate(hsize_t n) {
-  check(H5Dset_extent(id(), &n), "cannot set column " + where() + " to " + std::to_string(n) + " rows");
+  check(H5Dset_extent(id(), &n),
+        "cannot set column " + where() + " to " + std::to_string(n) + " rows");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -419,9 +435,8 @@ void writeUnitAndDescription(Object& object, const std::string& unit,
 } // namespace
 
 template <class T>
-Dataset Group::writeDataset2D(const std::string& name, const T* values, hsize_t rows,
-                              hsize_t cols, const std::string& unit,
-                              const std::string& description) {
+Dataset Group::writeDataset2D(const std::string& name, const T* values, hsize_t rows, hsize_t cols,
+                              const std::string& unit, const std::string& description) {
   const std::string what = "cannot write " + std::string(typeName<T>()) + " dataset " +
                            where(name) + " (" + std::to_string(rows) + " x " +
                            std::to_string(cols) + ")";
@@ -453,7 +468,8 @@ Dataset Group::writeDataset(const std::string& name, const std::vector<T>& value
                        what),
                  H5Dclose);
   if (rows > 0) {
-    check(H5Dwrite(dataset.get(), nativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), what);
+    check(H5Dwrite(dataset.get(), nativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          what);
   }
   Dataset result(std::move(dataset), _file, childPath(name));
   writeUnitAndDescription(result, unit, description);
@@ -480,8 +496,7 @@ Dataset Group::writeStringDataset(const std::string& name, const std::string& te
 template <class T>
 Column<T> Group::createColumn(const std::string& name, const std::string& unit,
                               const std::string& description, hsize_t chunk_rows) {
-  const std::string what =
-      "cannot create " + std::string(typeName<T>()) + " column " + where(name);
+  const std::string what = "cannot create " + std::string(typeName<T>()) + " column " + where(name);
   if (chunk_rows == 0) throw Error("gavel::hdf5: " + what + ": chunk_rows must be positive");
   const hsize_t initial = 0;
   const hsize_t maximum = H5S_UNLIMITED;
@@ -500,8 +515,7 @@ Column<T> Group::createColumn(const std::string& name, const std::string& unit,
 
 template <class T>
 Column<T> Group::openColumn(const std::string& name) const {
-  const std::string what =
-      "cannot open " + std::string(typeName<T>()) + " column " + where(name);
+  const std::string what = "cannot open " + std::string(typeName<T>()) + " column " + where(name);
   Dataset dataset = openDataset(name);
   Handle space(check(H5Dget_space(dataset.id()), what), H5Sclose);
   if (H5Sget_simple_extent_ndims(space.get()) != 1) fail(what + ": it is not 1-D");
@@ -532,11 +546,11 @@ File File::open(const std::string& file_name, Access access) {
     throw Error("gavel::hdf5: " + what + ": no such file");
   }
   if (!isHdf5(file_name)) throw Error("gavel::hdf5: " + what + ": it is not an HDF5 file");
-  Handle file(check(H5Fopen(file_name.c_str(),
-                            access == Access::ReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
-                            H5P_DEFAULT),
-                    what),
-              H5Fclose);
+  Handle file(
+      check(H5Fopen(file_name.c_str(), access == Access::ReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
+                    H5P_DEFAULT),
+            what),
+      H5Fclose);
   return File(std::move(file), file_name, "/");
 }
 
@@ -554,16 +568,16 @@ void File::flush() {
 }
 
 // ---------------------------------------------------------------------------------------------
-#define GAVEL_HDF5_INSTANTIATE(T)                                                                \
-  template std::vector<T> Dataset::read<T>() const;                                              \
-  template std::vector<T> Dataset::readRows<T>(hsize_t) const;                                   \
-  template Dataset Group::writeDataset<T>(const std::string&, const std::vector<T>&,             \
-                                          const std::string&, const std::string&);               \
-  template Dataset Group::writeDataset2D<T>(const std::string&, const T*, hsize_t, hsize_t,      \
-                                            const std::string&, const std::string&);             \
-  template Column<T> Group::createColumn<T>(const std::string&, const std::string&,              \
-                                            const std::string&, hsize_t);                        \
-  template Column<T> Group::openColumn<T>(const std::string&) const;                             \
+#define GAVEL_HDF5_INSTANTIATE(T)                                                                  \
+  template std::vector<T> Dataset::read<T>() const;                                                \
+  template std::vector<T> Dataset::readRows<T>(hsize_t) const;                                     \
+  template Dataset Group::writeDataset<T>(const std::string&, const std::vector<T>&,               \
+                                          const std::string&, const std::string&);                 \
+  template Dataset Group::writeDataset2D<T>(const std::string&, const T*, hsize_t, hsize_t,        \
+                                            const std::string&, const std::string&);               \
+  template Column<T> Group::createColumn<T>(const std::string&, const std::string&,                \
+                                            const std::string&, hsize_t);                          \
+  template Column<T> Group::openColumn<T>(const std::string&) const;                               \
   template class Column<T>;
 
 GAVEL_HDF5_INSTANTIATE(double)

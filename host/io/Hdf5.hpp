@@ -35,10 +35,16 @@ class Handle {
 public:
   using Closer = herr_t (*)(hid_t);
   Handle() = default;
-  Handle(hid_t id, Closer closer) : _id(id), _closer(closer) {}
+  Handle(hid_t id, Closer closer)
+      : _id(id)
+      , _closer(closer) {}
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
-  Handle(Handle&& other) noexcept : _id(other._id), _closer(other._closer) { other._id = -1; }
+  Handle(Handle&& other) noexcept
+      : _id(other._id)
+      , _closer(other._closer) {
+    other._id = -1;
+  }
   Handle& operator=(Handle&& other) noexcept;
   ~Handle() { reset(); }
   hid_t get() const { return _id; }
@@ -77,7 +83,9 @@ public:
 
 protected:
   Object(detail::Handle handle, std::string file, std::string path)
-      : _handle(std::move(handle)), _file(std::move(file)), _path(std::move(path)) {}
+      : _handle(std::move(handle))
+      , _file(std::move(file))
+      , _path(std::move(path)) {}
   /// "'<path>' in <file>", for messages.
   std::string where() const;
   std::string where(const std::string& child) const;

@@ -19,9 +19,10 @@ TEST_CASE("Kolmogorov distribution: critical values of the statistics.md table",
     double exact95, asymptotic95, exact9995, asymptotic9995;
   };
   // statistics.md section 5 (exact values from scipy.stats.kstwo.isf).
-  const Row table[] = {{50, 0.1884, 0.1921, 0.2827, 0.2880},   {100, 0.1340, 0.1358, 0.2013, 0.2036},
-                       {200, 0.0952, 0.0960, 0.1429, 0.1440},  {500, 0.0604, 0.0607, 0.0907, 0.0911},
-                       {1000, 0.0428, 0.0429, 0.0642, 0.0644}, {2000, 0.0303, 0.0304, 0.0454, 0.0455}};
+  const Row table[] = {
+      {50, 0.1884, 0.1921, 0.2827, 0.2880},   {100, 0.1340, 0.1358, 0.2013, 0.2036},
+      {200, 0.0952, 0.0960, 0.1429, 0.1440},  {500, 0.0604, 0.0607, 0.0907, 0.0911},
+      {1000, 0.0428, 0.0429, 0.0642, 0.0644}, {2000, 0.0303, 0.0304, 0.0454, 0.0455}};
   for (const Row& row : table) {
     INFO("n = " << row.n);
     const KolmogorovDistribution distribution(row.n);
@@ -41,8 +42,7 @@ TEST_CASE("Kolmogorov distribution: critical values of the statistics.md table",
   }
   // K_0.95 = 1.3581, K_0.9995 = 2.0364 (statistics.md 5).
   CHECK(KolmogorovDistribution::asymptoticCriticalValue(1, 0.05) == Approx(1.3581).margin(1e-4));
-  CHECK(KolmogorovDistribution::asymptoticCriticalValue(1, 0.0005) ==
-        Approx(2.0364).margin(1e-4));
+  CHECK(KolmogorovDistribution::asymptoticCriticalValue(1, 0.0005) == Approx(2.0364).margin(1e-4));
 }
 
 TEST_CASE("Kolmogorov distribution: closed forms, continuity between methods, Monte Carlo",
@@ -73,7 +73,8 @@ TEST_CASE("Kolmogorov distribution: closed forms, continuity between methods, Mo
   // The Durbin matrix (n d^1.5 <= 1.4) and Pelz-Good agree where they meet (n = 1000).
   const KolmogorovDistribution thousand(1000);
   const double boundary = std::pow(1.4 / 1000.0, 2.0 / 3.0);
-  CHECK(thousand.cdf(boundary * (1 - 1e-9)) == Approx(thousand.cdf(boundary * (1 + 1e-9))).margin(2e-6));
+  CHECK(thousand.cdf(boundary * (1 - 1e-9)) ==
+        Approx(thousand.cdf(boundary * (1 + 1e-9))).margin(2e-6));
   // And the exact one-sided sum meets 1 - cdf at n d^2 = 2.2.
   const double tail = std::sqrt(2.2 / 1000.0);
   CHECK(thousand.sf(tail * (1 + 1e-9)) == Approx(thousand.sf(tail * (1 - 1e-9))).epsilon(1e-4));
@@ -88,9 +89,9 @@ TEST_CASE("Kolmogorov distribution: closed forms, continuity between methods, Mo
   }
   const KolmogorovDistribution ten(10);
   for (double d : {0.2, 0.3, 0.41, 0.5}) {
-    const double empirical =
-        static_cast<double>(std::count_if(statistic.begin(), statistic.end(),
-                                          [d](double s) { return s <= d; })) / trials;
+    const double empirical = static_cast<double>(std::count_if(statistic.begin(), statistic.end(),
+                                                               [d](double s) { return s <= d; })) /
+                             trials;
     const double p = ten.cdf(d);
     CHECK(empirical == Approx(p).margin(4.0 * std::sqrt(p * (1 - p) / trials) + 1e-4));
   }
@@ -146,8 +147,7 @@ TEST_CASE("Bi test: h is Uniform(0, 1) for a Poisson process", "[bitest]") {
   CHECK(squares / h.size() - mean * mean == Approx(1.0 / 12.0).margin(0.001));
 }
 
-TEST_CASE("Bi test: Poisson sequences are rejected at 99.95 % in under 1 % of seeds",
-          "[bitest]") {
+TEST_CASE("Bi test: Poisson sequences are rejected at 99.95 % in under 1 % of seeds", "[bitest]") {
   const int seeds = 400;
   int rejected_9995 = 0, rejected_95 = 0;
   for (int seed = 0; seed < seeds; ++seed) {

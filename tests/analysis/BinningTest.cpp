@@ -1,9 +1,9 @@
 // Log-binned densities, finite-size scaling, conditional averages and their least-squares
 // exponent, and the scaling relation (statistics.md sections 2 and 3).
+#include "analysis/BinnedDensity.hpp"
 #include "analysis/ConditionalAverage.hpp"
 #include "analysis/FiniteSizeScaling.hpp"
 #include "analysis/LeastSquaresExponent.hpp"
-#include "analysis/BinnedDensity.hpp"
 #include "analysis/PowerLawFit.hpp"
 #include "analysis/Sampling.hpp"
 #include "analysis/ScalingRelation.hpp"
@@ -26,7 +26,7 @@ TEST_CASE("log bins: edges on the anchor's grid, half-open bins, closed last bin
   CHECK(bins.find(0.05) == bins.size());
   CHECK(bins.find(-1.0) == bins.size());
   CHECK(bins.find(NAN) == bins.size());
-  CHECK(bins.find(100.0) == bins.size() - 1); // the last bin is closed
+  CHECK(bins.find(100.0) == bins.size() - 1);                // the last bin is closed
   const LogBins window(std::pow(10.0, -13.05), 10.0, 0, 10); // tiles [-13.05, -12.05]
   CHECK(window.upperEdge(9) == Approx(std::pow(10.0, -12.05)).epsilon(1e-12));
 }
@@ -73,8 +73,7 @@ TEST_CASE("finite-size scaling: x / (N^gamma_N sigma_x^gamma_sigma)", "[binning]
   CHECK_THROWS_WITH(energy.scale(0, 1e5), Catch::Contains("positive and finite"));
 }
 
-TEST_CASE("conditional average: mean, standard deviation and standard error per bin",
-          "[binning]") {
+TEST_CASE("conditional average: mean, standard deviation and standard error per bin", "[binning]") {
   const std::vector<double> x = {1.5, 2.5, 3.5, 20.0, 30.0, 500.0, 40.0};
   const std::vector<double> y = {1.0, 2.0, 6.0, 10.0, 14.0, 3.0, NAN};
   const ConditionalAverage average = conditionalAverage(x, y, LogBins(1.0, 1.0, 0, 3));
@@ -135,8 +134,7 @@ TEST_CASE("least-squares exponent: exact on noiseless data; too few bins is an e
                     Catch::Contains("2 usable bins") && Catch::Contains("at least 3"));
 }
 
-TEST_CASE("scaling relation: gamma = (1-kappa)/(1-epsilon) and its propagated error",
-          "[binning]") {
+TEST_CASE("scaling relation: gamma = (1-kappa)/(1-epsilon) and its propagated error", "[binning]") {
   // Table II row D2kSc5: kappa 1.62(10), epsilon 1.32(10) -> 1.94 (statistics.md section 3).
   const Estimate gamma = gammaFromExponents({1.62, 0.10}, {1.32, 0.10});
   CHECK(gamma.value == Approx(0.62 / 0.32));
@@ -152,7 +150,8 @@ TEST_CASE("scaling relation: gamma = (1-kappa)/(1-epsilon) and its propagated er
   CHECK(epsilonFromScaling({1.62, 0.10}, gamma).value == Approx(1.32));
   // Their errors against a numerical derivative.
   const double h = 1e-6;
-  const double d_gamma = (1.0 - (1.0 - 1.62) / (1.9 + h) - (1.0 - (1.0 - 1.62) / (1.9 - h))) / (2 * h);
+  const double d_gamma =
+      (1.0 - (1.0 - 1.62) / (1.9 + h) - (1.0 - (1.0 - 1.62) / (1.9 - h))) / (2 * h);
   CHECK(epsilonFromScaling({1.62, 0.0}, {1.9, 0.05}).error == Approx(std::fabs(d_gamma) * 0.05));
   const ScalingRelationCheck check = checkScalingRelation({1.62, 0.1}, {1.32, 0.1}, {1.95, 0.05});
   CHECK(check.difference == Approx(1.95 - 0.62 / 0.32));

@@ -74,11 +74,35 @@ TEST_CASE("gavel analyze: a good run gives exit 0 and every report format", "[cl
 
 TEST_CASE("gavel analyze: options with negative numbers and the settable defaults", "[cli]") {
   const std::string out = scratch("cli_options.json");
-  CHECK(run({"analyze", goodRun(), "--energy-window", "-13.2", "-12.2", "--kinetic-window=-11.5,-9.9",
-             "--energy-scaling", "0.5,1.85", "--fractions", "1,0.3", "--confidence", "0.9,0.99",
-             "--acf-estimator", "pearson", "--acf-lags", "1", "20", "--macro-window", "0.01",
-             "--bi-range", "available", "--smft-origin", "free", "--format", "json", "--out", out,
-             "--store", "none"}) == 0);
+  CHECK(run({"analyze",
+             goodRun(),
+             "--energy-window",
+             "-13.2",
+             "-12.2",
+             "--kinetic-window=-11.5,-9.9",
+             "--energy-scaling",
+             "0.5,1.85",
+             "--fractions",
+             "1,0.3",
+             "--confidence",
+             "0.9,0.99",
+             "--acf-estimator",
+             "pearson",
+             "--acf-lags",
+             "1",
+             "20",
+             "--macro-window",
+             "0.01",
+             "--bi-range",
+             "available",
+             "--smft-origin",
+             "free",
+             "--format",
+             "json",
+             "--out",
+             out,
+             "--store",
+             "none"}) == 0);
   const std::string text = read(out);
   CHECK(text.find("\"energy_window\": [-13.2, -12.2]") != std::string::npos);
   CHECK(text.find("\"kinetic_window\": [-11.5, -9.9]") != std::string::npos);

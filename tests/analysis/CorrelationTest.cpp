@@ -23,8 +23,8 @@ TEST_CASE("autocorrelation: the three estimators by hand", "[correlation]") {
   // mean 3, deviations -2 0 -1 2 1, sum of squares 10.
   const std::vector<double> standard = autocorrelation(s, 2);
   CHECK(standard[0] == Approx(1.0));
-  CHECK(standard[1] == Approx((0.0 + 0.0 - 2.0 + 2.0) / 10.0));   // lag 1 products
-  CHECK(standard[2] == Approx((2.0 + 0.0 - 1.0) / 10.0));         // lag 2 products
+  CHECK(standard[1] == Approx((0.0 + 0.0 - 2.0 + 2.0) / 10.0)); // lag 1 products
+  CHECK(standard[2] == Approx((2.0 + 0.0 - 1.0) / 10.0));       // lag 2 products
   const std::vector<double> unbiased = autocorrelation(s, 2, AutocorrelationEstimator::Unbiased);
   CHECK(unbiased[2] == Approx(standard[2] * 5.0 / 3.0));
   const std::vector<double> pearson = autocorrelation(s, 1, AutocorrelationEstimator::Pearson);
@@ -55,8 +55,7 @@ TEST_CASE("autocorrelation: an AR(1) series has C(j) = phi^j", "[correlation]") 
   for (int j = 1; j <= 10; ++j) CHECK(c[j] == Approx(std::pow(phi, j)).margin(0.025));
 }
 
-TEST_CASE("stretched exponential: recovers A and xi (literal) and tau (scaled)",
-          "[correlation]") {
+TEST_CASE("stretched exponential: recovers A and xi (literal) and tau (scaled)", "[correlation]") {
   // Exact curves: the fit returns the generating parameters.
   std::vector<double> literal(31), scaled(31);
   for (int j = 0; j <= 30; ++j) {
@@ -95,8 +94,7 @@ TEST_CASE("stretched exponential: recovers A and xi (literal) and tau (scaled)",
                     Catch::Contains("j_max < 31"));
 }
 
-TEST_CASE("Pearson: r against the direct formula, t p-values, Fisher interval",
-          "[correlation]") {
+TEST_CASE("Pearson: r against the direct formula, t p-values, Fisher interval", "[correlation]") {
   std::mt19937_64 generator(4);
   std::vector<double> x(50), y(50);
   for (std::size_t i = 0; i < 50; ++i) {
@@ -112,8 +110,8 @@ TEST_CASE("Pearson: r against the direct formula, t p-values, Fisher interval",
     syy += (long double)y[i] * y[i];
     sxy += (long double)x[i] * y[i];
   }
-  const double direct =
-      static_cast<double>((50 * sxy - sx * sy) / std::sqrt((50 * sxx - sx * sx) * (50 * syy - sy * sy)));
+  const double direct = static_cast<double>((50 * sxy - sx * sy) /
+                                            std::sqrt((50 * sxx - sx * sx) * (50 * syy - sy * sy)));
   const PearsonCorrelation pearson = pearsonCorrelation(x, y);
   CHECK(pearson.r == Approx(direct).epsilon(1e-12));
   CHECK(pearson.t_statistic == Approx(direct * std::sqrt(48.0 / (1.0 - direct * direct))));
@@ -127,7 +125,8 @@ TEST_CASE("Pearson: r against the direct formula, t p-values, Fisher interval",
   CHECK(gavel::analysis::detail::studentTwoSidedPValue(3.0, 1) ==
         Approx(1.0 - 2.0 * std::atan(3.0) / M_PI).epsilon(1e-12));
   CHECK(gavel::analysis::detail::normalQuantile(0.975) == Approx(1.959963984540054).epsilon(1e-14));
-  CHECK(gavel::analysis::detail::normalQuantile(1e-10) == Approx(-6.361340902404056).epsilon(1e-12));
+  CHECK(gavel::analysis::detail::normalQuantile(1e-10) ==
+        Approx(-6.361340902404056).epsilon(1e-12));
   // Perfect correlation and bad input.
   const PearsonCorrelation perfect = pearsonCorrelation({1, 2, 3, 4}, {2, 4, 6, 8});
   CHECK(perfect.r == Approx(1.0));
@@ -137,8 +136,7 @@ TEST_CASE("Pearson: r against the direct formula, t p-values, Fisher interval",
   CHECK_THROWS_WITH(pearsonCorrelation({1, 2, NAN}, {5, 6, 7}), Catch::Contains("not finite"));
 }
 
-TEST_CASE("windowed macro: rate, effective modulus, reloading and stress change",
-          "[correlation]") {
+TEST_CASE("windowed macro: rate, effective modulus, reloading and stress change", "[correlation]") {
   // Events every 0.001 in strain; sigma(t-) = 1e5 + 1e6 eps + 50; sigma(t+) = sigma(t-) - 100.
   std::vector<double> strain, minus, plus;
   for (int k = 0; k < 25; ++k) {
@@ -186,8 +184,9 @@ TEST_CASE("SMFT fit: recovers sigma_c = 3.2e5 and eps0 = 0.012 within their erro
   CHECK(free.origin_fitted);
   CHECK(std::fabs(free.strain_origin - 0.02) < 3.0 * free.strain_origin_error);
   CHECK(std::fabs(free.strain_scale - 0.012) < 3.0 * free.strain_scale_error);
-  CHECK(free.evaluate(0.05) == Approx(free.critical_stress *
-                                      (1 - std::exp(-(0.05 - free.strain_origin) / free.strain_scale))));
+  CHECK(free.evaluate(0.05) ==
+        Approx(free.critical_stress *
+               (1 - std::exp(-(0.05 - free.strain_origin) / free.strain_scale))));
   CHECK_THROWS_WITH(fitSmft({0, 1, 2}, {0, 1, 2}), Catch::Contains("at least 10"));
 }
 

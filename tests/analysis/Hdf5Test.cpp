@@ -103,9 +103,9 @@ TEST_CASE("hdf5: failures throw gavel::Error naming file, object and problem", "
   }
   hdf5::File file = hdf5::File::open(name, hdf5::Access::ReadOnly);
   CHECK_THROWS_AS(file.openDataset("catalog/none"), gavel::Error);
-  CHECK_THROWS_WITH(file.openDataset("catalog/none"),
-                    Catch::Contains("catalog/none") && Catch::Contains(name) &&
-                        Catch::Contains("no such dataset"));
+  CHECK_THROWS_WITH(file.openDataset("catalog/none"), Catch::Contains("catalog/none") &&
+                                                          Catch::Contains(name) &&
+                                                          Catch::Contains("no such dataset"));
   CHECK_THROWS_WITH(file.readAttribute<double>("format"), Catch::Contains("not a number"));
   CHECK_THROWS_WITH(file.readAttribute<std::string>("missing"),
                     Catch::Contains("'missing'") && Catch::Contains("HDF5:"));

@@ -1,7 +1,7 @@
 // Power-law exponents (statistics.md section 1): the truncated MLE, its curvature error and its
 // calibration on synthetic truncated power laws, the untruncated estimator, the ML maps.
-#include "analysis/ExponentMap.hpp"
 #include "analysis/PowerLawFit.hpp"
+#include "analysis/ExponentMap.hpp"
 #include "analysis/Sampling.hpp"
 #include "host/Error.hpp"
 
@@ -23,16 +23,16 @@ double informationPerEvent(double alpha, double a, double b) {
 }
 } // namespace
 
-TEST_CASE("power law: the statistics.md example alpha = 1.5 on 1 to 1000, n = 2000",
-          "[powerlaw]") {
+TEST_CASE("power law: the statistics.md example alpha = 1.5 on 1 to 1000, n = 2000", "[powerlaw]") {
   std::mt19937_64 generator(20240611);
   const std::vector<double> x = sampleTruncatedPowerLaw(1.5, 1.0, 1000.0, 2000, generator);
   const PowerLawFit fit = fitTruncatedPowerLaw(x, 1.0, 1000.0);
   CHECK(fit.events == 2000);
   // statistics.md quotes 1.5060 +- 0.0145 for its own sample; the error depends on the data
   // only through alpha_hat, so it must be 1/sqrt(n V(alpha_hat)).
-  CHECK(fit.error == Approx(1.0 / std::sqrt(2000.0 * informationPerEvent(fit.exponent, 1, 1000)))
-                         .epsilon(1e-10));
+  CHECK(
+      fit.error ==
+      Approx(1.0 / std::sqrt(2000.0 * informationPerEvent(fit.exponent, 1, 1000))).epsilon(1e-10));
   CHECK(fit.error == Approx(0.0145).margin(0.0006));
   CHECK(std::fabs(fit.exponent - 1.5) < 3.0 * fit.error);
 }
@@ -41,7 +41,8 @@ TEST_CASE("power law: the MLE solves the score equation and lnL(alpha +- sigma) 
           "[powerlaw]") {
   std::mt19937_64 generator(7);
   for (double alpha : {0.8, 1.0, 1.33, 2.0}) {
-    const std::vector<double> x = sampleTruncatedPowerLaw(alpha, 1e-13, std::pow(10.0, -11.5), 600, generator);
+    const std::vector<double> x =
+        sampleTruncatedPowerLaw(alpha, 1e-13, std::pow(10.0, -11.5), 600, generator);
     const PowerLawFit fit = fitTruncatedPowerLaw(x, 1e-13, std::pow(10.0, -11.5));
     double sum_log = 0.0;
     for (double v : x) sum_log += std::log(v);
@@ -73,8 +74,7 @@ TEST_CASE("power law: the curvature error is calibrated over 400 replicates", "[
   // of z within [0.9, 1.1] for alpha in {0.8, 1, 1.33, 1.5, 2} over 1 to 3 decades.
   const int replicates = 400;
   const std::size_t events = 400;
-  std::printf("power-law pull calibration (%d replicates, %zu events each):\n", replicates,
-              events);
+  std::printf("power-law pull calibration (%d replicates, %zu events each):\n", replicates, events);
   std::printf("  alpha decades  mean(z)  sd(z)  1-sigma coverage\n");
   for (double alpha : {0.8, 1.0, 1.33, 1.5, 2.0}) {
     for (double decades : {1.0, 1.5, 2.0, 3.0}) {

@@ -159,7 +159,8 @@ int main(int argc, char** argv) {
                        2e3 * sampleNormal(generator));
     }
     for (bool free_origin : {false, true}) {
-      const SmftFit fit = fitSmft(strain, stress, free_origin ? std::nullopt : std::optional<double>(0.01));
+      const SmftFit fit =
+          fitSmft(strain, stress, free_origin ? std::nullopt : std::optional<double>(0.01));
       json.beginObject()
           .field("strain", strain)
           .field("stress", stress)

@@ -1,8 +1,8 @@
 // The analysis of whole run files (analysis/RunAnalysis.hpp) on synthetic runs with known
 // statistics, the bad inputs of the issue, the report writers and the /analysis store.
+#include "analysis/RunAnalysis.hpp"
 #include "analysis/Report.hpp"
 #include "analysis/ResultStore.hpp"
-#include "analysis/RunAnalysis.hpp"
 #include "analysis/detail/JsonWriter.hpp"
 #include "analysis/synthetic/SyntheticRun.hpp"
 #include "host/Error.hpp"
@@ -65,7 +65,8 @@ const std::string& standardRun() {
 
 std::string listProblems(const RunReport& report) {
   std::string text;
-  for (const Problem& problem : report.errors) text += problem.statistic + ": " + problem.message + "\n";
+  for (const Problem& problem : report.errors)
+    text += problem.statistic + ": " + problem.message + "\n";
   return text;
 }
 
@@ -92,13 +93,15 @@ TEST_CASE("run analysis: a synthetic run gives back its exponents, interevents a
         3.0 * report.epsilon->truncated.error);
   CHECK(std::fabs(report.gamma->exponent - 1.8) < 4.0 * report.gamma->error);
   REQUIRE(report.duration_exponent);
-  CHECK(std::fabs(report.duration_exponent->exponent - 0.2) < 4.0 * report.duration_exponent->error);
+  CHECK(std::fabs(report.duration_exponent->exponent - 0.2) <
+        4.0 * report.duration_exponent->error);
   REQUIRE(report.scaling_relation);
   CHECK(std::fabs(report.scaling_relation->z) < 3.0);
   // The untruncated estimator is biased upwards by the cut-off beyond the window.
   CHECK(report.kappa->untruncated->exponent > report.kappa->truncated.exponent);
   REQUIRE(report.energy_stress);
-  CHECK(report.energy_stress->energy_coefficient == Approx(spec.energy_stress_coefficient).epsilon(1e-9));
+  CHECK(report.energy_stress->energy_coefficient ==
+        Approx(spec.energy_stress_coefficient).epsilon(1e-9));
   // Interevent sets keep 100 %, 50 %, 10 % of the events; theta = 1 renewals give 'S'.
   REQUIRE(report.interevents.size() == 3);
   CHECK(report.interevents[0].set->events_kept == 4000);
@@ -109,11 +112,13 @@ TEST_CASE("run analysis: a synthetic run gives back its exponents, interevents a
   CHECK(bi->sign == 'S');
   CHECK(bi->critical_values.back().rejected);
   // All events: the unit-mean Weibull of shape 2, f/(1/4) = 4 (1 - exp(-(Gamma(1.5) ln 4/3)^2)).
-  const double expected = 4.0 * (1.0 - std::exp(-std::pow(std::tgamma(1.5) * std::log(4.0 / 3.0), 2)));
+  const double expected =
+      4.0 * (1.0 - std::exp(-std::pow(std::tgamma(1.5) * std::log(4.0 / 3.0), 2)));
   CHECK(report.interevents[0].set->first_quartile_ratio ==
         Approx(expected).margin(4.0 * std::sqrt(0.063 * 0.937 / 4000) * 4.0));
   // Thinning a renewal process by an independent mark makes it more Poisson-like.
-  CHECK(report.interevents[2].set->first_quartile_ratio > report.interevents[0].set->first_quartile_ratio);
+  CHECK(report.interevents[2].set->first_quartile_ratio >
+        report.interevents[0].set->first_quartile_ratio);
   // SMFT: the deviatoric reloading rows follow sigma_c (1 - exp(-eps/eps0)) up to the sawtooth.
   REQUIRE(report.smft);
   CHECK(report.smft->critical_stress == Approx(spec.critical_stress).epsilon(0.01));
@@ -177,8 +182,10 @@ TEST_CASE("run analysis: too few events and empty windows name the window and th
   writeSyntheticRun(file, spec);
   RunReport report = analyzeRun(file, AnalysisOptions{});
   INFO(listProblems(report));
-  CHECK(hasProblem(report, "kappa", "window [-13.05, -12.05] of log10 energy_drop / (N^0.5 "
-                                    "sigma_x^1.85) in " + file + " holds"));
+  CHECK(hasProblem(report, "kappa",
+                   "window [-13.05, -12.05] of log10 energy_drop / (N^0.5 "
+                   "sigma_x^1.85) in " +
+                       file + " holds"));
   CHECK(hasProblem(report, "kappa", "events; at least 10 are needed"));
   CHECK(hasProblem(report, "interevent[10 %]", "keeps 2 events; at least 10 are needed"));
   CHECK(report.interevents[0].bi_test); // 20 events still give 16 h values
@@ -264,7 +271,8 @@ TEST_CASE("run analysis: files of another format", "[run][bad-input]") {
     out.writeAttribute("format", "something-else");
   }
   report = analyzeRun(other, AnalysisOptions{});
-  CHECK(hasProblem(report, "file", "not a gavel run file (root attribute format = \"something-else\""));
+  CHECK(hasProblem(report, "file",
+                   "not a gavel run file (root attribute format = \"something-else\""));
   const std::string bare = scratch("bare.h5");
   hdf5::File::create(bare);
   report = analyzeRun(bare, AnalysisOptions{});
@@ -304,10 +312,10 @@ TEST_CASE("report: md, json and csv of a good and a bad run", "[report]") {
   CHECK(md.str().find("| run_synthetic_" + std::to_string(getpid()) + " | 6374 | 1e+05 | 4000 |") !=
         std::string::npos);
   CHECK(md.str().find("not_hdf5_report: file not computed: ") != std::string::npos);
-  for (const char* key : {"\"events\": 4000", "\"kappa\": 1.", "\"kappa_error\": 0.0",
-                          "\"epsilon\": 1.", "\"gamma\": 1.", "\"gamma_error\": 0.0",
-                          "\"ks_statistic\": 0.", "\"p_value\": ", "\"bi_sign\": \"S\"",
-                          "\"kappa\": null", "\"schema_version\": 1"}) {
+  for (const char* key :
+       {"\"events\": 4000", "\"kappa\": 1.", "\"kappa_error\": 0.0", "\"epsilon\": 1.",
+        "\"gamma\": 1.", "\"gamma_error\": 0.0", "\"ks_statistic\": 0.",
+        "\"p_value\": ", "\"bi_sign\": \"S\"", "\"kappa\": null", "\"schema_version\": 1"}) {
     INFO(key);
     CHECK(json.str().find(key) != std::string::npos);
   }
@@ -316,8 +324,10 @@ TEST_CASE("report: md, json and csv of a good and a bad run", "[report]") {
   std::getline(lines, header);
   std::getline(lines, first);
   std::getline(lines, second);
-  CHECK(std::count(header.begin(), header.end(), ',') == std::count(first.begin(), first.end(), ','));
-  CHECK(std::count(header.begin(), header.end(), ',') == std::count(second.begin(), second.end(), ','));
+  CHECK(std::count(header.begin(), header.end(), ',') ==
+        std::count(first.begin(), first.end(), ','));
+  CHECK(std::count(header.begin(), header.end(), ',') ==
+        std::count(second.begin(), second.end(), ','));
   CHECK(header.rfind("file,name,preset,particles", 0) == 0);
 }
 
