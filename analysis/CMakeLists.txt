@@ -56,3 +56,7 @@ add_executable(gavel_synthetic_run synthetic/MakeSyntheticRun.cpp)
 set_target_properties(gavel_synthetic_run PROPERTIES OUTPUT_NAME gavel-synthetic-run)
 target_link_libraries(gavel_synthetic_run PRIVATE gavel_analysis_synthetic CLI11::CLI11)
 gavel_target_options(gavel_synthetic_run)
+
+# Installed layout: the plotting script where `gavel plot` looks next to an installed binary.
+install(TARGETS gavel_analysis_cli gavel_synthetic_run RUNTIME DESTINATION bin)
+install(FILES plot/gavel_plot.py DESTINATION share/gavel)
