@@ -7,6 +7,13 @@
 
 option(GAVEL_BUILD_KOKKOS "Build Kokkos 3.4.01 (Serial+OpenMP) into the dependency cache when none is found" ON)
 
+# Kokkos 3.4 with CUDA under CMake >= 3.28.4: its exported config copies CUDA::cudart with a link
+# dependency on CUDA::cudart_static_deps that it never defines ("target ... not found"). Finding
+# CUDAToolkit first defines every CUDA:: target and the config then skips its copies.
+if(NOT TARGET CUDA::cudart)
+  find_package(CUDAToolkit QUIET)
+endif()
+
 find_package(Kokkos CONFIG QUIET)
 if(NOT Kokkos_FOUND)
   if(NOT GAVEL_BUILD_KOKKOS)

@@ -1,0 +1,40 @@
+#pragma once
+/// \file BlockReduce.hpp
+/// Deterministic reductions: elements are cut into fixed blocks, each block is reduced in index
+/// order by one team, and the block results are combined in block order on the host. The
+/// result does not depend on the number of threads (OMP_NUM_THREADS=1 and 2 give the same bits).
+#include "kernels/StepKernel.hpp"
+#include <Kokkos_Core.hpp>
+#include <string>
+
+namespace gavel {
+namespace kernels {
+
+/// Calls body(i, value&) for i in [0, n) and returns the sum, combining in fixed order.
+/// Value needs operator+= and a Kokkos::reduction_identity specialisation (or be arithmetic).
+template <class Value, class ExecSpace, class Body>
+Value blockReduce(ExecSpace const& space, int n, Body const& body, char const* label) {
+  using Launch = StepLaunch<ExecSpace>;
+  using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
+  const int block_size = Launch::block_size;
+  const int blocks = (n + block_size - 1) / block_size;
+  Kokkos::View<Value*, typename ExecSpace::memory_space> partial(std::string(label), blocks > 0 ? blocks : 1);
+  if (blocks > 0) {
+    Kokkos::parallel_for(
+        label, Kokkos::TeamPolicy<ExecSpace>(space, blocks, Launch::team_size),
+        KOKKOS_LAMBDA(member_type const& team) {
+          const int begin = team.league_rank() * block_size;
+          const int end = (begin + block_size < n) ? begin + block_size : n;
+          Value block{};
+          Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, begin, end), body, block);
+          Kokkos::single(Kokkos::PerTeam(team), [&]() { partial(team.league_rank()) = block; });
+        });
+  }
+  auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), partial);
+  Value total{};
+  for (int b = 0; b < blocks; ++b) total += host(b);
+  return total;
+}
+
+} // namespace kernels
+} // namespace gavel
