@@ -1,0 +1,113 @@
+/// \file ConfigPresetsTest.cpp
+/// The built-in presets: the paper's Table I (method.md section 0, written out again here from
+/// the spec), demo and ci; `gavel presets`.
+#include "ConfigTestHelpers.hpp"
+#include "host/config/Config.hpp"
+#include <catch2/catch.hpp>
+#include <string>
+#include <vector>
+
+using gavel::host::Config;
+
+namespace {
+
+struct TableRow {
+  std::string name;
+  long long particles;
+  double sigma_x;  // [N/m]
+  double rate;     // [1/s]
+  double porosity; // [1]
+  std::string packing;
+};
+
+// method.md section 0, Table I of the paper.
+const std::vector<TableRow> table_one = {
+    {"D20kSc5", 19520, 1e5, 2.3e-9, 0.156, "dense"},
+    {"L20kSc5", 19353, 1e5, 2.3e-9, 0.190, "loose"},
+    {"D5kSc5", 6374, 1e5, 2.4e-9, 0.159, "dense"},
+    {"L5kSc5", 5504, 1e5, 2.4e-9, 0.192, "loose"},
+    {"D2kSc5", 1593, 1e5, 1.3e-9, 0.165, "dense"},
+    {"D5kSc6", 6374, 1e6, 2.4e-9, 0.154, "dense"},
+    {"D5kFc5", 6374, 1e5, 7.0e-9, 0.159, "dense"},
+    {"D5kFc6", 6374, 1e6, 7.0e-9, 0.154, "dense"},
+    {"D5kFc7", 6374, 1e7, 7.0e-9, 0.120, "dense"},
+};
+
+} // namespace
+
+TEST_CASE("the presets are Table I in order, then demo and ci") {
+  CHECK(gavel::host::presetNames() ==
+        std::vector<std::string>{"D20kSc5", "L20kSc5", "D5kSc5", "L5kSc5", "D2kSc5", "D5kSc6",
+                                 "D5kFc5", "D5kFc6", "D5kFc7", "demo", "ci"});
+  for (const auto& p : gavel::host::presets()) {
+    INFO(p.name);
+    CHECK(gavel::host::isPreset(p.name));
+    CHECK(p.config.run.preset == p.name);
+    CHECK_FALSE(p.description.empty());
+    CHECK(p.description.find('\n') == std::string::npos);
+    CHECK_NOTHROW(p.config.validate());
+  }
+  CHECK_FALSE(gavel::host::isPreset("d5ksc5"));
+}
+
+TEST_CASE("Table I presets carry the paper's N, sigma_x, rate, porosity and packing") {
+  for (const auto& row : table_one) {
+    INFO(row.name);
+    const Config c = gavel::host::preset(row.name);
+    CHECK(c.sample.particles == row.particles);
+    CHECK(c.loading.confining_stress == row.sigma_x);
+    CHECK(c.preparationConfiningStress() == row.sigma_x);
+    CHECK(c.loading.strain_rate == row.rate);
+    CHECK(c.sample.porosity == row.porosity);
+    CHECK(c.sample.packing == row.packing);
+    CHECK(c.loading.until_strain == 0.1);
+    CHECK(c.calibratesFriction());
+    CHECK(c.preparation.friction_start == (row.packing == "dense" ? 0.0 : 0.6));
+    // Everything else is the spec's default.
+    Config expected = Config::defaults();
+    expected.run.preset = row.name;
+    expected.sample.particles = row.particles;
+    expected.sample.porosity = row.porosity;
+    expected.sample.packing = row.packing;
+    expected.loading.confining_stress = row.sigma_x;
+    expected.loading.strain_rate = row.rate;
+    expected.loading.until_strain = 0.1;
+    expected.preparation.friction_start = row.packing == "dense" ? 0.0 : 0.6;
+    CHECK(gavel::host::test::fieldDifferences(c, expected).empty());
+  }
+}
+
+TEST_CASE("demo and ci presets") {
+  const Config demo = gavel::host::preset("demo");
+  CHECK(demo.sample.particles == 400);
+  CHECK(demo.loading.confining_stress == 1e5);
+  CHECK(demo.sample.porosity == 0.165);
+  CHECK(demo.sample.packing == "dense");
+  CHECK(demo.loading.strain_rate == 2e-7);
+  CHECK(demo.loading.until_strain == 0.02);
+
+  const Config ci = gavel::host::preset("ci");
+  CHECK(ci.sample.particles == 200);
+  CHECK(ci.loading.confining_stress == 1e5);
+  CHECK(ci.sample.porosity == 0.17);
+  CHECK(ci.loading.strain_rate == 1e-6);
+  CHECK(ci.loading.until_strain == 0.01);
+  REQUIRE_FALSE(ci.calibratesFriction());
+  CHECK(*ci.preparation.friction == 0.05);
+}
+
+TEST_CASE("the presets table lists every preset with N, sigma_x, rate, phi_0, packing, S") {
+  const std::string table = gavel::host::formatPresetTable();
+  INFO(table);
+  for (const auto& p : gavel::host::presets()) {
+    CHECK(table.find(p.name) != std::string::npos);
+    CHECK(table.find(p.description) != std::string::npos);
+  }
+  // D5kSc5: S = 2.4e-9 * sqrt(6.25) = 6e-9.
+  const auto line_start = table.find("D5kSc5 ");
+  REQUIRE(line_start != std::string::npos);
+  const std::string line = table.substr(line_start, table.find('\n', line_start) - line_start);
+  for (const char* cell : {"6374", "1e5", "2.4e-9", "0.159", "dense", "6e-9"})
+    CHECK(line.find(cell) != std::string::npos);
+  CHECK(table.find("S = strain_rate * sqrt(<m>/k_n)") != std::string::npos);
+}
