@@ -1,3 +1,22 @@
 # Host layer: owns state, orders kernel calls, I/O, configuration, the command line.
 add_subdirectory(io)
 add_subdirectory(config)
+
+# The run driver: preparation, biaxial loading, catalog, run file (templates instantiated here
+# for the enabled backends).
+add_library(gavel_run
+  run/AvalancheRecorder.cpp
+  run/RunFile.cpp
+  run/RunCommand.cpp
+  cli/Inspect.cpp
+)
+target_include_directories(gavel_run PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gavel_run PUBLIC gavel::kernels gavel_config gavel_hdf5io)
+target_compile_definitions(gavel_run PRIVATE GAVEL_VERSION="${PROJECT_VERSION}" GAVEL_GIT_COMMIT="${GAVEL_GIT_COMMIT}")
+gavel_target_options(gavel_run)
+
+add_executable(gavel cli/Main.cpp)
+target_link_libraries(gavel PRIVATE gavel_run gavel_analysis_commands CLI11::CLI11)
+target_compile_definitions(gavel PRIVATE GAVEL_VERSION="${PROJECT_VERSION}")
+gavel_target_options(gavel)
+install(TARGETS gavel RUNTIME DESTINATION bin)

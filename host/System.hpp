@@ -76,6 +76,25 @@ struct AdvanceResult {
 
 using RecordSink = std::function<void(kernels::StepRecord const*, std::size_t)>;
 
+/// Everything a System needs to continue bitwise as if never stopped: particle arrays in memory
+/// order, neighbour rows with their tangential history, the controller state, the parameters
+/// that change during a run. Written to /checkpoint by the run file.
+struct SystemState {
+  HostParticles particles;                    ///< memory order, with forces
+  std::vector<double> reference_x, reference_y; ///< positions at the last build [m]
+  std::vector<double> reference_radius;       ///< [m]
+  int capacity = 0;                           ///< slots per neighbour row
+  std::vector<int> neighbor_count;            ///< per particle
+  std::vector<int> neighbor_partner;          ///< n x capacity, row-major (local indices)
+  std::vector<int> neighbor_partner_id;       ///< n x capacity, row-major (global IDs)
+  std::vector<double> tangential_force;       ///< n x capacity, row-major [N]
+  kernels::ControlState control;              ///< controller, walls, accumulators
+  double friction = 0.0;                      ///< current mu [1]
+  kernels::DampingParameters damping;         ///< current local damping
+  double mean_diameter = 0.0;                 ///< <d> [m]
+  std::int64_t rebuilds = 0;
+};
+
 template <class ExecSpace>
 class System {
 public:
@@ -364,6 +383,9 @@ public:
     pushControl();
   }
 
+  /// Changes the local damping coefficients (e.g. from the preparation's to the loading's).
+  void setDamping(kernels::DampingParameters const& damping) { _parameters.damping = damping; }
+
   /// Sets all velocities and angular velocities to zero.
   void zeroVelocities() {
     Kokkos::deep_copy(_space, _particles.velocity, 0.0);
@@ -431,6 +453,125 @@ public:
 
   /// Diagnostics of the last batch: rebuild count, neighbour capacity.
   int neighborCapacity() const { return _list.capacity; }
+
+  /// The complete state, for checkpoints.
+  SystemState captureState() const {
+    SystemState s;
+    s.particles = hostParticles();
+    const int n = size();
+    auto ref = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _particles.reference_position);
+    auto ref_r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _particles.reference_radius);
+    s.reference_x.resize(n);
+    s.reference_y.resize(n);
+    s.reference_radius.resize(n);
+    for (int i = 0; i < n; ++i) {
+      s.reference_x[i] = ref(i, 0);
+      s.reference_y[i] = ref(i, 1);
+      s.reference_radius[i] = ref_r(i);
+    }
+    s.capacity = _list.capacity;
+    auto count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _list.count);
+    auto partner = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _list.partner);
+    auto partner_id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _list.partner_id);
+    auto ft = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _list.tangential_force);
+    s.neighbor_count.resize(n);
+    s.neighbor_partner.resize(static_cast<std::size_t>(n) * s.capacity);
+    s.neighbor_partner_id.resize(s.neighbor_partner.size());
+    s.tangential_force.resize(s.neighbor_partner.size());
+    for (int i = 0; i < n; ++i) {
+      s.neighbor_count[i] = count(i);
+      for (int k = 0; k < s.capacity; ++k) {
+        const std::size_t at = static_cast<std::size_t>(i) * s.capacity + k;
+        s.neighbor_partner[at] = partner(i, k);
+        s.neighbor_partner_id[at] = partner_id(i, k);
+        s.tangential_force[at] = ft(i, k);
+      }
+    }
+    s.control = control();
+    s.friction = _parameters.contact.friction;
+    s.damping = _parameters.damping;
+    s.mean_diameter = _mean_diameter;
+    s.rebuilds = _rebuilds;
+    return s;
+  }
+
+  /// Restores a state captured by captureState (same particle count); nothing is rebuilt, so
+  /// the run continues bitwise.
+  void restoreState(SystemState const& s) {
+    const int n = size();
+    if (static_cast<int>(s.particles.size()) != n || static_cast<int>(s.neighbor_count.size()) != n ||
+        s.capacity < 1 || s.neighbor_partner.size() != static_cast<std::size_t>(n) * s.capacity)
+      throw Error("gavel::System: checkpoint holds " + std::to_string(s.particles.size()) +
+                  " particles and " + std::to_string(s.neighbor_count.size()) +
+                  " neighbour rows, expected " + std::to_string(n));
+    auto pos = Kokkos::create_mirror_view(_particles.position);
+    auto vel = Kokkos::create_mirror_view(_particles.velocity);
+    auto om = Kokkos::create_mirror_view(_particles.angular_velocity);
+    auto rad = Kokkos::create_mirror_view(_particles.radius);
+    auto mas = Kokkos::create_mirror_view(_particles.mass);
+    auto ine = Kokkos::create_mirror_view(_particles.inertia);
+    auto ids = Kokkos::create_mirror_view(_particles.id);
+    auto frc = Kokkos::create_mirror_view(_particles.force);
+    auto trq = Kokkos::create_mirror_view(_particles.torque);
+    auto ref = Kokkos::create_mirror_view(_particles.reference_position);
+    auto ref_r = Kokkos::create_mirror_view(_particles.reference_radius);
+    const auto& p = s.particles;
+    for (int i = 0; i < n; ++i) {
+      pos(i, 0) = p.x[i];
+      pos(i, 1) = p.y[i];
+      vel(i, 0) = p.vx[i];
+      vel(i, 1) = p.vy[i];
+      om(i) = p.omega[i];
+      rad(i) = p.radius[i];
+      mas(i) = p.mass[i];
+      ine(i) = p.inertia[i];
+      ids(i) = p.id[i];
+      frc(i, 0) = p.fx[i];
+      frc(i, 1) = p.fy[i];
+      trq(i) = p.torque[i];
+      ref(i, 0) = s.reference_x[i];
+      ref(i, 1) = s.reference_y[i];
+      ref_r(i) = s.reference_radius[i];
+    }
+    Kokkos::deep_copy(_particles.position, pos);
+    Kokkos::deep_copy(_particles.velocity, vel);
+    Kokkos::deep_copy(_particles.angular_velocity, om);
+    Kokkos::deep_copy(_particles.radius, rad);
+    Kokkos::deep_copy(_particles.mass, mas);
+    Kokkos::deep_copy(_particles.inertia, ine);
+    Kokkos::deep_copy(_particles.id, ids);
+    Kokkos::deep_copy(_particles.force, frc);
+    Kokkos::deep_copy(_particles.torque, trq);
+    Kokkos::deep_copy(_particles.reference_position, ref);
+    Kokkos::deep_copy(_particles.reference_radius, ref_r);
+    _list.allocate(n, s.capacity);
+    _list.skin = _parameters.skin;
+    auto count = Kokkos::create_mirror_view(_list.count);
+    auto partner = Kokkos::create_mirror_view(_list.partner);
+    auto partner_id = Kokkos::create_mirror_view(_list.partner_id);
+    auto ft = Kokkos::create_mirror_view(_list.tangential_force);
+    for (int i = 0; i < n; ++i) {
+      count(i) = s.neighbor_count[i];
+      for (int k = 0; k < s.capacity; ++k) {
+        const std::size_t at = static_cast<std::size_t>(i) * s.capacity + k;
+        partner(i, k) = s.neighbor_partner[at];
+        partner_id(i, k) = s.neighbor_partner_id[at];
+        ft(i, k) = s.tangential_force[at];
+      }
+    }
+    Kokkos::deep_copy(_list.count, count);
+    Kokkos::deep_copy(_list.partner, partner);
+    Kokkos::deep_copy(_list.partner_id, partner_id);
+    Kokkos::deep_copy(_list.tangential_force, ft);
+    _old_list = kernels::NeighborList<memory_space>();
+    _old_list.skin = _parameters.skin;
+    _parameters.contact.friction = s.friction;
+    _parameters.damping = s.damping;
+    _mean_diameter = s.mean_diameter;
+    _rebuilds = s.rebuilds;
+    control() = s.control;
+    pushControl();
+  }
 
 private:
   kernels::StepFunctor<ExecSpace, memory_space> makeStepFunctor(std::int64_t base) const {

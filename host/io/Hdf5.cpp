@@ -476,6 +476,18 @@ Dataset Group::writeDataset(const std::string& name, const std::vector<T>& value
   return result;
 }
 
+template <class T>
+void Dataset::overwrite(const T* values, std::size_t count) {
+  const std::string what = "cannot overwrite " + std::string(typeName<T>()) + " dataset " + where();
+  hsize_t total = 1;
+  for (hsize_t extent : shape()) total *= extent;
+  if (total != count)
+    throw Error("gavel::hdf5: " + what + ": it holds " + std::to_string(total) + " values, " +
+                std::to_string(count) + " given");
+  if (count > 0)
+    check(H5Dwrite(id(), nativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values), what);
+}
+
 Dataset Group::writeStringDataset(const std::string& name, const std::string& text,
                                   const std::string& description) {
   const std::string what = "cannot write string dataset " + where(name);
@@ -571,6 +583,7 @@ void File::flush() {
 #define GAVEL_HDF5_INSTANTIATE(T)                                                                  \
   template std::vector<T> Dataset::read<T>() const;                                                \
   template std::vector<T> Dataset::readRows<T>(hsize_t) const;                                     \
+  template void Dataset::overwrite<T>(const T*, std::size_t);                                      \
   template Dataset Group::writeDataset<T>(const std::string&, const std::vector<T>&,               \
                                           const std::string&, const std::string&);                 \
   template Dataset Group::writeDataset2D<T>(const std::string&, const T*, hsize_t, hsize_t,        \

@@ -113,6 +113,10 @@ public:
   std::string readString() const;
   /// The `unit` attribute, or "" when it is absent.
   std::string unit() const;
+  /// Writes `count` values over the whole dataset in place (count must equal its size), so a
+  /// checkpoint rewritten with the same shapes does not grow the file.
+  template <class T>
+  void overwrite(const T* values, std::size_t count);
 
 protected:
   friend class Group;

@@ -1,0 +1,19 @@
+#pragma once
+/// \file Inspect.hpp
+/// `gavel info` and `gavel export`: read run files, never write them.
+#include <string>
+
+namespace gavel {
+namespace host {
+
+/// Prints what a run file holds; throws gavel::Error for a missing, foreign or corrupt file.
+void printRunInfo(std::string const& path);
+
+/// Writes the packing of a run file as a LAMMPS data file (atom_style sphere, 2D) or an
+/// extended XYZ file (OVITO). `from`: "checkpoint" (the latest state), "sample" (after
+/// preparation) or "snapshot:K".
+void exportRun(std::string const& path, std::string const& format, std::string const& from,
+               std::string const& out);
+
+} // namespace host
+} // namespace gavel

@@ -1,0 +1,234 @@
+#include "host/run/RunCommand.hpp"
+#include "host/Error.hpp"
+#include "host/config/Config.hpp"
+#include "host/run/BiaxialRun.hpp"
+#include "host/run/Preparation.hpp"
+#include "host/run/Progress.hpp"
+#include "host/run/RunFile.hpp"
+#include <Kokkos_Core.hpp>
+#include <cmath>
+#include <csignal>
+#include <ctime>
+#include <sstream>
+
+#ifndef GAVEL_VERSION
+#define GAVEL_VERSION "unknown"
+#endif
+#ifndef GAVEL_GIT_COMMIT
+#define GAVEL_GIT_COMMIT "unknown"
+#endif
+
+namespace gavel {
+namespace host {
+
+namespace {
+
+extern "C" void requestStop(int) { g_stop_requested = 1; }
+
+/// Turns the runtime backend name into a template parameter (style.md: one dispatch helper).
+template <class F>
+int withBackend(std::string const& name, F&& body) {
+  if (name == "default") return body(Kokkos::DefaultExecutionSpace());
+#ifdef KOKKOS_ENABLE_SERIAL
+  if (name == "serial") return body(Kokkos::Serial());
+#endif
+#ifdef KOKKOS_ENABLE_OPENMP
+  if (name == "openmp") return body(Kokkos::OpenMP());
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+  if (name == "cuda") return body(Kokkos::Cuda());
+#endif
+  throw Error("gavel run: key 'run.backend' = '" + name + "' is not compiled in; available: default " +
+              availableBackends());
+}
+
+std::string isoNow() {
+  std::time_t t = std::time(nullptr);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buffer;
+}
+
+std::string defaultOutput(Config const& config, std::string const& target) {
+  if (!config.run.preset.empty() && target == config.run.preset) return config.run.preset + ".h5";
+  auto slash = target.find_last_of('/');
+  std::string stem = target.substr(slash == std::string::npos ? 0 : slash + 1);
+  auto dot = stem.find_last_of('.');
+  if (dot != std::string::npos) stem = stem.substr(0, dot);
+  return stem + ".h5";
+}
+
+SystemParameters loadingParameters(Config const& c) {
+  SystemParameters p;
+  p.contact.normal_stiffness = c.contact.normal_stiffness;
+  p.contact.tangential_stiffness = c.contact.tangential_stiffness;
+  p.contact.wall_stiffness = c.contact.wall_stiffness;
+  p.contact.friction = c.contact.friction;
+  p.damping.translational = p.damping.rotational = c.damping.alpha;
+  p.skin = c.neighbor.skin;
+  p.neighbor_capacity = c.neighbor.capacity;
+  p.reorder = c.neighbor.reorder;
+  p.batch_steps = c.neighbor.batch_steps;
+  return p;
+}
+
+template <class ExecSpace>
+RunOutcome loadAndRun(Config const& config, System<ExecSpace>& system, RunFile& file,
+                      Progress& progress, RunOptions const& options, Checkpoint const* checkpoint) {
+  BiaxialRun<ExecSpace> run(config, system, file, progress);
+  if (checkpoint) run.resume(*checkpoint);
+  else {
+    run.begin();
+  }
+  RunLimits limits;
+  limits.stop_at_step = options.stop_at_step;
+  return run.run(limits);
+}
+
+void report(Progress& progress, Config const& config, RunOutcome const& o, std::string const& path) {
+  std::ostringstream line;
+  line.precision(4);
+  line << "gavel: " << (o.finished ? "finished" : "stopped") << " at step " << o.steps
+       << ", eps_y " << o.strain_y << ", " << o.avalanches << " avalanches in " << o.seconds
+       << " s (" << (o.seconds > 0 ? o.steps / o.seconds : 0.0) << " steps/s overall)\n"
+       << "gavel: S = strain_rate sqrt(<m>/k_n) = " << config.scaledStrainRate()
+       << "; energy residual " << o.energy_residual_relative
+       << " of the input work; servo error |sigma_x - target|/target while driving: max "
+       << o.servo_error_max << ", rms " << o.servo_error_rms << "\n"
+       << "gavel: run file " << path;
+  if (!o.finished) line << " (checkpointed; continue with: gavel run --resume " << path << ")";
+  progress.note(line.str());
+}
+
+} // namespace
+
+std::string availableBackends() {
+  std::string s;
+#ifdef KOKKOS_ENABLE_SERIAL
+  s += "serial ";
+#endif
+#ifdef KOKKOS_ENABLE_OPENMP
+  s += "openmp ";
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+  s += "cuda ";
+#endif
+  if (!s.empty()) s.pop_back();
+  return s;
+}
+
+int runCommand(RunOptions const& options) {
+  Progress progress(options.quiet);
+  std::signal(SIGINT, requestStop);
+  std::signal(SIGTERM, requestStop);
+  g_stop_requested = 0;
+  RunOutcome outcome;
+  std::string path;
+  if (options.resume.empty()) {
+    Config config = Config::load(options.target);
+    for (auto const& s : options.sets) config.set(s);
+    if (options.until_strain >= 0) config.loading.until_strain = options.until_strain;
+    config.validate();
+    path = options.out.empty() ? defaultOutput(config, options.target) : options.out;
+    RunIdentity id;
+    id.gavel_version = GAVEL_VERSION;
+    id.git_commit = GAVEL_GIT_COMMIT;
+    id.created = isoNow();
+    id.preset = config.run.preset;
+    id.seed = config.run.seed;
+    outcome.finished = false;
+    const int status = withBackend(config.run.backend, [&](auto space) {
+      using Space = decltype(space);
+      id.backend = Space::name();
+      RunFile file = RunFile::create(path, options.overwrite, id, config.toToml());
+      std::ostringstream line;
+      line << "gavel: " << (config.run.preset.empty() ? options.target : config.run.preset) << ": N = "
+           << config.sample.particles << ", sigma_x = " << config.loading.confining_stress
+           << " N/m, strain rate " << config.loading.strain_rate << " /s (S = "
+           << config.scaledStrainRate() << "), target porosity " << config.sample.porosity << ", backend "
+           << Space::name() << " (" << space.concurrency() << " threads), run file " << path;
+      progress.note(line.str());
+      Preparation<Space> preparation(space, config, progress);
+      PreparationReport prep;
+      auto system = preparation.run(prep);
+      SampleRecord sample;
+      const auto particles = system->hostParticles();
+      const std::size_t n = particles.size();
+      sample.radius.resize(n);
+      sample.position.resize(2 * n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto at = static_cast<std::size_t>(particles.id[i]);
+        sample.radius[at] = particles.radius[i];
+        sample.position[2 * at] = particles.x[i];
+        sample.position[2 * at + 1] = particles.y[i];
+      }
+      sample.particles = static_cast<std::int64_t>(n);
+      sample.porosity0 = prep.porosity;
+      sample.friction_compaction = prep.friction_compaction;
+      sample.width0 = prep.width;
+      sample.height0 = prep.height;
+      sample.mean_mass = prep.mean_mass;
+      sample.confining_stress = config.loading.confining_stress;
+      sample.strain_rate = config.loading.strain_rate;
+      sample.rate_parameter = config.loading.strain_rate * std::sqrt(prep.mean_mass / config.contact.normal_stiffness);
+      sample.timestep = prep.timestep;
+      sample.coordination0 = prep.observables.coordination;
+      sample.coordination_mechanical0 = prep.observables.coordination_mechanical;
+      sample.anisotropy0 = prep.observables.anisotropy_signed;
+      sample.rigidity_ratio0 = prep.observables.rigidity_ratio;
+      sample.preparation_steps = static_cast<double>(prep.steps);
+      sample.velocity_resets = prep.quenches;
+      sample.calibration_friction = prep.trial_friction;
+      sample.calibration_porosity = prep.trial_porosity;
+      file.writeSample(sample);
+      outcome = loadAndRun(config, *system, file, progress, options, nullptr);
+      report(progress, config, outcome, path);
+      return 0;
+    });
+    if (status != 0) return status;
+  } else {
+    path = options.resume;
+    RunFile file = RunFile::openForResume(path);
+    Config config = Config::fromToml(file.configToml(), path + ":/config/toml");
+    const Config stored = config;
+    for (auto const& s : options.sets) config.set(s);
+    if (options.until_strain >= 0) config.loading.until_strain = options.until_strain;
+    config.validate();
+    for (auto const& key : differingKeys(stored, config)) {
+      const bool allowed = key == "loading.until_strain" || key == "loading.max_avalanches" ||
+                           key.rfind("output.", 0) == 0 || key == "run.backend";
+      if (!allowed)
+        throw Error("gavel run --resume: key '" + key + "' would change the physics of the run in " +
+                    path + "; only loading.until_strain, loading.max_avalanches, run.backend and "
+                    "output.* may change on resume");
+    }
+    if (config != stored) {
+      file.file().openGroup("config").remove("toml");
+      file.file().openGroup("config").writeStringDataset("toml", config.toToml(),
+                                                         "the full resolved configuration (TOML)");
+    }
+    const Checkpoint checkpoint = file.readCheckpoint();
+    file.truncateTo(checkpoint.driver);
+    const int status = withBackend(config.run.backend, [&](auto space) {
+      using Space = decltype(space);
+      const std::string stored_backend = file.file().readAttribute<std::string>("backend");
+      if (stored_backend != Space::name())
+        progress.note(std::string("gavel: warning: the run was made on ") + stored_backend + ", it continues on " +
+                      Space::name() + " (results agree to rounding, not bitwise)");
+      System<Space> system(space, loadingParameters(config), checkpoint.system.particles);
+      std::ostringstream line;
+      line << "gavel: resuming " << path << " at step " << checkpoint.system.control.step
+           << " (eps_y " << checkpoint.driver.last.strain_y << ", " << checkpoint.recorder.next_index
+           << " avalanches) on " << Space::name();
+      progress.note(line.str());
+      outcome = loadAndRun(config, system, file, progress, options, &checkpoint);
+      report(progress, config, outcome, path);
+      return 0;
+    });
+    if (status != 0) return status;
+  }
+  return (outcome.interrupted && g_stop_requested) ? 130 : 0;
+}
+
+} // namespace host
+} // namespace gavel

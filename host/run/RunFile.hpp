@@ -1,0 +1,127 @@
+#pragma once
+/// \file RunFile.hpp
+/// The HDF5 run file of shared/spec/format.md, written as the run goes: rows are buffered and
+/// appended to extendible columns at every flush, so a killed run leaves a readable file whose
+/// groups hold the rows of the last flush; the complete state goes to /checkpoint in two
+/// alternating slots, the valid one named by the attribute /checkpoint:current, so a crash
+/// while a checkpoint is written leaves the previous one intact.
+#include "host/System.hpp"
+#include "host/io/Hdf5.hpp"
+#include "host/run/AvalancheRecorder.hpp"
+#include "host/run/Rows.hpp"
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gavel {
+namespace host {
+
+constexpr std::int64_t kRunFormatVersion = 1;
+
+/// Root attributes (format.md conventions).
+struct RunIdentity {
+  std::string gavel_version, git_commit, created, backend, preset;
+  std::int64_t seed = 0;
+};
+
+/// /sample: the prepared sample (after compaction, normalisation and equilibration).
+struct SampleRecord {
+  std::vector<double> radius;   ///< by global ID [m]
+  std::vector<double> position; ///< by global ID, N x 2 [m]
+  std::int64_t particles = 0;
+  double porosity0 = 0, friction_compaction = 0, width0 = 0, height0 = 0, mean_mass = 0;
+  double confining_stress = 0;   ///< sigma_x target [N/m]
+  double strain_rate = 0;        ///< [1/s]
+  double rate_parameter = 0;     ///< S = strain_rate sqrt(<m>/k_n) [1]
+  double timestep = 0;           ///< [s]
+  double coordination0 = 0, coordination_mechanical0 = 0, anisotropy0 = 0, rigidity_ratio0 = 0;
+  double preparation_steps = 0;
+  std::int64_t velocity_resets = 0; ///< velocity resets of the preparation's settling rule
+  std::vector<double> calibration_friction, calibration_porosity; ///< calibration trials
+};
+
+/// Host-side state of the run driver stored with each checkpoint.
+struct DriverState {
+  std::int64_t timeseries_rows = 0; ///< rows in /timeseries at the checkpoint (set by RunFile)
+  std::int64_t catalog_rows = 0;    ///< (set by RunFile)
+  std::int64_t snapshots = 0;       ///< snapshots written
+  std::int64_t open_trace = -1;     ///< trace being written at the checkpoint, -1 none (set by RunFile)
+  std::int64_t open_trace_rows = 0; ///< its rows in the file at the checkpoint (set by RunFile)
+  std::int64_t last_trace_sample = 0; ///< step of the last trace sample
+  double reference_height = 0, reference_width = 0, reference_area = 0; ///< h0, l_x0, V0
+  double solid_area = 0;          ///< sum pi r^2 [m^2]
+  double elastic_energy0 = 0, kinetic_energy0 = 0; ///< U_0, E_K0 (on-step) [J]
+  double servo_error_max = 0, servo_error_sum2 = 0; ///< |sigma_x - target|/target while driving
+  std::int64_t servo_error_samples = 0;
+  double work_total_max = 0;      ///< max |W| so far [J]
+  double residual_max = 0;        ///< max |R| so far [J]
+  int finished = 0;               ///< the run reached its end condition
+  int seen_any = 0;               ///< `last` holds a step
+  StepState last;                 ///< the last step consumed
+};
+static_assert(std::is_trivially_copyable<DriverState>::value, "stored as bytes");
+
+struct Checkpoint {
+  SystemState system;
+  AvalancheRecorderState recorder;
+  DriverState driver;
+  std::vector<TraceRow> trace_buffer; ///< rows kept before a possible onset
+};
+
+class RunFile {
+public:
+  /// Creates a new run file; refuses to replace an existing one unless overwrite.
+  static RunFile create(std::string const& path, bool overwrite, RunIdentity const& identity,
+                        std::string const& config_toml);
+  /// Opens a run file to continue it from its checkpoint (checks it is a gavel run file).
+  static RunFile openForResume(std::string const& path);
+
+  std::string const& path() const { return _path; }
+  std::string configToml() const;
+
+  void writeSample(SampleRecord const& sample);
+
+  void appendTimeseries(TimeseriesRow const& row) { _timeseries.push_back(row); }
+  void appendCatalog(CatalogRow const& row) { _catalog.push_back(row); }
+  /// Trace of avalanche k: created at the onset with the buffered rows, extended until resume.
+  void beginTrace(std::int64_t avalanche, std::vector<TraceRow> const& before);
+  void appendTrace(TraceRow const& row) { _trace.push_back(row); }
+  void endTrace();
+  bool traceOpen() const { return _open_trace >= 0; }
+  /// Particle state at a chosen strain (format.md /snapshots/<k>).
+  void writeSnapshot(std::int64_t k, double strain_y, std::int64_t step, HostParticles const& p,
+                     SystemState const& state);
+
+  /// Appends buffered rows to the file and flushes it to disk.
+  void flush();
+  /// Flushes, then writes the checkpoint into the spare slot and makes it current.
+  void writeCheckpoint(Checkpoint const& c);
+  Checkpoint readCheckpoint() const;
+  bool hasCheckpoint() const;
+  /// Shrinks every group to the lengths recorded in the checkpoint (rows written after it).
+  void truncateTo(DriverState const& d);
+
+  /// Run summary attributes on the root (energy balance, servo error, counts).
+  void writeSummary(std::string const& name, double value);
+  void writeSummary(std::string const& name, std::int64_t value);
+
+  hdf5::File& file() { return _file; }
+
+private:
+  RunFile(hdf5::File file, std::string path) : _file(std::move(file)), _path(std::move(path)) {}
+  void createColumns();
+  void flushTrace();
+
+  hdf5::File _file;
+  std::string _path;
+  std::vector<TimeseriesRow> _timeseries;
+  std::vector<CatalogRow> _catalog;
+  std::vector<TraceRow> _trace;
+  std::int64_t _open_trace = -1;
+};
+
+/// Reads the stored state of a run file (for `gavel info` and `gavel export`).
+SystemState readCheckpointState(std::string const& path);
+
+} // namespace host
+} // namespace gavel
