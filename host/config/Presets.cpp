@@ -34,7 +34,9 @@ struct PresetRow {
 
 // until_strain = 0.1 for the Table I samples is our choice (the paper's catalogs span several
 // percent of axial strain). The compaction frictions are calibrated from 0 (dense) and 0.6
-// (loose) until calibrated numbers replace them. demo and ci are provisional.
+// (loose) until calibrated numbers replace them. demo and ci compact without friction and no
+// calibration (speed); their driving keeps S <= 5e-8, where the proportional servo's steady
+// error (proportional to S) stays below 1e-3.
 // clang-format off
 const PresetRow preset_rows[] = {
   // name       N      sigma_x  rate    phi_0  packing  until  friction   start
@@ -56,9 +58,9 @@ const PresetRow preset_rows[] = {
    "Table I: dense, ~6k disks, sigma_x = 1e6 N/m, fast driving"},
   {"D5kFc7",  6374,  1.0e7, 7.0e-9, 0.120, "dense", 0.1, calibrate, 0.0,
    "Table I: dense, ~6k disks, sigma_x = 1e7 N/m, fast driving"},
-  {"demo",    400,   1.0e5, 2.0e-7, 0.165, "dense", 0.02, 0.05,     0.0,
+  {"demo",    400,   1.0e5, 2.0e-8, 0.165, "dense", 0.015, 0.0,     0.0,
    "small dense sample: dozens of avalanches in a few minutes on a laptop"},
-  {"ci",      200,   1.0e5, 1.0e-6, 0.17,  "dense", 0.01, 0.05,     0.0,
+  {"ci",      200,   1.0e5, 8.0e-9, 0.17,  "dense", 0.003, 0.0,     0.0,
    "tiny sample for continuous integration: a run in seconds"},
 };
 // clang-format on

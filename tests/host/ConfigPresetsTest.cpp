@@ -77,23 +77,20 @@ TEST_CASE("Table I presets carry the paper's N, sigma_x, rate, porosity and pack
   }
 }
 
-TEST_CASE("demo and ci presets") {
-  const Config demo = gavel::host::preset("demo");
-  CHECK(demo.sample.particles == 400);
-  CHECK(demo.loading.confining_stress == 1e5);
-  CHECK(demo.sample.porosity == 0.165);
-  CHECK(demo.sample.packing == "dense");
-  CHECK(demo.loading.strain_rate == 2e-7);
-  CHECK(demo.loading.until_strain == 0.02);
-
-  const Config ci = gavel::host::preset("ci");
-  CHECK(ci.sample.particles == 200);
-  CHECK(ci.loading.confining_stress == 1e5);
-  CHECK(ci.sample.porosity == 0.17);
-  CHECK(ci.loading.strain_rate == 1e-6);
-  CHECK(ci.loading.until_strain == 0.01);
-  REQUIRE_FALSE(ci.calibratesFriction());
-  CHECK(*ci.preparation.friction == 0.05);
+TEST_CASE("demo and ci presets: valid, no calibration, slow enough for the servo") {
+  for (const char* name : {"demo", "ci"}) {
+    const Config c = gavel::host::preset(name);
+    INFO(name);
+    CHECK_NOTHROW(c.validate());
+    CHECK(c.loading.confining_stress == 1e5);
+    CHECK(c.sample.packing == "dense");
+    // a fixed compaction friction: no calibration trials, so the run starts in seconds
+    REQUIRE_FALSE(c.calibratesFriction());
+    // the proportional servo lags the dilating sample by an error proportional to S; measured
+    // 9e-4 at S = 5e-8 with N = 200 (gavel run ci --set loading.strain_rate=2e-8)
+    CHECK(c.scaledStrainRate() <= 5.0e-8);
+  }
+  CHECK(gavel::host::preset("ci").sample.particles < gavel::host::preset("demo").sample.particles);
 }
 
 TEST_CASE("the presets table lists every preset with N, sigma_x, rate, phi_0, packing, S") {

@@ -1,0 +1,38 @@
+# Whole-program tests: determinism across thread counts, `gavel run ci`, the run file read with
+# h5py, resume bitwise, bad input.
+add_executable(gavel_determinism_probe DeterminismProbe.cpp)
+target_include_directories(gavel_determinism_probe PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(gavel_determinism_probe PRIVATE gavel::kernels)
+gavel_target_options(gavel_determinism_probe)
+add_test(NAME determinism.threads
+         COMMAND ${CMAKE_COMMAND} -DPROBE=$<TARGET_FILE:gavel_determinism_probe>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/determinism.cmake)
+
+set(_h5py_found FALSE)
+if(GAVEL_PYTHON)
+  execute_process(COMMAND ${GAVEL_PYTHON} -c "import h5py, numpy" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+  if(_rc EQUAL 0)
+    set(_h5py_found TRUE)
+  endif()
+endif()
+if(NOT _h5py_found)
+  message(WARNING "gavel: no Python with h5py and numpy; the run-file tests are not registered "
+                  "(install python3-h5py)")
+  return()
+endif()
+
+set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
+file(MAKE_DIRECTORY ${_work})
+# `gavel run ci`: at least 20 avalanches, energy residual below 1e-3 of the input work and
+# sigma_x error below 1e-3 while driving; then the file read with h5py against format.md
+add_test(NAME run.ci COMMAND gavel run ci --out ${_work}/ci.h5 --overwrite --quiet)
+set_tests_properties(run.ci PROPERTIES FIXTURES_SETUP ci_run TIMEOUT 600)
+add_test(NAME run.ci.h5py
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_run_file.py ${_work}/ci.h5
+                 --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3)
+set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)
+add_test(NAME run.resume_bitwise
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume)
+set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900)
+add_test(NAME run.bad_input
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py $<TARGET_FILE:gavel> ${_work}/bad_input)

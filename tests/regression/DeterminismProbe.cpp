@@ -1,0 +1,63 @@
+// Prints a hash of the full state after a loaded, frictional packing has run for a while, on
+// every enabled host backend. determinism.cmake runs it with OMP_NUM_THREADS = 1 and 2 and
+// requires the same output: the fixed-order block reductions make the trajectory independent of
+// the thread count (and Serial equals OpenMP).
+#include "tests/unit/Fixtures.hpp"
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+
+namespace {
+
+std::uint64_t fnv(std::uint64_t h, void const* data, std::size_t bytes) {
+  auto const* p = static_cast<unsigned char const*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+template <class Space>
+std::uint64_t trajectoryHash() {
+  using namespace gavel;
+  const auto& prep = test::preparedPacking(400, 2024);
+  host::SystemParameters params;
+  params.batch_steps = 700; // batches end mid-way through rebuild intervals
+  host::System<Space> s(Space(), params, prep.particles);
+  s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
+  s.setTimestep(prep.dt);
+  auto& c = s.control();
+  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] = static_cast<int>(kernels::WallMode::Servo);
+  c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
+  c.servo_reference_overlap = 2e-7;
+  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] = static_cast<int>(kernels::WallMode::Platen);
+  c.platen_speed = 0.5 * 2e-3 * (prep.walls[3] - prep.walls[2]) / (20000 * prep.dt);
+  s.pushControl();
+  std::uint64_t h = 1469598103934665603ull;
+  s.advance(20000, [&](kernels::StepRecord const* rows, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      h = fnv(h, &rows[i].elastic_energy, sizeof(double));
+      h = fnv(h, &rows[i].kinetic_energy, sizeof(double));
+      h = fnv(h, &rows[i].damping_dissipation, sizeof(double));
+      h = fnv(h, rows[i].work, sizeof(rows[i].work));
+    }
+  });
+  const auto p = s.hostParticles();
+  for (auto const* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque})
+    h = fnv(h, v->data(), v->size() * sizeof(double));
+  h = fnv(h, p.id.data(), p.id.size() * sizeof(int));
+  const auto state = s.captureState();
+  h = fnv(h, state.tangential_force.data(), state.tangential_force.size() * sizeof(double));
+  return h;
+}
+
+} // namespace
+
+int main(int argc, char* argv[]) {
+  Kokkos::ScopeGuard guard(argc, argv);
+#ifdef KOKKOS_ENABLE_SERIAL
+  std::printf("Serial %016llx\n", static_cast<unsigned long long>(trajectoryHash<Kokkos::Serial>()));
+#endif
+#ifdef KOKKOS_ENABLE_OPENMP
+  std::printf("OpenMP %016llx\n", static_cast<unsigned long long>(trajectoryHash<Kokkos::OpenMP>()));
+#endif
+  return 0;
+}

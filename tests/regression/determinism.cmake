@@ -1,0 +1,20 @@
+# Runs the determinism probe with 1 and 2 OpenMP threads; the hashes must agree between the two
+# runs and between the backends (Serial, OpenMP).
+foreach(threads 1 2)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=${threads} OMP_PROC_BIND=false ${PROBE}
+                  OUTPUT_VARIABLE out_${threads} RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "determinism probe failed with ${threads} threads: ${err}")
+  endif()
+  message(STATUS "OMP_NUM_THREADS=${threads}:\n${out_${threads}}")
+endforeach()
+if(NOT out_1 STREQUAL out_2)
+  message(FATAL_ERROR "trajectories differ between 1 and 2 threads")
+endif()
+string(REGEX MATCHALL "[0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f]" hashes "${out_1}")
+list(REMOVE_DUPLICATES hashes)
+list(LENGTH hashes distinct)
+if(NOT distinct EQUAL 1)
+  message(FATAL_ERROR "trajectories differ between backends: ${out_1}")
+endif()
+message(STATUS "bitwise the same trajectory on every host backend and thread count")
