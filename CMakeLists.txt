@@ -17,17 +17,14 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(GavelDependencies)
 include(GavelWarnings)
 
-# Version information for run files.
-find_package(Git QUIET)
-set(GAVEL_GIT_COMMIT "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
-                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _commit
-                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
-  if(_rc EQUAL 0 AND _commit)
-    set(GAVEL_GIT_COMMIT ${_commit})
-  endif()
-endif()
+# Version information for run files: host/GavelVersion.hpp in the build tree, rewritten at every
+# build when the git commit changed.
+add_custom_target(gavel_version_header
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DVERSION_FILE=${PROJECT_BINARY_DIR}/generated/host/GavelVersion.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/WriteVersion.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/host/GavelVersion.hpp
+  COMMENT "gavel: version header")
 
 add_subdirectory(kernels)
 add_subdirectory(analysis)

@@ -10,9 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#ifndef GAVEL_VERSION
-#define GAVEL_VERSION "unknown"
-#endif
+#include "host/GavelVersion.hpp"
 
 namespace {
 

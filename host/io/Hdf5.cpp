@@ -539,11 +539,25 @@ Column<T> Group::openColumn(const std::string& name) const {
 }
 
 // ---------------------------------------------------------------------------------------------
+namespace {
+/// File access without HDF5's file locking (1.10.7+): a run file being written stays readable
+/// by `gavel info`, h5py and the analysis meanwhile (the writer flushes after every burst of
+/// rows, so what they read is the state of the last flush).
+Handle unlockedAccess(const std::string& what) {
+  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), what), H5Pclose);
+#if H5_VERSION_GE(1, 10, 7)
+  check(H5Pset_file_locking(fapl.get(), 0, 1), what);
+#endif
+  return fapl;
+}
+} // namespace
+
 File File::create(const std::string& file_name, bool overwrite) {
   quietErrorStack();
   const std::string what = "cannot create file " + file_name;
+  Handle fapl = unlockedAccess(what);
   Handle file(check(H5Fcreate(file_name.c_str(), overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL,
-                              H5P_DEFAULT, H5P_DEFAULT),
+                              H5P_DEFAULT, fapl.get()),
                     what),
               H5Fclose);
   return File(std::move(file), file_name, "/");
@@ -558,9 +572,10 @@ File File::open(const std::string& file_name, Access access) {
     throw Error("gavel::hdf5: " + what + ": no such file");
   }
   if (!isHdf5(file_name)) throw Error("gavel::hdf5: " + what + ": it is not an HDF5 file");
+  Handle fapl = unlockedAccess(what);
   Handle file(
       check(H5Fopen(file_name.c_str(), access == Access::ReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
-                    H5P_DEFAULT),
+                    fapl.get()),
             what),
       H5Fclose);
   return File(std::move(file), file_name, "/");

@@ -11,12 +11,7 @@
 #include <ctime>
 #include <sstream>
 
-#ifndef GAVEL_VERSION
-#define GAVEL_VERSION "unknown"
-#endif
-#ifndef GAVEL_GIT_COMMIT
-#define GAVEL_GIT_COMMIT "unknown"
-#endif
+#include "host/GavelVersion.hpp"
 
 namespace gavel {
 namespace host {

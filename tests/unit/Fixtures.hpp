@@ -127,6 +127,37 @@ inline PreparedPacking const& preparedPacking(int n, std::uint64_t seed, double 
   return cache.back().second;
 }
 
+/// `nx` x `ny` copies of a prepared packing side by side (particles on a tile's boundary touch
+/// its wall within ~1e-7 m, so neighbouring tiles meet with overlaps of that order): a larger
+/// dense confined packing without preparing it. IDs are renumbered tile by tile.
+inline PreparedPacking tiledPacking(PreparedPacking const& tile, int nx, int ny) {
+  PreparedPacking out;
+  const double w = tile.walls[1] - tile.walls[0], h = tile.walls[3] - tile.walls[2];
+  const auto& p = tile.particles;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        out.particles.x.push_back(p.x[k] + i * w);
+        out.particles.y.push_back(p.y[k] + j * h);
+        out.particles.vx.push_back(0);
+        out.particles.vy.push_back(0);
+        out.particles.omega.push_back(0);
+        out.particles.radius.push_back(p.radius[k]);
+        out.particles.mass.push_back(p.mass[k]);
+        out.particles.inertia.push_back(p.inertia[k]);
+        out.particles.fx.push_back(0);
+        out.particles.fy.push_back(0);
+        out.particles.torque.push_back(0);
+        out.particles.id.push_back(static_cast<int>(out.particles.id.size()));
+      }
+  out.walls[0] = tile.walls[0];
+  out.walls[1] = tile.walls[0] + nx * w;
+  out.walls[2] = tile.walls[2];
+  out.walls[3] = tile.walls[2] + ny * h;
+  out.dt = tile.dt;
+  return out;
+}
+
 /// Bitwise equality of doubles (distinguishes nothing finer than the bit pattern).
 inline bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 

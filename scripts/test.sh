@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Builds and runs the test suite on a fresh Debian 12 machine (what CI runs, via .ci/run):
+#   1. installs what is missing (scripts/install-system-deps.sh),
+#   2. a Release build with warnings as errors, all tests (ctest),
+#   3. a build with AddressSanitizer and UndefinedBehaviorSanitizer, its tests.
+# Usage: scripts/test.sh [--no-sanitizers]
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(cd "$here/.." && pwd)
+sanitizers=1
+for arg in "$@"; do
+  case "$arg" in
+    --no-sanitizers) sanitizers=0 ;;
+    *) echo "test.sh: unknown option '$arg' (expected --no-sanitizers)" >&2; exit 2 ;;
+  esac
+done
+jobs=${GAVEL_JOBS:-$(nproc)}
+"$here/install-system-deps.sh"
+export OMP_PROC_BIND=false
+
+echo "== Release build, warnings as errors"
+"$here/build.sh" "$root/build-test" -DGAVEL_WERROR=ON -DGAVEL_BUILD_BENCH=ON
+(cd "$root/build-test" && ctest --output-on-failure -j "$jobs" --timeout 1200)
+
+if [ "$sanitizers" -eq 1 ]; then
+  echo "== AddressSanitizer + UndefinedBehaviorSanitizer build"
+  "$here/build.sh" "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGAVEL_WERROR=ON \
+    -DGAVEL_SANITIZE=address,undefined -DGAVEL_BUILD_BENCH=OFF
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export GAVEL_TEST_SCALE=sanitizer
+  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" --timeout 2400 -LE slow)
+fi
+echo "gavel: all tests passed"

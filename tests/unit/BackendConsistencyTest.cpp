@@ -1,0 +1,104 @@
+// The same input on every enabled backend: 1e4 steps of a 5000-disk packing under the full
+// protocol (platens, servo lateral walls, kinetic-energy gate, energy bookkeeping every step)
+// agree in positions, velocities and energies. Host backends (Serial, OpenMP) agree bitwise (the
+// same fixed-order reductions); a device backend (Cuda) to 1e-10 relative, the tolerance of the
+// CUDA issue, before chaos separates the trajectories.
+#include "tests/unit/Fixtures.hpp"
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace gavel;
+
+struct Trajectory {
+  std::string backend;
+  host::HostParticles particles; ///< ordered by global ID
+  std::vector<double> elastic, kinetic, friction, damping, work; ///< per step [J]
+};
+
+host::HostParticles byId(host::HostParticles const& p) {
+  host::HostParticles q;
+  q.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::size_t k = static_cast<std::size_t>(p.id[i]);
+    q.x[k] = p.x[i]; q.y[k] = p.y[i]; q.vx[k] = p.vx[i]; q.vy[k] = p.vy[i];
+    q.omega[k] = p.omega[i]; q.radius[k] = p.radius[i]; q.fx[k] = p.fx[i]; q.fy[k] = p.fy[i];
+    q.id[k] = static_cast<int>(k);
+  }
+  return q;
+}
+
+template <class Space>
+Trajectory run(int steps) {
+  static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 4, 4); // 5008 disks
+  const int n = static_cast<int>(prep.particles.size());
+  host::SystemParameters params;
+  host::System<Space> s(Space(), params, prep.particles);
+  s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
+  s.setTimestep(prep.dt);
+  auto& c = s.control();
+  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] = static_cast<int>(kernels::WallMode::Servo);
+  c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
+  c.servo_reference_overlap = 2e-7;
+  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] = static_cast<int>(kernels::WallMode::Platen);
+  const double height = prep.walls[3] - prep.walls[2];
+  c.strain_rate = 2.0e-8;
+  c.platen_speed = 0.5 * c.strain_rate * height;
+  c.gate_enabled = 1;
+  c.particle_count = n;
+  double mass = 0;
+  for (double m : prep.particles.mass) mass += m;
+  c.mean_mass = mass / n;
+  s.pushControl();
+  Trajectory t;
+  t.backend = Space::name();
+  s.advance(steps, [&](kernels::StepRecord const* rows, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      t.elastic.push_back(rows[i].elastic_energy);
+      t.kinetic.push_back(rows[i].kinetic_energy);
+      t.friction.push_back(rows[i].friction_dissipation);
+      t.damping.push_back(rows[i].damping_dissipation);
+      t.work.push_back(rows[i].work[0] + rows[i].work[1] + rows[i].work[2] + rows[i].work[3]);
+    }
+  });
+  t.particles = byId(s.hostParticles());
+  return t;
+}
+
+/// Largest relative difference, each value against the scale of its array.
+double worst(std::vector<double> const& a, std::vector<double> const& b) {
+  double scale = 0, diff = 0;
+  for (double v : a) scale = std::max(scale, std::fabs(v));
+  for (std::size_t i = 0; i < a.size(); ++i) diff = std::max(diff, std::fabs(a[i] - b[i]));
+  return scale > 0 ? diff / scale : diff;
+}
+
+template <class... Spaces>
+std::vector<Trajectory> runAll(std::tuple<Spaces...>*, int steps) {
+  return {run<Spaces>(steps)...};
+}
+
+} // namespace
+
+TEST_CASE("Backend consistency: 1e4 steps of a 5000-disk packing under the full protocol", "[backends][slow]") {
+  const auto trajectories = runAll(static_cast<test::Backends*>(nullptr), 10000);
+  const Trajectory& reference = trajectories.front();
+  for (std::size_t k = 1; k < trajectories.size(); ++k) {
+    const Trajectory& t = trajectories[k];
+    const double position = std::max(worst(reference.particles.x, t.particles.x), worst(reference.particles.y, t.particles.y));
+    const double velocity = std::max(worst(reference.particles.vx, t.particles.vx), worst(reference.particles.vy, t.particles.vy));
+    const double energy = std::max({worst(reference.elastic, t.elastic), worst(reference.kinetic, t.kinetic),
+                                    worst(reference.friction, t.friction), worst(reference.damping, t.damping),
+                                    worst(reference.work, t.work)});
+    WARN(t.backend << " vs " << reference.backend << ": max relative difference in positions " << position
+                   << ", velocities " << velocity << ", energies " << energy);
+    const bool device = t.backend == std::string("Cuda");
+    const double tolerance = device ? 1e-10 : 0.0; // host backends: bitwise
+    CHECK(position <= tolerance);
+    CHECK(velocity <= tolerance);
+    CHECK(energy <= tolerance);
+  }
+}
