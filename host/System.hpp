@@ -674,11 +674,11 @@ private:
   kernels::NeighborList<memory_space> _list, _old_list;
   Kokkos::View<int*, memory_space> _old_index;
   Kokkos::View<kernels::ControlState, memory_space> _control;
-  typename Kokkos::View<kernels::ControlState, memory_space>::HostMirror _control_host;
+  typename Kokkos::View<kernels::ControlState, memory_space>::host_mirror_type _control_host;
   Kokkos::View<int*, memory_space> _errors;
   Kokkos::View<kernels::StepTally*, memory_space> _block_tally;
   Kokkos::View<kernels::StepRecord*, memory_space> _records;
-  typename Kokkos::View<kernels::StepRecord*, memory_space>::HostMirror _records_host;
+  typename Kokkos::View<kernels::StepRecord*, memory_space>::host_mirror_type _records_host;
   int _blocks = 0;
   std::int64_t _rebuilds = 0;
   double _mean_diameter = 2.0e-3; ///< <d> = 2 <r>, for the rigidity ratio [m]

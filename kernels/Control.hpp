@@ -69,6 +69,7 @@ struct ControlState {
 
   // gate (method spec 8)
   int gate_enabled = 0;
+  int gate_network = 1;          ///< 1: the gate uses E_K of disks with contacts, 0: all disks
   int driving = 1;               ///< platens move
   int stop_on_gate = 0;          ///< end the batch at a gate transition
   double platen_speed = 0.0;     ///< v_d = eps_dot h0 / 2 [m/s]
@@ -86,6 +87,7 @@ struct ControlState {
   CompensatedSum damping_dissipation;  ///< D_d [J]
   double elastic_energy = 0.0;         ///< U^n [J]
   double kinetic_energy = 0.0;         ///< E_K^{n+1/2} [J]
+  double kinetic_energy_gate = 0.0;    ///< the E_K^{n+1/2} the gate compares [J]
   double kinetic_energy_onstep = 0.0;  ///< E_K^{n+1/2} - (dt/2) sum F_c.v^{n+1/2} [J]
 
   // neighbour list
@@ -101,7 +103,8 @@ struct StepRecord {
   std::int64_t step;              ///< n
   double time;                    ///< t^n [s]
   double dt;                      ///< [s]
-  double kinetic_energy;          ///< E_K^{n+1/2} (gated quantity) [J]
+  double kinetic_energy;          ///< E_K^{n+1/2}, all disks [J]
+  double kinetic_energy_gate;     ///< E_K^{n+1/2} the gate compares (network or all disks) [J]
   double kinetic_energy_onstep;   ///< on-step E_K used in the energy balance [J]
   double elastic_energy;          ///< U^n [J]
   double friction_dissipation;    ///< D_f up to n [J]
@@ -127,6 +130,7 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   // energies of step n
   c.elastic_energy = t.elastic_energy;
   c.kinetic_energy = t.kinetic_energy;
+  c.kinetic_energy_gate = c.gate_network ? t.kinetic_energy_network : t.kinetic_energy;
   c.kinetic_energy_onstep = t.kinetic_energy - 0.5 * dt * t.power;
   c.friction_dissipation.add(t.friction_increment);
   c.damping_dissipation.add(t.damping_increment);
@@ -148,10 +152,10 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   int transition = 0;
   c.kinetic_reference = c.particle_count * c.mean_mass * (ly * c.strain_rate) * (ly * c.strain_rate) / 6.0;
   if (c.gate_enabled) {
-    if (c.driving && c.kinetic_energy >= c.halt_factor * c.kinetic_reference) {
+    if (c.driving && c.kinetic_energy_gate >= c.halt_factor * c.kinetic_reference) {
       c.driving = 0;
       transition = -1;
-    } else if (!c.driving && c.kinetic_energy < c.resume_factor * c.kinetic_reference) {
+    } else if (!c.driving && c.kinetic_energy_gate < c.resume_factor * c.kinetic_reference) {
       c.driving = 1;
       transition = 1;
     }
@@ -165,6 +169,7 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   record.time = c.time.value();
   record.dt = dt;
   record.kinetic_energy = c.kinetic_energy;
+  record.kinetic_energy_gate = c.kinetic_energy_gate;
   record.kinetic_energy_onstep = c.kinetic_energy_onstep;
   record.elastic_energy = c.elastic_energy;
   record.friction_dissipation = c.friction_dissipation.value();

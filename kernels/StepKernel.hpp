@@ -68,6 +68,10 @@ struct StepFunctor {
   int n;
   int block_size;
   std::int64_t batch_base;
+  /// Non-zero: contacts and walls only, for the benchmark's split of a step into forces and
+  /// integration. Writes force and torque, stores every F_t back unchanged (the same memory
+  /// traffic as a step, no change of state), skips damping, integration and the tallies' use.
+  int forces_only = 0;
 
   KOKKOS_INLINE_FUNCTION void flag(int kind, int particle_id) const {
     Kokkos::atomic_fetch_min(&errors(kind), particle_id);
@@ -98,6 +102,7 @@ struct StepFunctor {
     const double ri = radius(i);
     const int idi = id(i);
     double fx = 0.0, fy = 0.0, tau = 0.0;
+    int contacts = 0; // ball-ball and ball-wall contacts of i at this step
 
     // ball-ball contacts, canonical frame (a = lower ID)
     const int m = count(i);
@@ -112,10 +117,11 @@ struct StepFunctor {
           ? law.evaluate(xi, yi, xj, yj, ri, rj, vxi, vyi, vxj, vyj, wi, wj, ft_old, dt)
           : law.evaluate(xj, yj, xi, yi, rj, ri, vxj, vyj, vxi, vyi, wj, wi, ft_old, dt);
       if (!c.touching) {
-        if (ft_old != 0.0) tangential_force(i, s) = 0.0; // contact opened: history reset
+        if (ft_old != 0.0 && !forces_only) tangential_force(i, s) = 0.0; // contact opened: reset
         continue;
       }
-      tangential_force(i, s) = c.tangential_force;
+      tangential_force(i, s) = forces_only ? ft_old : c.tangential_force;
+      ++contacts;
       if (i_is_a) {
         fx += c.force_x;
         fy += c.force_y;
@@ -145,10 +151,18 @@ struct StepFunctor {
           else fy -= fn;
           tally.wall_force[k] += fn;
           tally.wall_contacts[k] += 1;
+          ++contacts;
           tally.elastic_energy += 0.5 * fn * fn / wall_stiffness;
           if (distance[k] < 0.0) flag(kErrorEscaped, idi);
         }
       }
+    }
+
+    if (forces_only) {
+      force(i, 0) = fx;
+      force(i, 1) = fy;
+      torque(i) = tau;
+      return;
     }
 
     // Cundall local damping with the sign of the predicted on-step velocity (3.1, O5)
@@ -166,8 +180,10 @@ struct StepFunctor {
     // damping dissipation, exact for the discrete kinetic-energy theorem (7.3)
     tally.damping_increment -=
         dt * (dfx * 0.5 * (vxi + vx_new) + dfy * 0.5 * (vyi + vy_new) + dtau * 0.5 * (wi + w_new));
-    tally.kinetic_energy +=
-        0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;
+    const double kinetic = 0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;
+    tally.kinetic_energy += kinetic;
+    // disks in free flight (rattlers) feel no local damping: the gate may leave them out
+    tally.kinetic_energy_network += contacts > 0 ? kinetic : 0.0;
     tally.power += fx * vx_new + fy * vy_new + tau * w_new;
 
     if (!(isFinite(x_new) && isFinite(y_new) && isFinite(w_new) && isFinite(fx) && isFinite(fy)))

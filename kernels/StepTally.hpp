@@ -15,6 +15,7 @@ struct StepTally {
   double friction_increment = 0.0; ///< dD_f of this step [J]
   double damping_increment = 0.0;  ///< dD_d of this step [J]
   double kinetic_energy = 0.0;     ///< E_K^{n+1/2} = sum m v^2/2 + I w^2/2 [J]
+  double kinetic_energy_network = 0.0; ///< the same over disks with a contact at step n [J]
   double power = 0.0;              ///< sum F_c.v^{n+1/2} + tau w^{n+1/2} (on-step E_K) [W]
   double wall_force[kWallCount] = {0.0, 0.0, 0.0, 0.0}; ///< |force of particles on wall w| [N]
   int wall_contacts[kWallCount] = {0, 0, 0, 0};         ///< contacts on wall w
@@ -25,6 +26,7 @@ struct StepTally {
     friction_increment += o.friction_increment;
     damping_increment += o.damping_increment;
     kinetic_energy += o.kinetic_energy;
+    kinetic_energy_network += o.kinetic_energy_network;
     power += o.power;
     for (int w = 0; w < kWallCount; ++w) {
       wall_force[w] += o.wall_force[w];
@@ -39,6 +41,7 @@ struct StepTally {
     friction_increment = friction_increment + o.friction_increment;
     damping_increment = damping_increment + o.damping_increment;
     kinetic_energy = kinetic_energy + o.kinetic_energy;
+    kinetic_energy_network = kinetic_energy_network + o.kinetic_energy_network;
     power = power + o.power;
     for (int w = 0; w < kWallCount; ++w) {
       wall_force[w] = wall_force[w] + o.wall_force[w];

@@ -105,6 +105,9 @@ struct LoadingSection {
   double servo_cap = 0.1;               ///< |v_w| dt <= servo_cap delta_ref [1]
   double servo_search = 0.01;           ///< inward step of a contactless wall, in delta_ref [1]
   std::int64_t restart_window = 1000;   ///< restart-artefact window after a restart (8.2) [steps]
+  /// E_K the gate compares with K_h and K_r: "network" (disks with at least one contact) or
+  /// "total" (all disks, the paper's literal E_K); see docs/method-notes.md
+  std::string gate_energy = "network";
 };
 
 /// [output]: what the run file receives and how often (format.md).

@@ -277,6 +277,13 @@ std::vector<KeyEntry> buildEntries() {
                       "steps", ge(0),
                       "Avalanches within this many steps of a restart with DeltaU <= 0 are "
                       "flagged as possible restart artefacts (method 8.2)."));
+  e.push_back(stringKey("loading.gate_energy", &Config::loading, &LoadingSection::gate_energy,
+                        {"network", "total"},
+                        "Kinetic energy the gate compares with K_h and K_r (method 8.2): "
+                        "\"network\" sums the disks that touch a disk or a wall at the step; "
+                        "\"total\" all disks (the paper's E_K). Rattlers in free flight feel no "
+                        "local damping, so under \"total\" their energy alone can hold E_K above "
+                        "K_r for 1e5 steps and more; the energy balance always uses all disks."));
   // [output]
   e.push_back(integer("output.timeseries_interval", &Config::output,
                       &OutputSection::timeseries_interval, "steps", ge(1),

@@ -23,9 +23,9 @@ void AvalancheRecorder::consume(StepState const& s, RowSink const& sink) {
     r.stress_y_minus = s.stress_y;
     r.stress_x0 = s.stress_x;
     r.kinetic_reference = s.kinetic_reference;
-    r.kinetic_max = s.kinetic_energy;
+    r.kinetic_max = s.kinetic_energy_gate;
     r.elastic_energy0 = s.elastic_energy;
-    r.kinetic_energy0 = s.kinetic_energy;
+    r.kinetic_energy0 = s.kinetic_energy_gate;
     _s.friction0 = s.friction_dissipation;
     _s.damping0 = s.damping_dissipation;
     _s.work_x0 = s.work_x;
@@ -40,7 +40,7 @@ void AvalancheRecorder::consume(StepState const& s, RowSink const& sink) {
   }
   if (!_s.active) return;
   CatalogRow& r = _s.row;
-  if (s.kinetic_energy > r.kinetic_max) r.kinetic_max = s.kinetic_energy;
+  if (s.kinetic_energy_gate > r.kinetic_max) r.kinetic_max = s.kinetic_energy_gate;
   if (s.step - _s.previous_sample_step == _sample_interval) sample(s);
   if (s.transition > 0) {
     close(s);

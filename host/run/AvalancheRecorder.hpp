@@ -9,7 +9,8 @@
 ///   (the end of the first release, O11); T_sigma likewise from sigma_y.
 /// - Delta U = U(t0) - U(t0 + T), Delta sigma_y = sigma_y(t0) - sigma_y(t0 + T),
 ///   Delta(U^2) = sum over samples before T of (dU/dt)^2 n_s dt, W_x over [t0, t0 + T].
-/// - D_f, D_d, W_x (relax) over [t0, t_r]; K = max E_K over [t0, t_r] - K_D(t0).
+/// - D_f, D_d, W_x (relax) over [t0, t_r]; K = max E_K over [t0, t_r] - K_D(t0), with the
+///   E_K the gate uses (loading.gate_energy).
 /// - If U has not rebounded when driving resumes, T ends at the resume.
 /// - restart_artefact: the onset lies within restart_window steps of the previous resume and
 ///   Delta U <= 0 (8.2).

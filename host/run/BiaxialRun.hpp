@@ -60,6 +60,7 @@ public:
     c.servo_search = _config.loading.servo_search;
     c.servo_reference_overlap = sx / _config.contact.normal_stiffness * 2.0 * _config.sample.mean_radius;
     c.gate_enabled = 1;
+    c.gate_network = _config.loading.gate_energy == "network" ? 1 : 0;
     c.driving = 1;
     c.stop_on_gate = 1;
     c.strain_rate = _config.loading.strain_rate;
@@ -167,6 +168,7 @@ private:
     s.porosity = 1.0 - _d.solid_area / (lx * ly);
     s.elastic_energy = r.elastic_energy;
     s.kinetic_energy = r.kinetic_energy;
+    s.kinetic_energy_gate = r.kinetic_energy_gate;
     s.kinetic_energy_onstep = r.kinetic_energy_onstep;
     s.friction_dissipation = r.friction_dissipation;
     s.damping_dissipation = r.damping_dissipation;
@@ -207,6 +209,7 @@ private:
       t.step = s.step;
       t.time = s.time;
       t.kinetic_energy = s.kinetic_energy;
+      t.kinetic_energy_gate = s.kinetic_energy_gate;
       t.elastic_energy = s.elastic_energy;
       t.friction_dissipation = s.friction_dissipation;
       t.damping_dissipation = s.damping_dissipation;

@@ -22,7 +22,8 @@ struct StepState {
   double stress_y = 0;         ///< (|F_b| + |F_t|)/(2 l_x) [N/m]
   double porosity = 0;         ///< 1 - sum pi r^2 / (l_x l_y) [1]
   double elastic_energy = 0;   ///< U [J]
-  double kinetic_energy = 0;   ///< E_K^{n+1/2} [J]
+  double kinetic_energy = 0;   ///< E_K^{n+1/2}, all disks [J]
+  double kinetic_energy_gate = 0; ///< E_K^{n+1/2} the gate compares (loading.gate_energy) [J]
   double kinetic_energy_onstep = 0; ///< E_K in the balance [J]
   double friction_dissipation = 0;  ///< D_f since the reference state [J]
   double damping_dissipation = 0;   ///< D_d [J]
@@ -56,8 +57,8 @@ struct CatalogRow {
   double duration_stress = 0;     ///< T_sigma from sigma_y [s]
   double energy_drop = 0;         ///< Delta U = U(t0) - U(t0 + T) [J]
   double stress_drop = 0;         ///< Delta sigma_y = sigma_y(t0) - sigma_y(t0 + T) [N/m]
-  double kinetic_peak = 0;        ///< K = max E_K - K_D [J]
-  double kinetic_max = 0;         ///< max E_K over [t0, t_r] [J]
+  double kinetic_peak = 0;        ///< K = max E_K - K_D [J] (the gated E_K)
+  double kinetic_max = 0;         ///< max E_K over [t0, t_r] [J] (the gated E_K)
   double kinetic_reference = 0;   ///< K_D(t0) [J]
   double friction_dissipation = 0; ///< D_f over [t0, t_r] [J]
   double damping_dissipation = 0;  ///< D_d over [t0, t_r] [J]
@@ -82,7 +83,7 @@ struct CatalogRow {
 /// High-rate trace row around an avalanche (format.md /traces/<k>).
 struct TraceRow {
   std::int64_t step = 0;
-  double time = 0, kinetic_energy = 0, elastic_energy = 0, friction_dissipation = 0,
+  double time = 0, kinetic_energy = 0, kinetic_energy_gate = 0, elastic_energy = 0, friction_dissipation = 0,
          damping_dissipation = 0, work_x = 0, work_y = 0, stress_y = 0, strain_y = 0,
          kinetic_reference = 0;
   std::int64_t driving = 1;

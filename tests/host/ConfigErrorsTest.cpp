@@ -144,6 +144,7 @@ TEST_CASE("inconsistent radii and snapshot strains are rejected") {
         "gavel::Config: key 'sample.mean_radius' must be in [sample.radius_min, "
         "sample.radius_max] = [8e-4, 0.0012], got 0.0013");
   c = ci();
+  c.set("loading.until_strain=0.01");
   c.set("output.snapshot_strains=[0.005, 0.02]");
   CHECK(errorOf([&] { c.validate(); }) ==
         "gavel::Config: key 'output.snapshot_strains' must hold strains in [0, "

@@ -66,6 +66,7 @@ Config everyKeyChanged() {
   c.loading.servo_cap = 0.2;
   c.loading.servo_search = 0.02;
   c.loading.restart_window = 0;
+  c.loading.gate_energy = "total";
   c.output.timeseries_interval = 100;
   c.output.relaxation_interval = 1;
   c.output.traces = {2, 10, 100};

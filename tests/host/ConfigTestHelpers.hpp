@@ -86,6 +86,7 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
   real("loading.servo_cap", a.loading.servo_cap, b.loading.servo_cap);
   real("loading.servo_search", a.loading.servo_search, b.loading.servo_search);
   same("loading.restart_window", a.loading.restart_window == b.loading.restart_window);
+  same("loading.gate_energy", a.loading.gate_energy == b.loading.gate_energy);
   same("output.timeseries_interval", a.output.timeseries_interval == b.output.timeseries_interval);
   same("output.relaxation_interval", a.output.relaxation_interval == b.output.relaxation_interval);
   same("output.traces", a.output.traces == b.output.traces);
@@ -103,7 +104,7 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
 }
 
 /// The number of members fieldDifferences() compares.
-inline constexpr std::size_t field_count = 53;
+inline constexpr std::size_t field_count = 54;
 
 /// The message of the gavel::Error that `action` throws, or "" when it throws none.
 inline std::string errorOf(const std::function<void()>& action) {

@@ -49,8 +49,8 @@ def compare(reference, other):
 
 def main():
     gavel, work = sys.argv[1], sys.argv[2]
-    until = "0.0015"
-    stop_at = "200000"
+    until = "0.00175"
+    stop_at = "430800"
     for i, arg in enumerate(sys.argv):
         if arg == "--until-strain":
             until = sys.argv[i + 1]

@@ -3,10 +3,13 @@
 // agree in positions, velocities and energies. Host backends (Serial, OpenMP) agree bitwise (the
 // same fixed-order reductions); a device backend (Cuda) to 1e-10 relative, the tolerance of the
 // CUDA issue, before chaos separates the trajectories.
+#include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace {
