@@ -56,8 +56,12 @@ struct LinearSpringCoulomb {
     const double radius_sum = ra + rb;
     const double distance2 = dx * dx + dy * dy;
     if (!(distance2 < radius_sum * radius_sum)) return c; // gap >= 0: inactive, history reset
+    // reciprocals of loop-invariant parameters (hoisted out of the caller's loop by the compiler)
+    const double inverse_kn = 1.0 / p.normal_stiffness;
+    const double inverse_kt = 1.0 / p.tangential_stiffness;
     const double distance = sqrtd(distance2);
-    const double nx = dx / distance, ny = dy / distance;
+    const double inverse_distance = 1.0 / distance;
+    const double nx = dx * inverse_distance, ny = dy * inverse_distance;
     const double tx = -ny, ty = nx;
     const double overlap = radius_sum - distance;
     const double lever_a = ra - 0.5 * overlap;
@@ -67,15 +71,15 @@ struct LinearSpringCoulomb {
     const double dvx = vbx - vax, dvy = vby - vay;
     const double mx = dx - 0.5 * dt * dvx, my = dy - 0.5 * dt * dvy;
     const double mid_distance = sqrtd(mx * mx + my * my);
-    const double mid_tx = -my / mid_distance, mid_ty = mx / mid_distance;
+    const double inverse_mid_distance = 1.0 / mid_distance;
+    const double mid_tx = -my * inverse_mid_distance, mid_ty = mx * inverse_mid_distance;
     const double mid_overlap = radius_sum - mid_distance;
     const double slip_rate = dvx * mid_tx + dvy * mid_ty -
                              (wa * (ra - 0.5 * mid_overlap) + wb * (rb - 0.5 * mid_overlap));
     const double dxi = slip_rate * dt;
     const double trial = tangential_force_old + p.tangential_stiffness * dxi;
     const double cap = p.friction * normal_force;
-    double tangential_force = trial;
-    if (fabsd(trial) > cap) tangential_force = (trial > 0.0) ? cap : -cap;
+    const double tangential_force = trial > cap ? cap : (trial < -cap ? -cap : trial);
     c.touching = true;
     c.overlap = overlap;
     c.tangential_force = tangential_force;
@@ -83,10 +87,10 @@ struct LinearSpringCoulomb {
     c.force_y = -normal_force * ny + tangential_force * ty;
     c.torque_a = lever_a * tangential_force;
     c.torque_b = lever_b * tangential_force;
-    c.elastic_energy = 0.5 * (normal_force * normal_force / p.normal_stiffness +
-                              tangential_force * tangential_force / p.tangential_stiffness);
+    c.elastic_energy = 0.5 * (normal_force * normal_force * inverse_kn +
+                              tangential_force * tangential_force * inverse_kt);
     // slip increment: total tangential displacement minus its elastic part
-    const double dxi_elastic = (tangential_force - tangential_force_old) / p.tangential_stiffness;
+    const double dxi_elastic = (tangential_force - tangential_force_old) * inverse_kt;
     c.slip_dissipation = 0.5 * (tangential_force_old + tangential_force) * (dxi - dxi_elastic);
     return c;
   }

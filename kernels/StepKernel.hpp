@@ -112,28 +112,26 @@ struct StepFunctor {
       const double xj = x(j, 0), yj = x(j, 1), rj = radius(j);
       const double vxj = v(j, 0), vyj = v(j, 1), wj = w(j);
       const double ft_old = tangential_force(i, s);
+      // canonical operands by selects, one evaluation, no data-dependent branch
       const bool i_is_a = idi < idj;
-      const PairContact c = i_is_a
-          ? law.evaluate(xi, yi, xj, yj, ri, rj, vxi, vyi, vxj, vyj, wi, wj, ft_old, dt)
-          : law.evaluate(xj, yj, xi, yi, rj, ri, vxj, vyj, vxi, vyi, wj, wi, ft_old, dt);
+      const PairContact c = law.evaluate(
+          i_is_a ? xi : xj, i_is_a ? yi : yj, i_is_a ? xj : xi, i_is_a ? yj : yi, i_is_a ? ri : rj,
+          i_is_a ? rj : ri, i_is_a ? vxi : vxj, i_is_a ? vyi : vyj, i_is_a ? vxj : vxi,
+          i_is_a ? vyj : vyi, i_is_a ? wi : wj, i_is_a ? wj : wi, ft_old, dt);
       if (!c.touching) {
         if (ft_old != 0.0 && !forces_only) tangential_force(i, s) = 0.0; // contact opened: reset
         continue;
       }
       tangential_force(i, s) = forces_only ? ft_old : c.tangential_force;
       ++contacts;
-      if (i_is_a) {
-        fx += c.force_x;
-        fy += c.force_y;
-        tau += c.torque_a;
-        tally.elastic_energy += c.elastic_energy;
-        tally.friction_increment += c.slip_dissipation;
-        if (c.overlap > mind(ri, rj)) flag(kErrorOverlap, idi);
-      } else {
-        fx -= c.force_x;
-        fy -= c.force_y;
-        tau += c.torque_b;
-      }
+      const double sign = i_is_a ? 1.0 : -1.0;
+      fx += sign * c.force_x;
+      fy += sign * c.force_y;
+      tau += i_is_a ? c.torque_a : c.torque_b;
+      // the pair's energies are booked once, by its lower-ID particle
+      tally.elastic_energy += i_is_a ? c.elastic_energy : 0.0;
+      tally.friction_increment += i_is_a ? c.slip_dissipation : 0.0;
+      if (i_is_a && c.overlap > mind(ri, rj)) flag(kErrorOverlap, idi);
     }
 
     // frictionless walls, inward normals +x, -x, +y, -y
@@ -167,14 +165,15 @@ struct StepFunctor {
 
     // Cundall local damping with the sign of the predicted on-step velocity (3.1, O5)
     const double mi = mass(i), inertia_i = inertia(i);
-    const double dfx = -damping.translational * fabsd(fx) * signOrZero(vxi + 0.5 * dt * fx / mi);
-    const double dfy = -damping.translational * fabsd(fy) * signOrZero(vyi + 0.5 * dt * fy / mi);
+    const double dt_over_m = dt / mi, dt_over_inertia = dt / inertia_i;
+    const double dfx = -damping.translational * fabsd(fx) * signOrZero(vxi + 0.5 * dt_over_m * fx);
+    const double dfy = -damping.translational * fabsd(fy) * signOrZero(vyi + 0.5 * dt_over_m * fy);
     const double dtau =
-        -damping.rotational * fabsd(tau) * signOrZero(wi + 0.5 * dt * tau / inertia_i);
+        -damping.rotational * fabsd(tau) * signOrZero(wi + 0.5 * dt_over_inertia * tau);
     // leapfrog kick and drift (3.2)
-    const double vx_new = vxi + dt * (fx + dfx) / mi;
-    const double vy_new = vyi + dt * (fy + dfy) / mi;
-    const double w_new = wi + dt * (tau + dtau) / inertia_i;
+    const double vx_new = vxi + dt_over_m * (fx + dfx);
+    const double vy_new = vyi + dt_over_m * (fy + dfy);
+    const double w_new = wi + dt_over_inertia * (tau + dtau);
     const double x_new = xi + dt * vx_new;
     const double y_new = yi + dt * vy_new;
     // damping dissipation, exact for the discrete kinetic-energy theorem (7.3)

@@ -27,7 +27,11 @@ if [ "$sanitizers" -eq 1 ]; then
   "$here/build.sh" "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGAVEL_WERROR=ON \
     -DGAVEL_SANITIZE=address,undefined -DGAVEL_BUILD_BENCH=OFF
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  export GAVEL_TEST_SCALE=sanitizer
-  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" --timeout 2400 -LE slow)
+  # Every test binary and every kernel path runs instrumented; left out are only the repeats that
+  # cost most and add no code path: the OpenMP instances of the templated kernel tests (the
+  # Serial instances run the same kernels), the 5000-disk backend comparison, the three ci runs
+  # of the resume test and the thread-count probe (they run uninstrumented above).
+  exclude='gavel::test::Backends - 1$|^Backend consistency|^run\.resume_bitwise$|^determinism\.threads$'
+  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" --timeout 2400 -E "$exclude")
 fi
 echo "gavel: all tests passed"

@@ -72,6 +72,7 @@ struct Options {
   double friction = 0.5;
   long particle_steps = 40000000; ///< steps per timed run = max(min_steps, this / N)
   int min_steps = 20;
+  long max_steps = 0;             ///< most steps per timed run (0: no limit)
   long steps = 0;                 ///< fixed steps per timed run (0: from particle_steps)
   int repeats = 3;
   int warmup = 200;
@@ -124,6 +125,7 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
     std::printf("# wrote %s (+ .vars)\n", path.c_str());
   }
   r.steps = opt.steps > 0 ? opt.steps : std::max<long>(opt.min_steps, opt.particle_steps / n);
+  if (opt.steps <= 0 && opt.max_steps > 0) r.steps = std::min(r.steps, opt.max_steps);
   host::SystemParameters params;
   params.contact.friction = opt.friction;
   params.batch_steps = static_cast<int>(std::min<long>(r.steps, 1000));
@@ -374,6 +376,7 @@ int main(int argc, char** argv) {
   app.add_option("--friction", opt.friction, "mu during the timed steps")->capture_default_str();
   app.add_option("--particle-steps", opt.particle_steps, "N * steps per timed run")->capture_default_str();
   app.add_option("--min-steps", opt.min_steps, "fewest steps per timed run")->capture_default_str();
+  app.add_option("--max-steps", opt.max_steps, "most steps per timed run (0: no limit)")->capture_default_str();
   app.add_option("--steps", opt.steps, "steps per timed run (overrides --particle-steps)");
   app.add_option("--repeats", opt.repeats, "timed runs per case (the best counts)")->capture_default_str();
   app.add_option("--warmup", opt.warmup, "untimed steps before timing (the quiet check)")->capture_default_str();

@@ -27,9 +27,10 @@ struct RunLimits {
 struct RunOutcome {
   bool finished = false;    ///< reached until_strain or max_avalanches
   bool interrupted = false; ///< stopped by a signal or stop_at_step, checkpoint written
-  std::int64_t steps = 0, avalanches = 0;
+  std::int64_t steps = 0, avalanches = 0; ///< step count at the end (all stages), catalog size
+  std::int64_t steps_run = 0;             ///< loading steps taken by this invocation
   double strain_y = 0, energy_residual_relative = 0, servo_error_max = 0, servo_error_rms = 0;
-  double seconds = 0;
+  double seconds = 0; ///< wall time of the loading steps of this invocation [s]
 };
 
 template <class ExecSpace>
@@ -95,6 +96,7 @@ public:
 
   RunOutcome run(RunLimits const& limits) {
     const auto start = std::chrono::steady_clock::now();
+    const std::int64_t first_step = _system.control().step;
     auto last_flush = start, last_checkpoint = start;
     RunOutcome out;
     const std::int64_t ts = _config.output.timeseries_interval;
@@ -133,6 +135,7 @@ public:
     writeSummary();
     _progress.clear();
     out.steps = _system.control().step;
+    out.steps_run = out.steps - first_step;
     out.avalanches = _recorder.count();
     out.strain_y = _d.last.strain_y;
     out.energy_residual_relative = _d.work_total_max > 0 ? _d.last.energy_residual / _d.work_total_max : 0.0;

@@ -97,7 +97,8 @@ void report(Progress& progress, Config const& config, RunOutcome const& o, std::
   line.precision(4);
   line << "gavel: " << (o.finished ? "finished" : "stopped") << " at step " << o.steps
        << ", eps_y " << o.strain_y << ", " << o.avalanches << " avalanches in " << o.seconds
-       << " s (" << (o.seconds > 0 ? o.steps / o.seconds : 0.0) << " steps/s overall)\n"
+       << " s of loading (" << o.steps_run << " steps, "
+       << (o.seconds > 0 ? o.steps_run / o.seconds : 0.0) << " steps/s)\n"
        << "gavel: S = strain_rate sqrt(<m>/k_n) = " << config.scaledStrainRate()
        << "; energy residual " << o.energy_residual_relative
        << " of the input work; servo error |sigma_x - target|/target while driving: max "

@@ -10,6 +10,7 @@
 #                                 prefix, never into /: header-only Eigen 3, Catch2 2.13, CLI11,
 #                                 toml11, and fmt; HDF5 (runtime + dev) as a fallback for a GPU
 #                                 machine without its own HDF5 development files
+#   .carry/bench/*.bin            the benchmark's cached jammed tiles (gavel-bench --cache), if any
 #   .carry/MANIFEST               sha256 of every file, plus where each came from
 #
 # Usage: scripts/gpu/prepare-carry.sh [--no-hdf5]
@@ -64,6 +65,14 @@ echo "gavel: apt-get download ${packages[*]}" >&2
 if ! (cd "$carry.partial/debs" && apt-get download "${packages[@]}" >&2); then
   echo "prepare-carry.sh: 'apt-get download' failed for some of: ${packages[*]} (run 'apt-get update' first; expected Debian 12 package names)" >&2
   exit 1
+fi
+
+# The benchmark's jammed tiles (gavel-bench --cache), so the GPU machine need not prepare them.
+bench_cache="${GAVEL_BENCH_CACHE:-$GAVEL_CACHE/bench}"
+if compgen -G "$bench_cache/tile-v4-*.bin" >/dev/null; then
+  mkdir -p "$carry.partial/bench"
+  cp "$bench_cache"/tile-v4-*.bin "$carry.partial/bench/"
+  echo "gavel: bench tiles from $bench_cache: $(ls "$carry.partial/bench" | tr '\n' ' ')" >&2
 fi
 
 {

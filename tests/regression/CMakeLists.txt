@@ -36,3 +36,15 @@ add_test(NAME run.resume_bitwise
 set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900)
 add_test(NAME run.bad_input
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py $<TARGET_FILE:gavel> ${_work}/bad_input)
+
+# With a device backend: `gavel run ci` on the host (Serial, bitwise the OpenMP result) and on the
+# device; their catalogs agree in event count and mean energy drop within sampling errors.
+if("CUDA" IN_LIST GAVEL_BACKENDS)
+  add_test(NAME run.ci.serial COMMAND gavel run ci --set run.backend=serial --out ${_work}/ci-serial.h5 --overwrite --quiet)
+  add_test(NAME run.ci.cuda COMMAND gavel run ci --set run.backend=cuda --out ${_work}/ci-cuda.h5 --overwrite --quiet)
+  set_tests_properties(run.ci.serial PROPERTIES FIXTURES_SETUP ci_backends TIMEOUT 600)
+  set_tests_properties(run.ci.cuda PROPERTIES FIXTURES_SETUP ci_backends TIMEOUT 600)
+  add_test(NAME run.ci.backends
+           COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/compare_catalogs.py ${_work}/ci-serial.h5 ${_work}/ci-cuda.h5)
+  set_tests_properties(run.ci.backends PROPERTIES FIXTURES_REQUIRED ci_backends)
+endif()

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# On the CPU machine: copies the CUDA build's binaries (default build-cuda, made as docs/gpu.md
+# says) into the ignored folder .gpu-bin/ for scripts/gpu/run-prebuilt.sh on the GPU machine,
+# stripped, with a MANIFEST (commit, sha256). Carry [".carry", ".gpu-bin"] (64 MiB in all).
+# Usage: scripts/gpu/pack-prebuilt.sh [BUILD_DIR] [RUN_FILE_TO_RESUME ...]
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+build=${1:-$root/build-cuda}
+shift || true
+dest="$root/.gpu-bin"
+rm -rf "$dest"; mkdir -p "$dest/runs"
+for f in host/gavel bench/gavel-bench tests/unit/gavel_unit_tests tests/host/gavel_config_tests \
+         tests/analysis/gavel_analysis_tests; do
+  if [ -x "$build/$f" ]; then cp "$build/$f" "$dest/"; strip --strip-unneeded "$dest/$(basename "$f")"
+  else echo "pack-prebuilt.sh: $build/$f not built (skipped)" >&2; fi
+done
+for run in "$@"; do cp "$run" "$dest/runs/"; done
+{
+  echo "# .gpu-bin from $build, gavel commit $(git -C "$root" rev-parse --short=12 HEAD)$(git -C "$root" diff --quiet || echo '+dirty'), $(date -u +%FT%TZ)"
+  echo "# $(grep -E '^CMAKE_CXX_FLAGS:' "$build/CMakeCache.txt" 2>/dev/null) $(grep -E '^Kokkos_DIR:' "$build/CMakeCache.txt" 2>/dev/null)"
+  (cd "$dest" && find . -type f ! -name MANIFEST | sort | xargs sha256sum)
+} > "$dest/MANIFEST"
+du -sh "$dest"/* >&2
+du -sh "$dest" >&2

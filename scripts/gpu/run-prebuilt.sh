@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# Run ON the GPU machine: gavel's CUDA binaries built on the CPU machine (build-cuda, nvcc 13.0,
+# sm_90) and carried in .gpu-bin/ by scripts/gpu/pack-prebuilt.sh, so that no device time goes to
+# compiling. Each call is self-contained (the machine may be a fresh one). Stages, in the order
+# given; every log goes to $OUT (or build-gpu/logs):
+#   tests       the unit tests (templated over Serial and Cuda: every case on both), the
+#               configuration and analysis tests
+#   ci          `gavel run ci` on Serial and on Cuda (run files to $OUT for compare_catalogs.py)
+#   bench       gavel-bench: copy bandwidth, N = 1e3 ... 1e7 on Cuda
+#   protocol    `gavel run` D2kSc5, D5kSc5, D20kSc5 (compaction friction 0, eps_y to 4e-4):
+#               loading steps per second under the full protocol
+#   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
+#   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
+#               GAVEL_PRODUCTION_SECONDS (default 500) and resumed by the next call from the run
+#               file carried back in .gpu-bin/runs/ (or in $OUT's copy)
+#   lprep       L5kSc5 preparation only (calibrated, eps_y to 1e-6), for its porosity
+# Usage: bash scripts/gpu/run-prebuilt.sh STAGE [STAGE ...]
+set -uo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+cd "$root"
+bin="$root/.gpu-bin"
+out=${OUT:-$root/build-gpu/logs}
+mkdir -p "$out" "$root/build-gpu"
+summary="$out/summary.txt"
+note() { echo "$*" | tee -a "$summary"; }
+note "gavel-gpu: $(date -u +%FT%TZ) stages: $*; $(sed -n 1,2p "$bin/MANIFEST" 2>/dev/null | tr '\n' ' ')"
+nvidia-smi -L | tee -a "$summary"
+nvidia-smi --query-gpu=name,memory.total,clocks.max.sm,clocks.max.mem,driver_version --format=csv,noheader | tee -a "$summary"
+
+# HDF5: the machine's own when the binaries find it, else Debian's carried in .carry/debs
+if ldd "$bin/gavel" | grep -q "not found"; then
+  deps="$root/build-gpu/deps"
+  rm -rf "$deps"; mkdir -p "$deps"
+  for deb in .carry/debs/libhdf5*.deb .carry/debs/libsz2*.deb .carry/debs/libaec0*.deb; do dpkg -x "$deb" "$deps"; done
+  export LD_LIBRARY_PATH="$deps/usr/lib/x86_64-linux-gnu${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  note "gavel-gpu: HDF5 from the carried Debian packages"
+fi
+ldd "$bin/gavel" | grep -E "hdf5|not found" | tee -a "$summary"
+export OMP_PROC_BIND=false
+python=""
+for p in python3 /usr/bin/python3; do
+  if command -v "$p" >/dev/null && "$p" -c "import h5py, numpy" 2>/dev/null; then python=$p; break; fi
+done
+note "gavel-gpu: python with h5py: ${python:-none}"
+
+timed() { # timed NAME COMMAND...: output to $out/NAME.log, one summary line with the time
+  local name=$1; shift
+  local t0 rc
+  t0=$(date +%s.%N)
+  "$@" > "$out/$name.log" 2>&1
+  rc=$?
+  note "gavel-gpu: [$([ $rc -eq 0 ] && echo ok || echo "FAIL $rc")] $name ($(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') s)"
+  return $rc
+}
+
+runs="$root/build-gpu/runs"
+mkdir -p "$runs"
+for stage in "$@"; do
+  case "$stage" in
+    tests)
+      timed unit-tests "$bin/gavel_unit_tests" --durations yes
+      tail -n 4 "$out/unit-tests.log" | tee -a "$summary"
+      grep -E "max relative difference|FAILED|failed" "$out/unit-tests.log" | head -n 20 | tee -a "$summary"
+      timed config-tests "$bin/gavel_config_tests"; tail -n 2 "$out/config-tests.log" | tee -a "$summary"
+      (cd "$root" && timed analysis-tests "$bin/gavel_analysis_tests"); tail -n 2 "$out/analysis-tests.log" | tee -a "$summary"
+      ;;
+    ci)
+      timed ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite --quiet &
+      timed ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite --quiet
+      wait
+      grep -h "^gavel: finished\|steps/s" "$out/ci-serial.log" "$out/ci-cuda.log" | tee -a "$summary"
+      if [ -n "$python" ]; then "$python" tests/regression/compare_catalogs.py "$out/ci-serial.h5" "$out/ci-cuda.h5" | tee -a "$summary"; fi
+      ;;
+    bench)
+      timed bench-small "$bin/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 1000 \
+        --sizes 1000,2000 --particle-steps 1e9 --max-steps 20000 --json "$out/bench-gpu.jsonl"
+      timed bench-large "$bin/gavel-bench" --cache .carry/bench --tile 5000 \
+        --sizes 5000,10000,20000,50000,100000,200000,500000,1000000,2000000,5000000,10000000 \
+        --particle-steps 4e9 --max-steps 20000 --json "$out/bench-gpu.jsonl"
+      grep -v '^{' "$out/bench-small.log" "$out/bench-large.log" | tee -a "$summary"
+      ;;
+    protocol)
+      for preset in D2kSc5 D5kSc5 D20kSc5; do
+        timed "protocol-$preset" "$bin/gavel" run "$preset" --out "$runs/protocol-$preset.h5" --overwrite --quiet \
+          --set preparation.friction=0 --until-strain 0.0004
+        grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/protocol-$preset.log" | tee -a "$summary"
+      done
+      ;;
+    fig1)
+      (bash scripts/experiments/dense-vs-loose.sh "$bin/gavel" "$out/fig1" --set run.backend=serial \
+         > "$out/fig1.log" 2>&1; echo "fig1 exit $?" >> "$out/fig1.log") &
+      note "gavel-gpu: fig1 started in the background (Serial backend, CPU cores)"
+      ;;
+    production)
+      limit=${GAVEL_PRODUCTION_SECONDS:-500}
+      file="$runs/D2kSc5.h5"
+      [ -f "$file" ] || { [ -f "$bin/runs/D2kSc5.h5" ] && cp "$bin/runs/D2kSc5.h5" "$file"; }
+      if [ -f "$file" ]; then
+        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run --resume "$file" --quiet
+      else
+        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run D2kSc5 --out "$file" --until-strain 0.02 --quiet
+      fi
+      grep -E "^gavel: " "$out/production.log" | tail -n 8 | tee -a "$summary"
+      "$bin/gavel" info "$file" > "$out/production-info.txt" 2>&1
+      cp "$file" "$out/D2kSc5.h5"
+      ;;
+    lprep)
+      timed lprep "$bin/gavel" run L5kSc5 --out "$runs/L5kSc5-prep.h5" --overwrite --quiet --until-strain 1e-6
+      grep -E "^gavel: " "$out/lprep.log" | tee -a "$summary"
+      ;;
+    wait)
+      wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"
+      ;;
+    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci bench protocol fig1 production lprep wait)" ;;
+  esac
+done
+wait
+note "gavel-gpu: done $(date -u +%FT%TZ)"
