@@ -10,6 +10,7 @@ endif()
 
 option(GAVEL_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GAVEL_BUILD_BENCH "Build the benchmarks under bench/" ON)
+option(GAVEL_CUDA_FMA "Let nvcc contract a*b+c into FMA (faster, but device bits differ from the host's)" OFF)
 option(GAVEL_WERROR "Treat warnings in project code as errors (CI)" OFF)
 set(GAVEL_SANITIZE "" CACHE STRING "Sanitizers for project code, e.g. address,undefined")
 

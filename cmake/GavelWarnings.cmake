@@ -7,6 +7,12 @@ function(gavel_target_options target)
       target_compile_options(${target} PRIVATE -Werror)
     endif()
   endif()
+  if("CUDA" IN_LIST GAVEL_BACKENDS AND NOT GAVEL_CUDA_FMA)
+    # no contraction of a*b+c into FMA on the device: the same IEEE operations as the host, so
+    # host and device trajectories agree bit for bit until the energy sums (whose order differs)
+    # matter (tests/unit/BackendConsistencyTest.cpp); docs/benchmarks.md has the cost
+    target_compile_options(${target} PRIVATE --fmad=false)
+  endif()
   if(GAVEL_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${GAVEL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
     target_link_options(${target} PRIVATE -fsanitize=${GAVEL_SANITIZE})

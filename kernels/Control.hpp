@@ -137,7 +137,7 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   // boundary work of the move n-1 -> n, trapezoid (method spec 7.5):
   // dW_w = -(F_w^{n-1} + F_w^n)/2 . dp_w; particles push left/bottom walls towards -axis.
   for (int w = 0; w < kWallCount; ++w) {
-    c.wall_force[w] = t.wall_force[w];
+    c.wall_force[w] = t.wallForce(w);
     c.wall_contacts[w] = t.wall_contacts[w];
     if (c.have_previous_force) {
       const double side = (w == kLeft || w == kBottom) ? 1.0 : -1.0;

@@ -147,7 +147,7 @@ struct StepFunctor {
           else if (k == kRight) fx -= fn;
           else if (k == kBottom) fy += fn;
           else fy -= fn;
-          tally.wall_force[k] += fn;
+          tally.addWallForce(k, fn);
           tally.wall_contacts[k] += 1;
           ++contacts;
           tally.elastic_energy += 0.5 * fn * fn / wall_stiffness;

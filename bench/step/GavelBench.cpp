@@ -70,7 +70,7 @@ struct Options {
   std::uint64_t seed = 1;
   double sigma = 1.0e5;
   double friction = 0.5;
-  long particle_steps = 40000000; ///< steps per timed run = max(min_steps, this / N)
+  double particle_steps = 4.0e7;  ///< steps per timed run = max(min_steps, this / N)
   int min_steps = 20;
   long max_steps = 0;             ///< most steps per timed run (0: no limit)
   long steps = 0;                 ///< fixed steps per timed run (0: from particle_steps)
@@ -124,7 +124,7 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
     bench::writeLammpsData(packing, path, packing.dt);
     std::printf("# wrote %s (+ .vars)\n", path.c_str());
   }
-  r.steps = opt.steps > 0 ? opt.steps : std::max<long>(opt.min_steps, opt.particle_steps / n);
+  r.steps = opt.steps > 0 ? opt.steps : std::max<long>(opt.min_steps, static_cast<long>(opt.particle_steps / n));
   if (opt.steps <= 0 && opt.max_steps > 0) r.steps = std::min(r.steps, opt.max_steps);
   host::SystemParameters params;
   params.contact.friction = opt.friction;

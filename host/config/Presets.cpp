@@ -58,9 +58,9 @@ const PresetRow preset_rows[] = {
    "Table I: dense, ~6k disks, sigma_x = 1e6 N/m, fast driving"},
   {"D5kFc7",  6374,  1.0e7, 7.0e-9, 0.120, "dense", 0.1, calibrate, 0.0,
    "Table I: dense, ~6k disks, sigma_x = 1e7 N/m, fast driving"},
-  {"demo",    400,   1.0e5, 2.0e-8, 0.165, "dense", 0.015, 0.0,     0.0,
-   "small dense sample: dozens of avalanches in a few minutes on a laptop"},
-  {"ci",      200,   1.0e5, 8.0e-9, 0.17,  "dense", 0.003, 0.0,     0.0,
+  {"demo",    400,   1.0e5, 2.0e-8, 0.165, "dense", 0.03,  0.0,     0.0,
+   "small dense sample: hundreds of avalanches in a few minutes on a laptop"},
+  {"ci",      200,   1.0e5, 8.0e-9, 0.17,  "dense", 0.005, 0.0,     0.0,
    "tiny sample for continuous integration: a run in seconds"},
 };
 // clang-format on

@@ -7,15 +7,16 @@
 #               configuration and analysis tests
 #   ci          `gavel run ci` on Serial and on Cuda (run files to $OUT for compare_catalogs.py)
 #   bench       gavel-bench: copy bandwidth, N = 1e3 ... 1e7 on Cuda
-#   protocol    `gavel run` D2kSc5, D5kSc5, D20kSc5 (compaction friction 0, eps_y to 4e-4):
+#   protocol    `gavel run` D5kSc5, D20kSc5 (compaction friction 0, eps_y to 2e-4):
 #               loading steps per second under the full protocol
 #   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
 #   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
-#               GAVEL_PRODUCTION_SECONDS (default 500) and resumed by the next call from the run
+#               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
 #               file carried back in .gpu-bin/runs/ (or in $OUT's copy)
 #   lprep       L5kSc5 preparation only (calibrated, eps_y to 1e-6), for its porosity
 # Usage: bash scripts/gpu/run-prebuilt.sh STAGE [STAGE ...]
 set -uo pipefail
+call_start=$(date +%s)
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$root"
 bin="$root/.gpu-bin"
@@ -75,14 +76,14 @@ for stage in "$@"; do
       timed bench-small "$bin/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 1000 \
         --sizes 1000,2000 --particle-steps 1e9 --max-steps 20000 --json "$out/bench-gpu.jsonl"
       timed bench-large "$bin/gavel-bench" --cache .carry/bench --tile 5000 \
-        --sizes 5000,10000,20000,50000,100000,200000,500000,1000000,2000000,5000000,10000000 \
+        --sizes ${GAVEL_BENCH_SIZES:-5000,20000,100000,1000000,10000000} \
         --particle-steps 4e9 --max-steps 20000 --json "$out/bench-gpu.jsonl"
       grep -v '^{' "$out/bench-small.log" "$out/bench-large.log" | tee -a "$summary"
       ;;
     protocol)
-      for preset in D2kSc5 D5kSc5 D20kSc5; do
+      for preset in ${GAVEL_PROTOCOL_PRESETS:-D5kSc5 D20kSc5}; do
         timed "protocol-$preset" "$bin/gavel" run "$preset" --out "$runs/protocol-$preset.h5" --overwrite --quiet \
-          --set preparation.friction=0 --until-strain 0.0004
+          --set preparation.friction=0 --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
         grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/protocol-$preset.log" | tee -a "$summary"
       done
       ;;
@@ -92,7 +93,10 @@ for stage in "$@"; do
       note "gavel-gpu: fig1 started in the background (Serial backend, CPU cores)"
       ;;
     production)
-      limit=${GAVEL_PRODUCTION_SECONDS:-500}
+      # what is left of the call (GAVEL_CALL_SECONDS, default 570 s) less 25 s for the checkpoint
+      limit=$(( call_start + ${GAVEL_CALL_SECONDS:-570} - $(date +%s) - 25 ))
+      [ -n "${GAVEL_PRODUCTION_SECONDS:-}" ] && [ "$GAVEL_PRODUCTION_SECONDS" -lt "$limit" ] && limit=$GAVEL_PRODUCTION_SECONDS
+      note "gavel-gpu: production for at most $limit s"
       file="$runs/D2kSc5.h5"
       [ -f "$file" ] || { [ -f "$bin/runs/D2kSc5.h5" ] && cp "$bin/runs/D2kSc5.h5" "$file"; }
       if [ -f "$file" ]; then
@@ -116,3 +120,8 @@ for stage in "$@"; do
 done
 wait
 note "gavel-gpu: done $(date -u +%FT%TZ)"
+# the device tool returns a few files only: everything but the summary and the production run
+# file goes into one archive
+(cd "$out" && find . -type f ! -name summary.txt ! -name D2kSc5.h5 ! -name results.tar.gz -print0 \
+   | tar --null -czf results.tar.gz -T - && find . -type f ! -name summary.txt ! -name D2kSc5.h5 \
+   ! -name results.tar.gz -delete && find . -mindepth 1 -type d -empty -delete)
