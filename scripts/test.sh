@@ -24,7 +24,9 @@ echo "== Release build, warnings as errors"
 
 if [ "$sanitizers" -eq 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build"
-  "$here/build.sh" "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGAVEL_WERROR=ON \
+  # warnings as errors only in the Release build: GCC 12 reports false maybe-uninitialized
+  # warnings inside libstdc++ (std::regex, used by Catch2) when instrumented
+  "$here/build.sh" "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGAVEL_WERROR=OFF \
     -DGAVEL_SANITIZE=address,undefined -DGAVEL_BUILD_BENCH=OFF
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   # Every test binary and every kernel path runs instrumented; left out are only the repeats that

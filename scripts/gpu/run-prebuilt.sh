@@ -14,6 +14,9 @@
 #               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
 #               file carried back in .gpu-bin/runs/ (or in $OUT's copy)
 #   lprep       L5kSc5 preparation only (calibrated, eps_y to 1e-6), for its porosity
+#   consistency the backend consistency test alone
+#   quickbench  copy bandwidth and gavel-bench at N = 1e6 and 1e7 only
+#   wait        waits for background stages (fig1)
 # Usage: bash scripts/gpu/run-prebuilt.sh STAGE [STAGE ...]
 set -uo pipefail
 call_start=$(date +%s)
@@ -111,6 +114,16 @@ for stage in "$@"; do
     lprep)
       timed lprep "$bin/gavel" run L5kSc5 --out "$runs/L5kSc5-prep.h5" --overwrite --quiet --until-strain 1e-6
       grep -E "^gavel: " "$out/lprep.log" | tee -a "$summary"
+      ;;
+    consistency)
+      timed consistency "$bin/gavel_unit_tests" "Backend consistency*" --durations yes
+      grep -E "max relative difference|passed|failed" "$out/consistency.log" | head -n 6 | tee -a "$summary"
+      ;;
+    quickbench)
+      timed quickbench "$bin/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 5000 \
+        --sizes "${GAVEL_BENCH_SIZES:-1000000,10000000}" --particle-steps 4e9 --max-steps 2000 --repeats 2 \
+        --json "$out/bench-gpu.jsonl"
+      grep -v '^{' "$out/quickbench.log" | tee -a "$summary"
       ;;
     wait)
       wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"
