@@ -573,7 +573,8 @@ public:
     pushControl();
   }
 
-private:
+  /// The step kernel wired to this system's state (System::advance launches it; the benchmark
+  /// launches it alone with its own controller copy).
   kernels::StepFunctor<ExecSpace, memory_space> makeStepFunctor(std::int64_t base) const {
     kernels::StepFunctor<ExecSpace, memory_space> f;
     f.position[0] = _particles.position;
@@ -605,6 +606,8 @@ private:
     f.batch_base = base;
     return f;
   }
+
+private:
 
   void resizeRecords(int steps) {
     if (steps < 1) throw Error("gavel::System: batch_steps must be >= 1, got " + std::to_string(steps));
