@@ -115,7 +115,7 @@ TEST_CASE("least-squares exponent: recovers gamma of <y|x> ~ x^gamma with a cali
   CHECK(within_one_sigma < 85);
 }
 
-TEST_CASE("least-squares exponent: exact on noiseless data; too few bins is an error",
+TEST_CASE("least-squares exponent: exact on noiseless data, too few bins is an error",
           "[binning]") {
   ConditionalAverage average;
   for (int k = 0; k < 5; ++k) {

@@ -12,4 +12,4 @@ target_link_libraries(gavel_config_tests PRIVATE gavel_config Catch2::Catch2)
 # The docs test reads docs/configuration.md from the source tree.
 target_compile_definitions(gavel_config_tests PRIVATE GAVEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gavel_target_options(gavel_config_tests)
-catch_discover_tests(gavel_config_tests TEST_PREFIX "config: ")
+catch_discover_tests(gavel_config_tests TEST_PREFIX "config: " EXTRA_ARGS --warn NoTests)

@@ -35,7 +35,7 @@ std::unique_ptr<host::System<Space>> compressed(int n, double mu, std::uint64_t 
 
 } // namespace
 
-TEMPLATE_LIST_TEST_CASE("Newton's third law: particle forces balance the wall forces; torques balance",
+TEMPLATE_LIST_TEST_CASE("Newton's third law: particle forces balance the wall forces, torques balance",
                         "[conservation]", gavel::test::Backends) {
   auto s = compressed<TestType>(500, 0.5, 99);
   const auto before = s->hostParticles();           // x^n
