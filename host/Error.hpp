@@ -11,7 +11,8 @@ namespace gavel {
 
 class Error : public std::runtime_error {
 public:
-  explicit Error(const std::string& message) : std::runtime_error(message) {}
+  explicit Error(const std::string& message)
+      : std::runtime_error(message) {}
 };
 
 } // namespace gavel

@@ -34,14 +34,14 @@ struct SystemParameters {
 
 /// Particle data on the host, in any order; `id` is the global ID.
 struct HostParticles {
-  std::vector<double> x, y;       ///< [m]
-  std::vector<double> vx, vy;     ///< [m/s]
-  std::vector<double> omega;      ///< [rad/s]
-  std::vector<double> radius;     ///< [m]
-  std::vector<double> mass;       ///< [kg]
-  std::vector<double> inertia;    ///< [kg m^2]
-  std::vector<double> fx, fy;     ///< last computed contact + wall force [N]
-  std::vector<double> torque;     ///< [N m]
+  std::vector<double> x, y;    ///< [m]
+  std::vector<double> vx, vy;  ///< [m/s]
+  std::vector<double> omega;   ///< [rad/s]
+  std::vector<double> radius;  ///< [m]
+  std::vector<double> mass;    ///< [kg]
+  std::vector<double> inertia; ///< [kg m^2]
+  std::vector<double> fx, fy;  ///< last computed contact + wall force [N]
+  std::vector<double> torque;  ///< [N m]
   std::vector<int> id;
   std::size_t size() const { return radius.size(); }
   void resize(std::size_t n) {
@@ -54,24 +54,24 @@ struct HostParticles {
 /// Observables of method spec 9 and the internal stress tensor (6.1).
 struct Observables {
   double stress_xx = 0, stress_xy = 0, stress_yx = 0, stress_yy = 0; ///< internal stress [N/m]
-  double fabric_xx = 0, fabric_xy = 0, fabric_yy = 0; ///< Satake fabric, trace 1 [1]
-  double anisotropy = 0;          ///< a = 2 (Phi_1 - Phi_2) [1]
-  double anisotropy_signed = 0;   ///< a_s = 2 (Phi_yy - Phi_xx) [1]
-  double anisotropy_direction = 0; ///< theta_a, principal direction of Phi [rad]
-  double coordination = 0;        ///< Z = 2 C / N [1]
+  double fabric_xx = 0, fabric_xy = 0, fabric_yy = 0;                ///< Satake fabric, trace 1 [1]
+  double anisotropy = 0;                                             ///< a = 2 (Phi_1 - Phi_2) [1]
+  double anisotropy_signed = 0;       ///< a_s = 2 (Phi_yy - Phi_xx) [1]
+  double anisotropy_direction = 0;    ///< theta_a, principal direction of Phi [rad]
+  double coordination = 0;            ///< Z = 2 C / N [1]
   double coordination_mechanical = 0; ///< Z_m = (2C - N_1)/(N - N_0 - N_1) [1]
-  double mean_overlap = 0;        ///< <delta> over ball-ball contacts [m]
-  double rigidity_ratio = 0;      ///< <delta>/<d> [1]
-  double porosity = 0;            ///< 1 - sum pi r^2 / (l_x l_y) [1]
-  double solid_area = 0;          ///< sum pi r^2 [m^2]
-  double unbalanced_force_ratio = 0; ///< <|F_i|> / <|f_c|> [1]
-  double tangential_energy = 0;   ///< stored tangential spring energy [J]
+  double mean_overlap = 0;            ///< <delta> over ball-ball contacts [m]
+  double rigidity_ratio = 0;          ///< <delta>/<d> [1]
+  double porosity = 0;                ///< 1 - sum pi r^2 / (l_x l_y) [1]
+  double solid_area = 0;              ///< sum pi r^2 [m^2]
+  double unbalanced_force_ratio = 0;  ///< <|F_i|> / <|f_c|> [1]
+  double tangential_energy = 0;       ///< stored tangential spring energy [J]
   long contacts = 0, wall_contacts = 0, with_zero = 0, with_one = 0, sliding = 0;
 };
 
 struct AdvanceResult {
   std::int64_t steps = 0; ///< steps done
-  int stop_reason = 0;    ///< kernels::StopReason bits of the stop that ended the call (0: all done)
+  int stop_reason = 0; ///< kernels::StopReason bits of the stop that ended the call (0: all done)
 };
 
 using RecordSink = std::function<void(kernels::StepRecord const*, std::size_t)>;
@@ -80,18 +80,18 @@ using RecordSink = std::function<void(kernels::StepRecord const*, std::size_t)>;
 /// order, neighbour rows with their tangential history, the controller state, the parameters
 /// that change during a run. Written to /checkpoint by the run file.
 struct SystemState {
-  HostParticles particles;                    ///< memory order, with forces
+  HostParticles particles;                      ///< memory order, with forces
   std::vector<double> reference_x, reference_y; ///< positions at the last build [m]
-  std::vector<double> reference_radius;       ///< [m]
-  int capacity = 0;                           ///< slots per neighbour row
-  std::vector<int> neighbor_count;            ///< per particle
-  std::vector<int> neighbor_partner;          ///< n x capacity, row-major (local indices)
-  std::vector<int> neighbor_partner_id;       ///< n x capacity, row-major (global IDs)
-  std::vector<double> tangential_force;       ///< n x capacity, row-major [N]
-  kernels::ControlState control;              ///< controller, walls, accumulators
-  double friction = 0.0;                      ///< current mu [1]
-  kernels::DampingParameters damping;         ///< current local damping
-  double mean_diameter = 0.0;                 ///< <d> [m]
+  std::vector<double> reference_radius;         ///< [m]
+  int capacity = 0;                             ///< slots per neighbour row
+  std::vector<int> neighbor_count;              ///< per particle
+  std::vector<int> neighbor_partner;            ///< n x capacity, row-major (local indices)
+  std::vector<int> neighbor_partner_id;         ///< n x capacity, row-major (global IDs)
+  std::vector<double> tangential_force;         ///< n x capacity, row-major [N]
+  kernels::ControlState control;                ///< controller, walls, accumulators
+  double friction = 0.0;                        ///< current mu [1]
+  kernels::DampingParameters damping;           ///< current local damping
+  double mean_diameter = 0.0;                   ///< <d> [m]
   std::int64_t rebuilds = 0;
 };
 
@@ -103,7 +103,8 @@ public:
   using Launch = kernels::StepLaunch<ExecSpace>;
 
   System(ExecSpace const& space, SystemParameters const& parameters, HostParticles const& init)
-      : _space(space), _parameters(parameters) {
+      : _space(space)
+      , _parameters(parameters) {
     const int n = static_cast<int>(init.size());
     if (n < 1) throw Error("gavel::System: at least one particle is needed, got 0");
     _particles.allocate(n);
@@ -114,7 +115,8 @@ public:
     _errors = Kokkos::View<int*, memory_space>("gavel::System::errors", kernels::kErrorKinds);
     Kokkos::deep_copy(_errors, INT_MAX);
     _blocks = (n + Launch::block_size - 1) / Launch::block_size;
-    _block_tally = Kokkos::View<kernels::StepTally*, memory_space>("gavel::System::block_tally", _blocks);
+    _block_tally =
+        Kokkos::View<kernels::StepTally*, memory_space>("gavel::System::block_tally", _blocks);
     resizeRecords(parameters.batch_steps);
     _list.skin = _old_list.skin = parameters.skin;
     setParticles(init);
@@ -130,7 +132,10 @@ public:
   /// The controller state as last synchronised; modify it, then call pushControl().
   kernels::ControlState& control() { return _control_host(); }
   kernels::ControlState const& control() const { return _control_host(); }
-  void pushControl() { Kokkos::deep_copy(_space, _control, _control_host); _space.fence(); }
+  void pushControl() {
+    Kokkos::deep_copy(_space, _control, _control_host);
+    _space.fence();
+  }
 
   void setTimestep(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt))
@@ -246,7 +251,9 @@ public:
     auto radius = _particles.radius;
     Kokkos::parallel_reduce(
         "gavel::System::maxRadius", Kokkos::RangePolicy<ExecSpace>(_space, 0, n),
-        KOKKOS_LAMBDA(int i, double& m) { if (radius(i) > m) m = radius(i); },
+        KOKKOS_LAMBDA(int i, double& m) {
+          if (radius(i) > m) m = radius(i);
+        },
         Kokkos::Max<double>(r_max));
     double x_lo = k.wall_position[kernels::kLeft], x_hi = k.wall_position[kernels::kRight];
     double y_lo = k.wall_position[kernels::kBottom], y_hi = k.wall_position[kernels::kTop];
@@ -255,8 +262,10 @@ public:
       x_lo = y_lo = 1e300;
       x_hi = y_hi = -1e300;
       for (int i = 0; i < n; ++i) {
-        x_lo = std::min(x_lo, pos(i, 0)); x_hi = std::max(x_hi, pos(i, 0));
-        y_lo = std::min(y_lo, pos(i, 1)); y_hi = std::max(y_hi, pos(i, 1));
+        x_lo = std::min(x_lo, pos(i, 0));
+        x_hi = std::max(x_hi, pos(i, 0));
+        y_lo = std::min(y_lo, pos(i, 1));
+        y_hi = std::max(y_hi, pos(i, 1));
       }
     }
     const double cell = 2.0 * r_max + _parameters.skin;
@@ -267,15 +276,18 @@ public:
     if (reorder) {
       kernels::reorderParticles(_space, _cells, _particles, _scratch, _old_index);
       auto cell_particles = _cells.cell_particles;
-      Kokkos::parallel_for("gavel::System::identityCells", Kokkos::RangePolicy<ExecSpace>(_space, 0, n),
-                           KOKKOS_LAMBDA(int i) { cell_particles(i) = i; });
+      Kokkos::parallel_for(
+          "gavel::System::identityCells", Kokkos::RangePolicy<ExecSpace>(_space, 0, n),
+          KOKKOS_LAMBDA(int i) { cell_particles(i) = i; });
     } else {
       auto old_index = _old_index;
-      Kokkos::parallel_for("gavel::System::identityIndex", Kokkos::RangePolicy<ExecSpace>(_space, 0, n),
-                           KOKKOS_LAMBDA(int i) { old_index(i) = i; });
+      Kokkos::parallel_for(
+          "gavel::System::identityIndex", Kokkos::RangePolicy<ExecSpace>(_space, 0, n),
+          KOKKOS_LAMBDA(int i) { old_index(i) = i; });
     }
     std::swap(_list, _old_list);
-    int capacity = std::max(_list.capacity, std::max(_old_list.capacity, _parameters.neighbor_capacity));
+    int capacity =
+        std::max(_list.capacity, std::max(_old_list.capacity, _parameters.neighbor_capacity));
     for (;;) {
       if (_list.capacity != capacity || _list.size() != n) _list.allocate(n, capacity);
       _list.skin = _parameters.skin;
@@ -324,7 +336,8 @@ public:
       if (done & 1) _particles.swapBuffers();
       if (sink && done > 0) {
         auto rows = Kokkos::subview(_records, std::pair<std::int64_t, std::int64_t>(0, done));
-        auto rows_host = Kokkos::subview(_records_host, std::pair<std::int64_t, std::int64_t>(0, done));
+        auto rows_host =
+            Kokkos::subview(_records_host, std::pair<std::int64_t, std::int64_t>(0, done));
         Kokkos::deep_copy(rows_host, rows);
         sink(_records_host.data(), static_cast<std::size_t>(done));
       }
@@ -346,12 +359,13 @@ public:
     auto mass = _particles.mass;
     auto inertia = _particles.inertia;
     const double f2 = factor * factor;
-    Kokkos::parallel_for("gavel::System::scaleRadii", Kokkos::RangePolicy<ExecSpace>(_space, 0, size()),
-                         KOKKOS_LAMBDA(int i) {
-                           radius(i) *= factor;
-                           mass(i) *= f2;
-                           inertia(i) *= f2 * f2;
-                         });
+    Kokkos::parallel_for(
+        "gavel::System::scaleRadii", Kokkos::RangePolicy<ExecSpace>(_space, 0, size()),
+        KOKKOS_LAMBDA(int i) {
+          radius(i) *= factor;
+          mass(i) *= f2;
+          inertia(i) *= f2 * f2;
+        });
     _space.fence();
     _mean_diameter *= factor;
   }
@@ -367,15 +381,19 @@ public:
     auto inertia = _particles.inertia;
     auto ft = _list.tangential_force;
     const int cap = _list.capacity;
-    Kokkos::parallel_for("gavel::System::scaleGeometry", Kokkos::RangePolicy<ExecSpace>(_space, 0, size()),
-                         KOKKOS_LAMBDA(int i) {
-                           pos(i, 0) *= factor; pos(i, 1) *= factor;
-                           ref(i, 0) *= factor; ref(i, 1) *= factor;
-                           radius(i) *= factor; ref_r(i) *= factor;
-                           mass(i) *= mass_factor;
-                           inertia(i) *= mass_factor * factor * factor;
-                           for (int s = 0; s < cap; ++s) ft(i, s) *= factor;
-                         });
+    Kokkos::parallel_for(
+        "gavel::System::scaleGeometry", Kokkos::RangePolicy<ExecSpace>(_space, 0, size()),
+        KOKKOS_LAMBDA(int i) {
+          pos(i, 0) *= factor;
+          pos(i, 1) *= factor;
+          ref(i, 0) *= factor;
+          ref(i, 1) *= factor;
+          radius(i) *= factor;
+          ref_r(i) *= factor;
+          mass(i) *= mass_factor;
+          inertia(i) *= mass_factor * factor * factor;
+          for (int s = 0; s < cap; ++s) ft(i, s) *= factor;
+        });
     _space.fence();
     _mean_diameter *= factor;
     auto& k = control().kinematics;
@@ -444,9 +462,11 @@ public:
     f.partner_id = _list.partner_id;
     f.tangential_force = _list.tangential_force;
     f.contact = _parameters.contact;
-    for (int w = 0; w < kernels::kWallCount; ++w) f.wall_position[w] = control().kinematics.wall_position[w];
+    for (int w = 0; w < kernels::kWallCount; ++w)
+      f.wall_position[w] = control().kinematics.wall_position[w];
     const auto t = kernels::blockReduce<kernels::ObservableTally>(
-        _space, size(), KOKKOS_LAMBDA(int i, kernels::ObservableTally& acc) { f.accumulate(i, acc); },
+        _space, size(),
+        KOKKOS_LAMBDA(int i, kernels::ObservableTally& acc) { f.accumulate(i, acc); },
         "gavel::System::observe");
     return finishObservables(t);
   }
@@ -459,8 +479,10 @@ public:
     SystemState s;
     s.particles = hostParticles();
     const int n = size();
-    auto ref = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _particles.reference_position);
-    auto ref_r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _particles.reference_radius);
+    auto ref =
+        Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _particles.reference_position);
+    auto ref_r =
+        Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _particles.reference_radius);
     s.reference_x.resize(n);
     s.reference_y.resize(n);
     s.reference_radius.resize(n);
@@ -499,8 +521,9 @@ public:
   /// the run continues bitwise.
   void restoreState(SystemState const& s) {
     const int n = size();
-    if (static_cast<int>(s.particles.size()) != n || static_cast<int>(s.neighbor_count.size()) != n ||
-        s.capacity < 1 || s.neighbor_partner.size() != static_cast<std::size_t>(n) * s.capacity)
+    if (static_cast<int>(s.particles.size()) != n ||
+        static_cast<int>(s.neighbor_count.size()) != n || s.capacity < 1 ||
+        s.neighbor_partner.size() != static_cast<std::size_t>(n) * s.capacity)
       throw Error("gavel::System: checkpoint holds " + std::to_string(s.particles.size()) +
                   " particles and " + std::to_string(s.neighbor_count.size()) +
                   " neighbour rows, expected " + std::to_string(n));
@@ -608,9 +631,9 @@ public:
   }
 
 private:
-
   void resizeRecords(int steps) {
-    if (steps < 1) throw Error("gavel::System: batch_steps must be >= 1, got " + std::to_string(steps));
+    if (steps < 1)
+      throw Error("gavel::System: batch_steps must be >= 1, got " + std::to_string(steps));
     _records = Kokkos::View<kernels::StepRecord*, memory_space>("gavel::System::records", steps);
     _records_host = Kokkos::create_mirror_view(_records);
   }
@@ -663,7 +686,8 @@ private:
     if (e(kernels::kErrorNotFinite) != INT_MAX)
       msg << " particle " << e(kernels::kErrorNotFinite) << " has a non-finite force or position;";
     if (e(kernels::kErrorOverlap) != INT_MAX)
-      msg << " particle " << e(kernels::kErrorOverlap) << " overlaps a neighbour by more than its radius;";
+      msg << " particle " << e(kernels::kErrorOverlap)
+          << " overlaps a neighbour by more than its radius;";
     if (e(kernels::kErrorEscaped) != INT_MAX)
       msg << " particle " << e(kernels::kErrorEscaped) << " has its centre beyond a wall;";
     msg << " (timestep too large, stiffness or loading inconsistent?)";

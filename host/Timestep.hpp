@@ -17,7 +17,8 @@ inline double criticalTimestep(double smallest_mass, double normal_stiffness,
                                double tangential_stiffness, double coordination = 6.0,
                                double safety = 0.8) {
   const double k_translation = coordination * std::max(normal_stiffness, tangential_stiffness);
-  const double k_rotation_per_inertia = coordination * tangential_stiffness * 2.0; // K_r / (I/m) with a = r
+  const double k_rotation_per_inertia =
+      coordination * tangential_stiffness * 2.0; // K_r / (I/m) with a = r
   const double translation = std::sqrt(smallest_mass / k_translation);
   const double rotation = std::sqrt(smallest_mass / k_rotation_per_inertia);
   return safety * std::min(translation, rotation);

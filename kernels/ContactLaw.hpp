@@ -15,16 +15,17 @@ struct LinearContactParameters {
   double wall_stiffness = 1.0e9;       ///< k_n^bw, ball-wall normal stiffness [N/m]
 };
 
-/// What one ball-ball contact contributes, in the canonical frame of the pair (a = lower global ID).
+/// What one ball-ball contact contributes, in the canonical frame of the pair (a = lower global
+/// ID).
 struct PairContact {
-  double force_x = 0.0;            ///< f_a, force on a [N]; force on b is -f_a
-  double force_y = 0.0;            ///< [N]
-  double torque_a = 0.0;           ///< tau_a = a_a F_t [N m]
-  double torque_b = 0.0;           ///< tau_b = a_b F_t [N m] (same sign, method spec 2.1)
-  double tangential_force = 0.0;   ///< F_t after the update, on a along t [N]
-  double elastic_energy = 0.0;     ///< (1/2)(F_n^2/k_n + F_t^2/k_t) [J]
-  double slip_dissipation = 0.0;   ///< dD_f = (1/2)(F_t_old + F_t) dxi_slip [J] (method spec 7.2)
-  double overlap = 0.0;            ///< delta = r_a + r_b - L [m]
+  double force_x = 0.0;          ///< f_a, force on a [N]; force on b is -f_a
+  double force_y = 0.0;          ///< [N]
+  double torque_a = 0.0;         ///< tau_a = a_a F_t [N m]
+  double torque_b = 0.0;         ///< tau_b = a_b F_t [N m] (same sign, method spec 2.1)
+  double tangential_force = 0.0; ///< F_t after the update, on a along t [N]
+  double elastic_energy = 0.0;   ///< (1/2)(F_n^2/k_n + F_t^2/k_t) [J]
+  double slip_dissipation = 0.0; ///< dD_f = (1/2)(F_t_old + F_t) dxi_slip [J] (method spec 7.2)
+  double overlap = 0.0;          ///< delta = r_a + r_b - L [m]
   bool touching = false;
 };
 

@@ -19,8 +19,10 @@ struct CompensatedSum {
   double compensation = 0.0;
   KOKKOS_INLINE_FUNCTION void add(double x) {
     const double t = sum + x;
-    if (fabsd(sum) >= fabsd(x)) compensation += (sum - t) + x;
-    else compensation += (x - t) + sum;
+    if (fabsd(sum) >= fabsd(x))
+      compensation += (sum - t) + x;
+    else
+      compensation += (x - t) + sum;
     sum = t;
   }
   KOKKOS_INLINE_FUNCTION double value() const { return sum + compensation; }
@@ -40,26 +42,26 @@ enum StopReason : int {
 
 /// What the particle kernel needs from the controller, read once per team.
 struct StepKinematics {
-  double dt = 0.0;                            ///< timestep [s]
+  double dt = 0.0;                                 ///< timestep [s]
   double wall_position[kWallCount] = {0, 0, 0, 0}; ///< x_l, x_r, y_b, y_t at step n [m]
-  int stop = 0;                               ///< non-zero: skip the remaining steps of the batch
+  int stop = 0; ///< non-zero: skip the remaining steps of the batch
 };
 
 struct ControlState {
   StepKinematics kinematics;
-  std::int64_t step = 0;          ///< n, steps done
-  CompensatedSum time;            ///< t [s]
+  std::int64_t step = 0; ///< n, steps done
+  CompensatedSum time;   ///< t [s]
 
   // walls
   int wall_mode[kWallCount] = {0, 0, 0, 0};
   double wall_velocity[kWallCount] = {0, 0, 0, 0};            ///< over the move n -> n+1 [m/s]
   double wall_prescribed_velocity[kWallCount] = {0, 0, 0, 0}; ///< [m/s]
   double wall_target_stress[kWallCount] = {0, 0, 0, 0};       ///< servo targets [N/m]
-  double wall_force[kWallCount] = {0, 0, 0, 0};      ///< |F_w^n| [N]
-  double wall_force_prev[kWallCount] = {0, 0, 0, 0}; ///< |F_w^{n-1}| [N]
-  double wall_move[kWallCount] = {0, 0, 0, 0};       ///< p^n - p^{n-1} [m]
+  double wall_force[kWallCount] = {0, 0, 0, 0};               ///< |F_w^n| [N]
+  double wall_force_prev[kWallCount] = {0, 0, 0, 0};          ///< |F_w^{n-1}| [N]
+  double wall_move[kWallCount] = {0, 0, 0, 0};                ///< p^n - p^{n-1} [m]
   int wall_contacts[kWallCount] = {0, 0, 0, 0};
-  int have_previous_force = 0; ///< 0 until one step has measured wall forces
+  int have_previous_force = 0;          ///< 0 until one step has measured wall forces
   double wall_stiffness = 1e9;          ///< k_n^bw [N/m]
   double servo_relaxation = 0.5;        ///< alpha of the servo gain (O9) [1]
   double servo_reference_overlap = 0.0; ///< delta_ref = (sigma/k_n) <d> [m]
@@ -69,20 +71,20 @@ struct ControlState {
 
   // gate (method spec 8)
   int gate_enabled = 0;
-  int gate_network = 1;          ///< 1: the gate uses E_K of disks with contacts, 0: all disks
-  int driving = 1;               ///< platens move
-  int stop_on_gate = 0;          ///< end the batch at a gate transition
-  double platen_speed = 0.0;     ///< v_d = eps_dot h0 / 2 [m/s]
-  double strain_rate = 0.0;      ///< eps_dot_y [1/s]
-  double particle_count = 0.0;   ///< N [1]
-  double mean_mass = 0.0;        ///< <m> [kg]
-  double halt_factor = 3.0;      ///< K_h = halt_factor K_D
-  double resume_factor = 0.15;   ///< K_r = resume_factor K_D
+  int gate_network = 1;           ///< 1: the gate uses E_K of disks with contacts, 0: all disks
+  int driving = 1;                ///< platens move
+  int stop_on_gate = 0;           ///< end the batch at a gate transition
+  double platen_speed = 0.0;      ///< v_d = eps_dot h0 / 2 [m/s]
+  double strain_rate = 0.0;       ///< eps_dot_y [1/s]
+  double particle_count = 0.0;    ///< N [1]
+  double mean_mass = 0.0;         ///< <m> [kg]
+  double halt_factor = 3.0;       ///< K_h = halt_factor K_D
+  double resume_factor = 0.15;    ///< K_r = resume_factor K_D
   double kinetic_reference = 0.0; ///< K_D at step n [J]
   std::int64_t gate_transitions = 0;
 
   // energies (method spec 7)
-  CompensatedSum work[kWallCount];    ///< boundary work of each wall, W = W_x + W_y [J]
+  CompensatedSum work[kWallCount];     ///< boundary work of each wall, W = W_x + W_y [J]
   CompensatedSum friction_dissipation; ///< D_f [J]
   CompensatedSum damping_dissipation;  ///< D_d [J]
   double elastic_energy = 0.0;         ///< U^n [J]
@@ -94,33 +96,38 @@ struct ControlState {
   double rebuild_distance = 0.0; ///< s/2 [m]
   double max_displacement = 0.0; ///< [m]
 
-  int stop_reason = 0;          ///< StopReason bits of the last stop
-  std::int64_t batch_base = 0;  ///< step at the start of the batch (record index origin)
+  int stop_reason = 0;         ///< StopReason bits of the last stop
+  std::int64_t batch_base = 0; ///< step at the start of the batch (record index origin)
 };
 
 /// One row per step, written by the controller and read by the host in batches.
 struct StepRecord {
-  std::int64_t step;              ///< n
-  double time;                    ///< t^n [s]
-  double dt;                      ///< [s]
-  double kinetic_energy;          ///< E_K^{n+1/2}, all disks [J]
-  double kinetic_energy_gate;     ///< E_K^{n+1/2} the gate compares (network or all disks) [J]
-  double kinetic_energy_onstep;   ///< on-step E_K used in the energy balance [J]
-  double elastic_energy;          ///< U^n [J]
-  double friction_dissipation;    ///< D_f up to n [J]
-  double damping_dissipation;     ///< D_d up to n [J]
-  double work[kWallCount];        ///< W of each wall up to p^n [J]
+  std::int64_t step;                ///< n
+  double time;                      ///< t^n [s]
+  double dt;                        ///< [s]
+  double kinetic_energy;            ///< E_K^{n+1/2}, all disks [J]
+  double kinetic_energy_gate;       ///< E_K^{n+1/2} the gate compares (network or all disks) [J]
+  double kinetic_energy_onstep;     ///< on-step E_K used in the energy balance [J]
+  double elastic_energy;            ///< U^n [J]
+  double friction_dissipation;      ///< D_f up to n [J]
+  double damping_dissipation;       ///< D_d up to n [J]
+  double work[kWallCount];          ///< W of each wall up to p^n [J]
   double wall_position[kWallCount]; ///< p^n [m]
-  double wall_force[kWallCount];  ///< |F_w^n| [N]
-  double kinetic_reference;       ///< K_D^n [J]
+  double wall_force[kWallCount];    ///< |F_w^n| [N]
+  double kinetic_reference;         ///< K_D^n [J]
   int wall_contacts[kWallCount];
-  int driving;                    ///< platens moved on n -> n+1
-  int transition;                 ///< +1 resume, -1 onset at this step, 0 none
+  int driving;    ///< platens moved on n -> n+1
+  int transition; ///< +1 resume, -1 onset at this step, 0 none
 };
 
 /// Error flags of the particle kernel: the smallest global ID that failed each invariant
 /// (INT_MAX when none), so that the report is deterministic.
-enum StepErrorKind : int { kErrorNotFinite = 0, kErrorOverlap = 1, kErrorEscaped = 2, kErrorKinds = 3 };
+enum StepErrorKind : int {
+  kErrorNotFinite = 0,
+  kErrorOverlap = 1,
+  kErrorEscaped = 2,
+  kErrorKinds = 3
+};
 
 /// The controller's work for step n, given the tally of the particle kernel.
 KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, StepRecord& record,
@@ -150,7 +157,8 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
 
   // the gate (method spec 8.2), on this step's E_K^{n+1/2}
   int transition = 0;
-  c.kinetic_reference = c.particle_count * c.mean_mass * (ly * c.strain_rate) * (ly * c.strain_rate) / 6.0;
+  c.kinetic_reference =
+      c.particle_count * c.mean_mass * (ly * c.strain_rate) * (ly * c.strain_rate) / 6.0;
   if (c.gate_enabled) {
     if (c.driving && c.kinetic_energy_gate >= c.halt_factor * c.kinetic_reference) {
       c.driving = 0;

@@ -8,24 +8,50 @@ namespace gavel {
 namespace kernels {
 
 #if KOKKOS_VERSION >= 40000
-KOKKOS_INLINE_FUNCTION double sqrtd(double x) { return Kokkos::sqrt(x); }
-KOKKOS_INLINE_FUNCTION double fabsd(double x) { return Kokkos::fabs(x); }
-KOKKOS_INLINE_FUNCTION bool isFinite(double x) { return Kokkos::isfinite(x); }
-KOKKOS_INLINE_FUNCTION double cosd(double x) { return Kokkos::cos(x); }
-KOKKOS_INLINE_FUNCTION double sind(double x) { return Kokkos::sin(x); }
+KOKKOS_INLINE_FUNCTION double sqrtd(double x) {
+  return Kokkos::sqrt(x);
+}
+KOKKOS_INLINE_FUNCTION double fabsd(double x) {
+  return Kokkos::fabs(x);
+}
+KOKKOS_INLINE_FUNCTION bool isFinite(double x) {
+  return Kokkos::isfinite(x);
+}
+KOKKOS_INLINE_FUNCTION double cosd(double x) {
+  return Kokkos::cos(x);
+}
+KOKKOS_INLINE_FUNCTION double sind(double x) {
+  return Kokkos::sin(x);
+}
 #else
-KOKKOS_INLINE_FUNCTION double sqrtd(double x) { return Kokkos::Experimental::sqrt(x); }
-KOKKOS_INLINE_FUNCTION double fabsd(double x) { return Kokkos::Experimental::fabs(x); }
-KOKKOS_INLINE_FUNCTION bool isFinite(double x) { return Kokkos::Experimental::isfinite(x); }
-KOKKOS_INLINE_FUNCTION double cosd(double x) { return Kokkos::Experimental::cos(x); }
-KOKKOS_INLINE_FUNCTION double sind(double x) { return Kokkos::Experimental::sin(x); }
+KOKKOS_INLINE_FUNCTION double sqrtd(double x) {
+  return Kokkos::Experimental::sqrt(x);
+}
+KOKKOS_INLINE_FUNCTION double fabsd(double x) {
+  return Kokkos::Experimental::fabs(x);
+}
+KOKKOS_INLINE_FUNCTION bool isFinite(double x) {
+  return Kokkos::Experimental::isfinite(x);
+}
+KOKKOS_INLINE_FUNCTION double cosd(double x) {
+  return Kokkos::Experimental::cos(x);
+}
+KOKKOS_INLINE_FUNCTION double sind(double x) {
+  return Kokkos::Experimental::sin(x);
+}
 #endif
 
 /// sign(x) with sign(0) = 0 (method spec 3.1, O5).
-KOKKOS_INLINE_FUNCTION double signOrZero(double x) { return (x > 0.0) ? 1.0 : ((x < 0.0) ? -1.0 : 0.0); }
+KOKKOS_INLINE_FUNCTION double signOrZero(double x) {
+  return (x > 0.0) ? 1.0 : ((x < 0.0) ? -1.0 : 0.0);
+}
 
-KOKKOS_INLINE_FUNCTION double maxd(double a, double b) { return a > b ? a : b; }
-KOKKOS_INLINE_FUNCTION double mind(double a, double b) { return a < b ? a : b; }
+KOKKOS_INLINE_FUNCTION double maxd(double a, double b) {
+  return a > b ? a : b;
+}
+KOKKOS_INLINE_FUNCTION double mind(double a, double b) {
+  return a < b ? a : b;
+}
 
 } // namespace kernels
 } // namespace gavel

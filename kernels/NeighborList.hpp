@@ -27,8 +27,8 @@ KOKKOS_INLINE_FUNCTION bool withinCutoff(double dx, double dy, double ri, double
 
 /// A uniform grid covering the box (plus one cell of margin on each side).
 struct CellGrid {
-  double origin_x = 0.0; ///< lower-left corner [m]
-  double origin_y = 0.0; ///< [m]
+  double origin_x = 0.0;  ///< lower-left corner [m]
+  double origin_y = 0.0;  ///< [m]
   double cell_size = 1.0; ///< edge of a square cell [m]
   int nx = 1;             ///< cells along x
   int ny = 1;             ///< cells along y
@@ -59,8 +59,9 @@ struct CellGrid {
 
 template <class MemorySpace>
 struct CellList {
-  Kokkos::View<int*, MemorySpace> cell_count;     ///< particles per cell
-  Kokkos::View<int*, MemorySpace> cell_start;     ///< first slot of each cell in cell_particles (ncells + 1)
+  Kokkos::View<int*, MemorySpace> cell_count; ///< particles per cell
+  Kokkos::View<int*, MemorySpace>
+      cell_start; ///< first slot of each cell in cell_particles (ncells + 1)
   Kokkos::View<int*, MemorySpace> cell_particles; ///< particle indices, sorted by (cell, global ID)
   Kokkos::View<int*, MemorySpace> cell_of;        ///< cell of each particle
   CellGrid grid;
@@ -228,8 +229,10 @@ void transferHistory(ExecSpace const& space, NeighborList<MemorySpace> const& ol
           int lo = 0, hi = old_m; // binary search in the sorted old row
           while (lo < hi) {
             const int mid = (lo + hi) / 2;
-            if (old_partner_id(o, mid) < key) lo = mid + 1;
-            else hi = mid;
+            if (old_partner_id(o, mid) < key)
+              lo = mid + 1;
+            else
+              hi = mid;
           }
           force(i, s) = (lo < old_m && old_partner_id(o, lo) == key) ? old_force(o, lo) : 0.0;
         }

@@ -13,18 +13,18 @@ namespace gavel {
 namespace kernels {
 
 struct ObservableTally {
-  double stress[4] = {0, 0, 0, 0};  ///< sum over contacts of lever_a force_b: xx, xy, yx, yy [N m]
-  double fabric[3] = {0, 0, 0};     ///< sum n_x n_x, n_x n_y, n_y n_y over ball-ball contacts [1]
-  double overlap_sum = 0.0;         ///< sum of ball-ball overlaps [m]
-  double solid_area = 0.0;          ///< sum pi r^2 [m^2]
-  double net_force_sum = 0.0;       ///< sum_i |F_i| over particles [N]
-  double contact_force_sum = 0.0;   ///< sum |f_c| over ball-ball and ball-wall contacts [N]
-  double tangential_energy = 0.0;   ///< sum F_t^2/(2 k_t) (i < j) [J]
-  long contacts = 0;                ///< ball-ball contacts with F_n > 0
+  double stress[4] = {0, 0, 0, 0}; ///< sum over contacts of lever_a force_b: xx, xy, yx, yy [N m]
+  double fabric[3] = {0, 0, 0};    ///< sum n_x n_x, n_x n_y, n_y n_y over ball-ball contacts [1]
+  double overlap_sum = 0.0;        ///< sum of ball-ball overlaps [m]
+  double solid_area = 0.0;         ///< sum pi r^2 [m^2]
+  double net_force_sum = 0.0;      ///< sum_i |F_i| over particles [N]
+  double contact_force_sum = 0.0;  ///< sum |f_c| over ball-ball and ball-wall contacts [N]
+  double tangential_energy = 0.0;  ///< sum F_t^2/(2 k_t) (i < j) [J]
+  long contacts = 0;               ///< ball-ball contacts with F_n > 0
   long wall_contacts = 0;
-  long with_zero = 0;               ///< N_0: particles without ball-ball contacts
-  long with_one = 0;                ///< N_1: particles with one ball-ball contact
-  long sliding = 0;                 ///< contacts at the Coulomb limit
+  long with_zero = 0; ///< N_0: particles without ball-ball contacts
+  long with_one = 0;  ///< N_1: particles with one ball-ball contact
+  long sliding = 0;   ///< contacts at the Coulomb limit
 
   KOKKOS_INLINE_FUNCTION void operator+=(ObservableTally const& o) {
     for (int k = 0; k < 4; ++k) stress[k] += o.stress[k];

@@ -12,8 +12,8 @@
 /// the thread count. Positions and velocities are double-buffered; the buffer read at a step is
 /// chosen from the parity of the device-side step count, so a step skipped because the batch
 /// was stopped leaves the buffers consistent.
-#include "kernels/Control.hpp"
 #include "kernels/ContactLaw.hpp"
+#include "kernels/Control.hpp"
 #include "kernels/NeighborList.hpp"
 #include "kernels/ParticleState.hpp"
 #include "kernels/StepTally.hpp"
@@ -136,17 +136,20 @@ struct StepFunctor {
 
     // frictionless walls, inward normals +x, -x, +y, -y
     {
-      const double distance[kWallCount] = {xi - kin.wall_position[kLeft],
-                                           kin.wall_position[kRight] - xi,
-                                           yi - kin.wall_position[kBottom],
-                                           kin.wall_position[kTop] - yi};
+      const double distance[kWallCount] = {
+          xi - kin.wall_position[kLeft], kin.wall_position[kRight] - xi,
+          yi - kin.wall_position[kBottom], kin.wall_position[kTop] - yi};
       for (int k = 0; k < kWallCount; ++k) {
         const double fn = wallNormalForce(distance[k], ri, wall_stiffness);
         if (fn > 0.0) {
-          if (k == kLeft) fx += fn;
-          else if (k == kRight) fx -= fn;
-          else if (k == kBottom) fy += fn;
-          else fy -= fn;
+          if (k == kLeft)
+            fx += fn;
+          else if (k == kRight)
+            fx -= fn;
+          else if (k == kBottom)
+            fy += fn;
+          else
+            fy -= fn;
           tally.addWallForce(k, fn);
           tally.wall_contacts[k] += 1;
           ++contacts;
@@ -179,7 +182,8 @@ struct StepFunctor {
     // damping dissipation, exact for the discrete kinetic-energy theorem (7.3)
     tally.damping_increment -=
         dt * (dfx * 0.5 * (vxi + vx_new) + dfy * 0.5 * (vyi + vy_new) + dtau * 0.5 * (wi + w_new));
-    const double kinetic = 0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;
+    const double kinetic =
+        0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;
     tally.kinetic_energy += kinetic;
     // disks in free flight (rattlers) feel no local damping: the gate may leave them out
     tally.kinetic_energy_network += contacts > 0 ? kinetic : 0.0;

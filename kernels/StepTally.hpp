@@ -12,12 +12,12 @@ namespace kernels {
 enum WallIndex : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3, kWallCount = 4 };
 
 struct StepTally {
-  double elastic_energy = 0.0;     ///< U^n: ball-ball (i < j) and ball-wall springs [J]
-  double friction_increment = 0.0; ///< dD_f of this step [J]
-  double damping_increment = 0.0;  ///< dD_d of this step [J]
-  double kinetic_energy = 0.0;     ///< E_K^{n+1/2} = sum m v^2/2 + I w^2/2 [J]
+  double elastic_energy = 0.0;         ///< U^n: ball-ball (i < j) and ball-wall springs [J]
+  double friction_increment = 0.0;     ///< dD_f of this step [J]
+  double damping_increment = 0.0;      ///< dD_d of this step [J]
+  double kinetic_energy = 0.0;         ///< E_K^{n+1/2} = sum m v^2/2 + I w^2/2 [J]
   double kinetic_energy_network = 0.0; ///< the same over disks with a contact at step n [J]
-  double power = 0.0;              ///< sum F_c.v^{n+1/2} + tau w^{n+1/2} (on-step E_K) [W]
+  double power = 0.0;                  ///< sum F_c.v^{n+1/2} + tau w^{n+1/2} (on-step E_K) [W]
   /// |force of particles on wall w| as an exact fixed-point sum, (hi + lo 2^-32) 2^-32 N: integer
   /// additions are associative, so the total has the same bits whatever the order of the
   /// reduction (block size, team size, backend), and it is the exact sum of the contact forces
@@ -25,15 +25,15 @@ struct StepTally {
   /// device trajectories would part at the last bit after one step. Range: |F_w| < 2^31 N.
   std::int64_t wall_force_hi[kWallCount] = {0, 0, 0, 0};
   std::int64_t wall_force_lo[kWallCount] = {0, 0, 0, 0};
-  int wall_contacts[kWallCount] = {0, 0, 0, 0};         ///< contacts on wall w
-  double max_displacement = 0.0; ///< max |x - x_ref| + (r - r_ref) [m]
+  int wall_contacts[kWallCount] = {0, 0, 0, 0}; ///< contacts on wall w
+  double max_displacement = 0.0;                ///< max |x - x_ref| + (r - r_ref) [m]
 
   /// Adds one contact force 0 <= f < 2^31 N to wall w.
   KOKKOS_INLINE_FUNCTION void addWallForce(int w, double f) {
     // f 2^32, exact; clamped below 2^63 (a force that large has been flagged by the kernel)
     const double x = (f < 2147483647.0 ? f : 2147483647.0) * 4294967296.0;
-    const std::int64_t hi = static_cast<std::int64_t>(x);    // integer part (x >= 0)
-    const double fraction = x - static_cast<double>(hi);     // exact, in [0, 1)
+    const std::int64_t hi = static_cast<std::int64_t>(x); // integer part (x >= 0)
+    const double fraction = x - static_cast<double>(hi);  // exact, in [0, 1)
     wall_force_hi[w] += hi;
     wall_force_lo[w] += static_cast<std::int64_t>(fraction * 4294967296.0); // below 2^-64 N dropped
   }

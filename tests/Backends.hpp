@@ -23,8 +23,8 @@ using CudaBackend = std::tuple<Kokkos::Cuda>;
 using CudaBackend = std::tuple<>;
 #endif
 
-using Backends = decltype(std::tuple_cat(std::declval<SerialBackend>(), std::declval<OpenMPBackend>(),
-                                         std::declval<CudaBackend>()));
+using Backends = decltype(std::tuple_cat(
+    std::declval<SerialBackend>(), std::declval<OpenMPBackend>(), std::declval<CudaBackend>()));
 
 } // namespace test
 } // namespace gavel

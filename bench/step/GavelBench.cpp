@@ -19,9 +19,9 @@
 #include <algorithm>
 #include <chrono>
 #include <climits>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -70,10 +70,10 @@ struct Options {
   std::uint64_t seed = 1;
   double sigma = 1.0e5;
   double friction = 0.5;
-  double particle_steps = 4.0e7;  ///< steps per timed run = max(min_steps, this / N)
+  double particle_steps = 4.0e7; ///< steps per timed run = max(min_steps, this / N)
   int min_steps = 20;
-  long max_steps = 0;             ///< most steps per timed run (0: no limit)
-  long steps = 0;                 ///< fixed steps per timed run (0: from particle_steps)
+  long max_steps = 0; ///< most steps per timed run (0: no limit)
+  long steps = 0;     ///< fixed steps per timed run (0: from particle_steps)
   int repeats = 3;
   int warmup = 200;
   int rebuild_repeats = 5;
@@ -124,7 +124,9 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
     bench::writeLammpsData(packing, path, packing.dt);
     std::printf("# wrote %s (+ .vars)\n", path.c_str());
   }
-  r.steps = opt.steps > 0 ? opt.steps : std::max<long>(opt.min_steps, static_cast<long>(opt.particle_steps / n));
+  r.steps = opt.steps > 0
+                ? opt.steps
+                : std::max<long>(opt.min_steps, static_cast<long>(opt.particle_steps / n));
   if (opt.steps <= 0 && opt.max_steps > 0) r.steps = std::min(r.steps, opt.max_steps);
   host::SystemParameters params;
   params.contact.friction = opt.friction;
@@ -139,7 +141,8 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
   {
     const auto h = system.hostParticles();
     auto count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().count);
-    auto partner = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().partner);
+    auto partner =
+        Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().partner);
     long listed = 0;
     double radius_sum = 0;
     for (int i = 0; i < n; ++i) {
@@ -170,8 +173,10 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
     r.warm_kinetic = c.kinetic_energy;
     r.warm_elastic = c.elastic_energy;
     r.warm_max_displacement = c.max_displacement;
-    const double lx = c.kinematics.wall_position[kernels::kRight] - c.kinematics.wall_position[kernels::kLeft];
-    const double ly = c.kinematics.wall_position[kernels::kTop] - c.kinematics.wall_position[kernels::kBottom];
+    const double lx =
+        c.kinematics.wall_position[kernels::kRight] - c.kinematics.wall_position[kernels::kLeft];
+    const double ly =
+        c.kinematics.wall_position[kernels::kTop] - c.kinematics.wall_position[kernels::kBottom];
     r.stress_x = 0.5 * (c.wall_force[kernels::kLeft] + c.wall_force[kernels::kRight]) / ly;
     r.stress_y = 0.5 * (c.wall_force[kernels::kBottom] + c.wall_force[kernels::kTop]) / lx;
   }
@@ -249,8 +254,10 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
   }
 
   // the controller alone, as System::advance runs it after every step
-  kernels::ControlFunctor<Space, memory_space> controller{control, block_tally, records, errors, blocks};
-  constexpr bool host_controller = Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
+  kernels::ControlFunctor<Space, memory_space> controller{control, block_tally, records, errors,
+                                                          blocks};
+  constexpr bool host_controller =
+      Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
   const Kokkos::TeamPolicy<Space> control_policy(space, 1, Launch::team_size);
   r.best_control = 1e300;
   for (int k = 0; k < opt.repeats; ++k) {
@@ -285,8 +292,9 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
 
 void printHeader() {
   std::printf("%9s %6s %5s %4s %9s %7s | %8s %9s %8s %8s %8s %8s %7s | %5s %6s %9s %9s %9s\n", "N",
-              "steps", "thr", "rb", "Mps/s", "cpu_ns", "step_us", "nb_ms/rb", "nb_us/st", "force_us",
-              "integ_us", "ctrl_us", "lnch_us", "Z", "listed", "ovl_max/r", "seam/r", "KE/U");
+              "steps", "thr", "rb", "Mps/s", "cpu_ns", "step_us", "nb_ms/rb", "nb_us/st",
+              "force_us", "integ_us", "ctrl_us", "lnch_us", "Z", "listed", "ovl_max/r", "seam/r",
+              "KE/U");
 }
 
 void printCase(CaseResult const& r, int threads) {
@@ -295,12 +303,13 @@ void printCase(CaseResult const& r, int threads) {
   const double nb_step = r.rebuilds_in_run * r.rebuild_best * per;
   const double forces = r.best_forces * per, control = r.best_control * per;
   const double integration = step - nb_step - forces - control;
-  std::printf("%9d %6ld %5d %4ld %9.3f %7.1f | %8.1f %9.3f %8.2f %8.1f %8.1f %8.2f %7.2f | %5.2f %6.2f %9.2e %9.2e %9.2e\n",
+  std::printf("%9d %6ld %5d %4ld %9.3f %7.1f | %8.1f %9.3f %8.2f %8.1f %8.1f %8.2f %7.2f | %5.2f "
+              "%6.2f %9.2e %9.2e %9.2e\n",
               r.n, r.steps, threads, r.rebuilds_in_run, r.n * r.steps / r.best_full * 1e-6,
-              r.cpu_full / (static_cast<double>(r.n) * r.steps) * 1e9, step,
-              r.rebuild_best * 1e3, nb_step, forces, integration, control, r.best_launch * per,
-              r.obs.coordination, r.mean_listed, r.max_overlap / r.mean_radius,
-              r.max_seam_overlap / r.mean_radius, r.warm_kinetic / r.warm_elastic);
+              r.cpu_full / (static_cast<double>(r.n) * r.steps) * 1e9, step, r.rebuild_best * 1e3,
+              nb_step, forces, integration, control, r.best_launch * per, r.obs.coordination,
+              r.mean_listed, r.max_overlap / r.mean_radius, r.max_seam_overlap / r.mean_radius,
+              r.warm_kinetic / r.warm_elastic);
 }
 
 std::string caseJson(CaseResult const& r, int threads, Options const& opt) {
@@ -311,19 +320,21 @@ std::string caseJson(CaseResult const& r, int threads, Options const& opt) {
   std::ostringstream o;
   o.precision(6);
   o << "{\"bench\":\"gavel-step\",\"n\":" << r.n << ",\"threads\":" << threads
-    << ",\"omp_proc_bind\":\"" << env("OMP_PROC_BIND") << "\",\"omp_places\":\"" << env("OMP_PLACES")
-    << "\",\"steps\":" << r.steps << ",\"repeats\":" << opt.repeats << ",\"seconds\":" << r.best_full
-    << ",\"seconds_all\":[";
+    << ",\"omp_proc_bind\":\"" << env("OMP_PROC_BIND") << "\",\"omp_places\":\""
+    << env("OMP_PLACES") << "\",\"steps\":" << r.steps << ",\"repeats\":" << opt.repeats
+    << ",\"seconds\":" << r.best_full << ",\"seconds_all\":[";
   for (int k = 0; k < std::min(opt.repeats, 16); ++k) o << (k ? "," : "") << r.full_all[k];
   o << "],\"particle_steps_per_second\":" << r.n * r.steps / r.best_full
     << ",\"rebuilds\":" << r.rebuilds_in_run << ",\"split_seconds_per_step\":{\"step\":" << step
     << ",\"neighbor_amortized\":" << nb_step << ",\"forces\":" << forces
     << ",\"integration\":" << step - nb_step - forces - control << ",\"controller\":" << control
     << ",\"empty_launch\":" << r.best_launch * per << "},\"cpu_seconds\":{\"full\":" << r.cpu_full
-    << ",\"forces\":" << r.cpu_forces << "},\"neighbor_rebuild_seconds\":{\"best\":"
-    << r.rebuild_best << ",\"mean\":" << r.rebuild_mean << "}"
-    << ",\"packing\":{\"tile\":" << opt.tile << ",\"seed\":" << opt.seed << ",\"sigma\":" << opt.sigma
-    << ",\"friction\":" << opt.friction << ",\"contacts_per_disk\":" << r.obs.coordination
+    << ",\"forces\":" << r.cpu_forces
+    << "},\"neighbor_rebuild_seconds\":{\"best\":" << r.rebuild_best
+    << ",\"mean\":" << r.rebuild_mean << "}"
+    << ",\"packing\":{\"tile\":" << opt.tile << ",\"seed\":" << opt.seed
+    << ",\"sigma\":" << opt.sigma << ",\"friction\":" << opt.friction
+    << ",\"contacts_per_disk\":" << r.obs.coordination
     << ",\"mechanical_coordination\":" << r.obs.coordination_mechanical
     << ",\"listed_per_disk\":" << r.mean_listed << ",\"capacity\":" << r.capacity
     << ",\"mean_overlap_over_r\":" << r.obs.mean_overlap / r.mean_radius
@@ -331,10 +342,12 @@ std::string caseJson(CaseResult const& r, int threads, Options const& opt) {
     << ",\"max_seam_overlap_over_r\":" << r.max_seam_overlap / r.mean_radius
     << ",\"seam_contacts\":" << r.seam_contacts << ",\"porosity\":" << r.obs.porosity
     << ",\"stress_x\":" << r.stress_x << ",\"stress_y\":" << r.stress_y
-    << ",\"warmup_steps\":" << opt.warmup << ",\"warmup_kinetic_over_elastic\":"
-    << r.warm_kinetic / r.warm_elastic << ",\"warmup_max_displacement\":" << r.warm_max_displacement
+    << ",\"warmup_steps\":" << opt.warmup
+    << ",\"warmup_kinetic_over_elastic\":" << r.warm_kinetic / r.warm_elastic
+    << ",\"warmup_max_displacement\":" << r.warm_max_displacement
     << "},\"kinetic_energy_end\":" << r.end_kinetic << ",\"elastic_energy_end\":" << r.end_elastic
-    << ",\"max_displacement_end\":" << r.end_max_displacement << ",\"load\":\"" << loadAverage() << "\"}";
+    << ",\"max_displacement_end\":" << r.end_max_displacement << ",\"load\":\"" << loadAverage()
+    << "\"}";
   return o.str();
 }
 
@@ -343,24 +356,35 @@ std::string caseJson(CaseResult const& r, int threads, Options const& opt) {
 int main(int argc, char** argv) {
   CLI::App app{"gavel-bench: particle-steps per second of the DEM step on dense confined packings"};
   Options opt;
-  app.add_option("--sizes", opt.sizes, "particle counts (multiples of --tile)")->delimiter(',')->capture_default_str();
+  app.add_option("--sizes", opt.sizes, "particle counts (multiples of --tile)")
+      ->delimiter(',')
+      ->capture_default_str();
   app.add_option("--tile", opt.tile, "disks per jammed tile")->capture_default_str();
   app.add_option("--seed", opt.seed, "seed of the tile")->capture_default_str();
   app.add_option("--sigma", opt.sigma, "wall stress of the tile [N/m]")->capture_default_str();
   app.add_option("--friction", opt.friction, "mu during the timed steps")->capture_default_str();
-  app.add_option("--particle-steps", opt.particle_steps, "N * steps per timed run")->capture_default_str();
+  app.add_option("--particle-steps", opt.particle_steps, "N * steps per timed run")
+      ->capture_default_str();
   app.add_option("--min-steps", opt.min_steps, "fewest steps per timed run")->capture_default_str();
-  app.add_option("--max-steps", opt.max_steps, "most steps per timed run (0: no limit)")->capture_default_str();
+  app.add_option("--max-steps", opt.max_steps, "most steps per timed run (0: no limit)")
+      ->capture_default_str();
   app.add_option("--steps", opt.steps, "steps per timed run (overrides --particle-steps)");
-  app.add_option("--repeats", opt.repeats, "timed runs per case (the best counts)")->capture_default_str();
-  app.add_option("--warmup", opt.warmup, "untimed steps before timing (the quiet check)")->capture_default_str();
-  app.add_option("--rebuild-repeats", opt.rebuild_repeats, "timed neighbour rebuilds")->capture_default_str();
-  app.add_option("--cache", opt.cache, "tile cache directory (default $GAVEL_CACHE/bench or ~/.cache/gavel/bench)");
-  app.add_option("--lammps", opt.lammps_dir, "write packing-<N>.data (+ .vars) for LAMMPS into this directory");
+  app.add_option("--repeats", opt.repeats, "timed runs per case (the best counts)")
+      ->capture_default_str();
+  app.add_option("--warmup", opt.warmup, "untimed steps before timing (the quiet check)")
+      ->capture_default_str();
+  app.add_option("--rebuild-repeats", opt.rebuild_repeats, "timed neighbour rebuilds")
+      ->capture_default_str();
+  app.add_option("--cache", opt.cache,
+                 "tile cache directory (default $GAVEL_CACHE/bench or ~/.cache/gavel/bench)");
+  app.add_option("--lammps", opt.lammps_dir,
+                 "write packing-<N>.data (+ .vars) for LAMMPS into this directory");
   app.add_option("--json", opt.json_path, "append the JSON lines to this file");
   app.add_flag("--stream", opt.stream, "measure copy and triad bandwidth first");
-  app.add_option("--stream-elements", opt.stream_elements, "doubles per stream array")->capture_default_str();
-  app.add_flag("--no-time", opt.no_time, "build and check the packings (and write LAMMPS files) only");
+  app.add_option("--stream-elements", opt.stream_elements, "doubles per stream array")
+      ->capture_default_str();
+  app.add_flag("--no-time", opt.no_time,
+               "build and check the packings (and write LAMMPS files) only");
   CLI11_PARSE(app, argc, argv);
   if (opt.cache.empty()) opt.cache = bench::defaultCacheDirectory();
   if (opt.repeats < 1 || opt.rebuild_repeats < 1) {
@@ -379,20 +403,23 @@ int main(int argc, char** argv) {
       std::fflush(json);
     }
   };
-  std::printf("# gavel-bench: %s, Kokkos %d (%s), %d threads, OMP_PROC_BIND=%s OMP_PLACES=%s, load %s\n",
-              cpuModel().c_str(), KOKKOS_VERSION, Space::name(), threads, env("OMP_PROC_BIND").c_str(),
-              env("OMP_PLACES").c_str(), loadAverage().c_str());
+  std::printf(
+      "# gavel-bench: %s, Kokkos %d (%s), %d threads, OMP_PROC_BIND=%s OMP_PLACES=%s, load %s\n",
+      cpuModel().c_str(), KOKKOS_VERSION, Space::name(), threads, env("OMP_PROC_BIND").c_str(),
+      env("OMP_PLACES").c_str(), loadAverage().c_str());
   try {
     if (opt.stream) {
       const auto s = bench::measureStream(Space(), opt.stream_elements, 10);
-      std::printf("# stream: %zu doubles per array, copy %.2f GB/s, triad %.2f GB/s (STREAM counting); "
-                  "with write-allocate %.2f / %.2f GB/s\n",
-                  s.elements, s.copyBandwidth() * 1e-9, s.triadBandwidth() * 1e-9,
-                  s.copyBandwidthRfo() * 1e-9, s.triadBandwidthRfo() * 1e-9);
+      std::printf(
+          "# stream: %zu doubles per array, copy %.2f GB/s, triad %.2f GB/s (STREAM counting); "
+          "with write-allocate %.2f / %.2f GB/s\n",
+          s.elements, s.copyBandwidth() * 1e-9, s.triadBandwidth() * 1e-9,
+          s.copyBandwidthRfo() * 1e-9, s.triadBandwidthRfo() * 1e-9);
       std::ostringstream o;
       o << "{\"bench\":\"gavel-stream\",\"threads\":" << threads << ",\"elements\":" << s.elements
-        << ",\"copy_bytes_per_second\":" << s.copyBandwidth() << ",\"triad_bytes_per_second\":"
-        << s.triadBandwidth() << ",\"copy_bytes_per_second_rfo\":" << s.copyBandwidthRfo()
+        << ",\"copy_bytes_per_second\":" << s.copyBandwidth()
+        << ",\"triad_bytes_per_second\":" << s.triadBandwidth()
+        << ",\"copy_bytes_per_second_rfo\":" << s.copyBandwidthRfo()
         << ",\"triad_bytes_per_second_rfo\":" << s.triadBandwidthRfo() << ",\"load\":\""
         << loadAverage() << "\"}";
       emit(o.str());

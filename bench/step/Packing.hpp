@@ -20,7 +20,7 @@ namespace gavel {
 namespace bench {
 
 struct Packing {
-  host::HostParticles particles; ///< zero velocities
+  host::HostParticles particles;  ///< zero velocities
   double walls[4] = {0, 0, 0, 0}; ///< x_l, x_r, y_b, y_t [m]
   double dt = 0.0;                ///< timestep of the tile's preparation [s]
   int tile_size = 0;              ///< particles per tile
@@ -30,7 +30,8 @@ struct Packing {
 /// $GAVEL_CACHE/bench, else $XDG_CACHE_HOME/gavel/bench, else ~/.cache/gavel/bench.
 inline std::string defaultCacheDirectory() {
   if (const char* c = std::getenv("GAVEL_CACHE"); c && *c) return std::string(c) + "/bench";
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/gavel/bench";
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    return std::string(x) + "/gavel/bench";
   const char* home = std::getenv("HOME");
   return std::string(home ? home : ".") + "/.cache/gavel/bench";
 }
@@ -40,7 +41,8 @@ constexpr char kTileMagic[8] = {'G', 'V', 'L', 'T', 'I', 'L', 'E', '1'};
 
 template <class T>
 void writeVector(std::ofstream& out, std::vector<T> const& v) {
-  out.write(reinterpret_cast<char const*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+  out.write(reinterpret_cast<char const*>(v.data()),
+            static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
 template <class T>
 void readVector(std::ifstream& in, std::vector<T>& v, std::size_t n) {
@@ -50,12 +52,12 @@ void readVector(std::ifstream& in, std::vector<T>& v, std::size_t n) {
 } // namespace detail
 
 struct PreparationOptions {
-  double sigma = 1.0e5;          ///< target wall stress [N/m]
-  double friction = 0.5;         ///< mu of the final equilibration [1]
-  double damping = 0.7;          ///< local damping during the preparation (O21 override) [1]
-  double density = 1.96e15;      ///< rho, as tests/unit/Fixtures.hpp: <m> = 6.25 k_n s^2 [kg/m^3]
-  double stiffness = 1.0e9;      ///< k_n = k_t [N/m]; the tile's walls have twice this (see above)
-  long max_steps = 2000000;      ///< give up beyond this [1]
+  double sigma = 1.0e5;     ///< target wall stress [N/m]
+  double friction = 0.5;    ///< mu of the final equilibration [1]
+  double damping = 0.7;     ///< local damping during the preparation (O21 override) [1]
+  double density = 1.96e15; ///< rho, as tests/unit/Fixtures.hpp: <m> = 6.25 k_n s^2 [kg/m^3]
+  double stiffness = 1.0e9; ///< k_n = k_t [N/m]; the tile's walls have twice this (see above)
+  long max_steps = 2000000; ///< give up beyond this [1]
 };
 
 /// A jammed tile (method spec 5.3-5.5 with the preparation overrides above): random sequential
@@ -78,7 +80,8 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
   const double lambda0 = 1.5;
   const double mean_r2 = (1.2e-3 * 1.2e-3 * 1.2e-3 - 0.8e-3 * 0.8e-3 * 0.8e-3) / (3.0 * 0.4e-3);
   const double w = std::sqrt(n * pi * mean_r2 / 0.84 / 2.0);
-  const auto initial = test::randomDisks(n, w, 2.0 * w, 0.8e-3 / lambda0, 1.2e-3 / lambda0, o.density, seed);
+  const auto initial =
+      test::randomDisks(n, w, 2.0 * w, 0.8e-3 / lambda0, 1.2e-3 / lambda0, o.density, seed);
   host::SystemParameters params;
   params.contact.normal_stiffness = params.contact.tangential_stiffness = o.stiffness;
   params.contact.wall_stiffness = 2.0 * o.stiffness; // mirrored seams balance exactly
@@ -89,29 +92,36 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
   double m_min = 1e300;
   for (double m : initial.mass) m_min = std::min(m_min, m);
   double scale = 1.0; // radius factor so far
-  auto setTimestep = [&]() { s.setTimestep(0.8 * std::sqrt(m_min * scale * scale / (12.0 * o.stiffness))); };
+  auto setTimestep = [&]() {
+    s.setTimestep(0.8 * std::sqrt(m_min * scale * scale / (12.0 * o.stiffness)));
+  };
   setTimestep();
   auto& c = s.control();
   auto wallStress = [&](int k) {
     const auto& p = c.kinematics.wall_position;
-    const double length = (k == kernels::kLeft || k == kernels::kRight) ? p[kernels::kTop] - p[kernels::kBottom]
-                                                                      : p[kernels::kRight] - p[kernels::kLeft];
+    const double length = (k == kernels::kLeft || k == kernels::kRight)
+                              ? p[kernels::kTop] - p[kernels::kBottom]
+                              : p[kernels::kRight] - p[kernels::kLeft];
     return c.wall_force[k] / length;
   };
-  auto meanStress = [&]() { return 0.25 * (wallStress(0) + wallStress(1) + wallStress(2) + wallStress(3)); };
+  auto meanStress = [&]() {
+    return 0.25 * (wallStress(0) + wallStress(1) + wallStress(2) + wallStress(3));
+  };
   long step = 0;
   auto report = [&](char const* phase) {
     if (!verbose) return;
     const auto ob = s.observe();
-    std::printf("#   %-10s step %8ld  phi %.4f  sigma %.3e %.3e %.3e %.3e  Z %.3f  E_K/U %.2e  R_u %.2e\n",
-                phase, step, 1.0 - ob.porosity, wallStress(0), wallStress(1), wallStress(2), wallStress(3),
-                ob.coordination, c.kinetic_energy / c.elastic_energy, ob.unbalanced_force_ratio);
+    std::printf(
+        "#   %-10s step %8ld  phi %.4f  sigma %.3e %.3e %.3e %.3e  Z %.3f  E_K/U %.2e  R_u %.2e\n",
+        phase, step, 1.0 - ob.porosity, wallStress(0), wallStress(1), wallStress(2), wallStress(3),
+        ob.coordination, c.kinetic_energy / c.elastic_energy, ob.unbalanced_force_ratio);
     std::fflush(stdout);
   };
   // frictionless inflation with fixed walls
   const double growth = 2.0 * o.sigma / o.stiffness;
   while (meanStress() < o.sigma) {
-    if (step > o.max_steps) throw Error("gavel-bench: the tile did not reach the wall stress by inflation");
+    if (step > o.max_steps)
+      throw Error("gavel-bench: the tile did not reach the wall stress by inflation");
     s.advance(10);
     step += 10;
     const double factor = 1.0 + (o.sigma - meanStress()) / o.sigma * growth;
@@ -150,7 +160,8 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
     frictionless += 5000;
     const auto ob = s.observe();
     if (frictionless % 20000 == 0) report("servo mu=0");
-    if (frictionless >= 20000 && (ob.unbalanced_force_ratio < 2e-3 || frictionless >= 150000)) break;
+    if (frictionless >= 20000 && (ob.unbalanced_force_ratio < 2e-3 || frictionless >= 150000))
+      break;
   }
   report("servo mu=0");
   s.setFriction(o.friction);
@@ -158,13 +169,15 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
   s.pushControl();
   long settled = 0;
   for (;;) {
-    if (step > o.max_steps) throw Error("gavel-bench: the tile did not settle within the step limit");
+    if (step > o.max_steps)
+      throw Error("gavel-bench: the tile did not settle within the step limit");
     s.advance(2000);
     step += 2000;
     settled += 2000;
     const auto ob = s.observe();
     double error = 0;
-    for (int k = 0; k < kernels::kWallCount; ++k) error = std::max(error, std::fabs(wallStress(k) - o.sigma) / o.sigma);
+    for (int k = 0; k < kernels::kWallCount; ++k)
+      error = std::max(error, std::fabs(wallStress(k) - o.sigma) / o.sigma);
     if (settled % 20000 == 0) report("servo");
     if (settled >= 10000 && error < 1e-2 && ob.unbalanced_force_ratio < 1e-4 &&
         c.kinetic_energy < 1e-5 * c.elastic_energy)
@@ -283,7 +296,8 @@ inline Packing tilePacking(Packing const& tile, int copies) {
       const int c = cy * tx + cx;
       for (int i = 0; i < n; ++i) {
         const std::size_t k = static_cast<std::size_t>(c) * n + i;
-        const double u = tile.particles.x[i] - tile.walls[0], v = tile.particles.y[i] - tile.walls[2];
+        const double u = tile.particles.x[i] - tile.walls[0],
+                     v = tile.particles.y[i] - tile.walls[2];
         p.x[k] = tile.walls[0] + cx * w + ((cx & 1) ? w - u : u) - x0;
         p.y[k] = tile.walls[2] + cy * h + ((cy & 1) ? h - v : v) - y0;
         p.radius[k] = tile.particles.radius[i];
@@ -308,8 +322,9 @@ inline void writeLammpsData(Packing const& packing, std::string const& path, dou
   const double margin = 4.0 * r_max; // atoms beyond a fixed ('f') boundary are lost
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw Error("gavel-bench: cannot write " + path);
-  std::fprintf(f, "LAMMPS data file from gavel-bench: %zu disks (%d x %d tiles of %d), walls "
-                  "%.17g %.17g %.17g %.17g\n\n",
+  std::fprintf(f,
+               "LAMMPS data file from gavel-bench: %zu disks (%d x %d tiles of %d), walls "
+               "%.17g %.17g %.17g %.17g\n\n",
                p.size(), packing.tiles_x, packing.tiles_y, packing.tile_size, packing.walls[0],
                packing.walls[1], packing.walls[2], packing.walls[3]);
   std::fprintf(f, "%zu atoms\n1 atom types\n\n", p.size());
@@ -319,7 +334,8 @@ inline void writeLammpsData(Packing const& packing, std::string const& path, dou
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double r = p.radius[i];
     const double density = p.mass[i] / (4.0 * pi / 3.0 * r * r * r);
-    std::fprintf(f, "%d 1 %.17g %.17g %.17g %.17g 0\n", p.id[i] + 1, 2.0 * r, density, p.x[i], p.y[i]);
+    std::fprintf(f, "%d 1 %.17g %.17g %.17g %.17g 0\n", p.id[i] + 1, 2.0 * r, density, p.x[i],
+                 p.y[i]);
   }
   std::fclose(f);
   const std::string vars = path + ".vars";

@@ -14,12 +14,12 @@ namespace bench {
 
 struct StreamResult {
   std::size_t elements = 0;
-  double copy_seconds = 0.0;  ///< best pass
-  double triad_seconds = 0.0; ///< best pass
-  double copyBandwidth() const { return 16.0 * elements / copy_seconds; }       ///< [B/s]
-  double triadBandwidth() const { return 24.0 * elements / triad_seconds; }     ///< [B/s]
-  double copyBandwidthRfo() const { return 24.0 * elements / copy_seconds; }    ///< [B/s]
-  double triadBandwidthRfo() const { return 32.0 * elements / triad_seconds; }  ///< [B/s]
+  double copy_seconds = 0.0;                                                   ///< best pass
+  double triad_seconds = 0.0;                                                  ///< best pass
+  double copyBandwidth() const { return 16.0 * elements / copy_seconds; }      ///< [B/s]
+  double triadBandwidth() const { return 24.0 * elements / triad_seconds; }    ///< [B/s]
+  double copyBandwidthRfo() const { return 24.0 * elements / copy_seconds; }   ///< [B/s]
+  double triadBandwidthRfo() const { return 32.0 * elements / triad_seconds; } ///< [B/s]
 };
 
 template <class ExecSpace>
@@ -28,11 +28,12 @@ StreamResult measureStream(ExecSpace const& space, std::size_t elements, int pas
   View a("gavel::bench::stream::a", elements), b("gavel::bench::stream::b", elements),
       c("gavel::bench::stream::c", elements);
   const auto range = Kokkos::RangePolicy<ExecSpace>(space, 0, elements);
-  Kokkos::parallel_for("gavel::bench::stream::init", range, KOKKOS_LAMBDA(std::size_t i) {
-    a(i) = 1.0;
-    b(i) = 2.0;
-    c(i) = 0.5;
-  });
+  Kokkos::parallel_for(
+      "gavel::bench::stream::init", range, KOKKOS_LAMBDA(std::size_t i) {
+        a(i) = 1.0;
+        b(i) = 2.0;
+        c(i) = 0.5;
+      });
   space.fence();
   using clock = std::chrono::steady_clock;
   StreamResult r;
@@ -41,11 +42,13 @@ StreamResult measureStream(ExecSpace const& space, std::size_t elements, int pas
   const double s = 3.0;
   for (int p = 0; p < passes; ++p) {
     auto t0 = clock::now();
-    Kokkos::parallel_for("gavel::bench::stream::copy", range, KOKKOS_LAMBDA(std::size_t i) { c(i) = a(i); });
+    Kokkos::parallel_for(
+        "gavel::bench::stream::copy", range, KOKKOS_LAMBDA(std::size_t i) { c(i) = a(i); });
     space.fence();
     auto t1 = clock::now();
-    Kokkos::parallel_for("gavel::bench::stream::triad", range,
-                         KOKKOS_LAMBDA(std::size_t i) { a(i) = b(i) + s * c(i); });
+    Kokkos::parallel_for(
+        "gavel::bench::stream::triad", range,
+        KOKKOS_LAMBDA(std::size_t i) { a(i) = b(i) + s * c(i); });
     space.fence();
     auto t2 = clock::now();
     r.copy_seconds = std::min(r.copy_seconds, std::chrono::duration<double>(t1 - t0).count());

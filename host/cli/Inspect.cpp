@@ -18,7 +18,9 @@ hdf5::File openRun(std::string const& path) {
     throw Error("gavel: " + path + " is not an HDF5 file (or does not exist)");
   auto f = hdf5::File::open(path, hdf5::Access::ReadOnly);
   if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != "gavel-run")
-    throw Error("gavel: " + path + " is an HDF5 file but not a gavel run file (no root attribute format = \"gavel-run\")");
+    throw Error(
+        "gavel: " + path +
+        " is an HDF5 file but not a gavel run file (no root attribute format = \"gavel-run\")");
   return f;
 }
 
@@ -39,36 +41,43 @@ std::int64_t rows(hdf5::File const& f, std::string const& group, std::string con
 
 void printRunInfo(std::string const& path) {
   auto f = openRun(path);
-  std::cout << path << ": gavel run file, format version " << attr<std::int64_t>(f, "format_version")
-            << ", written by gavel " << attr<std::string>(f, "gavel_version") << " ("
-            << attr<std::string>(f, "git_commit") << ") on " << attr<std::string>(f, "created") << "\n";
-  std::cout << "  preset " << attr<std::string>(f, "preset") << ", seed " << attr<std::int64_t>(f, "seed")
-            << ", backend " << attr<std::string>(f, "backend") << "\n";
+  std::cout << path << ": gavel run file, format version "
+            << attr<std::int64_t>(f, "format_version") << ", written by gavel "
+            << attr<std::string>(f, "gavel_version") << " (" << attr<std::string>(f, "git_commit")
+            << ") on " << attr<std::string>(f, "created") << "\n";
+  std::cout << "  preset " << attr<std::string>(f, "preset") << ", seed "
+            << attr<std::int64_t>(f, "seed") << ", backend " << attr<std::string>(f, "backend")
+            << "\n";
   if (f.isGroup("sample")) {
     auto s = f.openGroup("sample");
-    std::cout << "  sample: N " << attr<std::int64_t>(s, "N") << ", porosity0 " << attr<double>(s, "porosity0")
-              << ", mu_comp " << attr<double>(s, "friction_compaction") << ", box "
-              << attr<double>(s, "width0") << " x " << attr<double>(s, "height0") << " m, <m> "
-              << attr<double>(s, "mean_mass") << " kg, dt " << attr<double>(s, "timestep") << " s\n";
-    std::cout << "  loading: sigma_x " << attr<double>(s, "confining_stress") << " N/m, strain rate "
-              << attr<double>(s, "strain_rate") << " /s, S = " << attr<double>(s, "rate_parameter_S")
-              << ", Z0 " << attr<double>(s, "coordination0") << "\n";
+    std::cout << "  sample: N " << attr<std::int64_t>(s, "N") << ", porosity0 "
+              << attr<double>(s, "porosity0") << ", mu_comp "
+              << attr<double>(s, "friction_compaction") << ", box " << attr<double>(s, "width0")
+              << " x " << attr<double>(s, "height0") << " m, <m> " << attr<double>(s, "mean_mass")
+              << " kg, dt " << attr<double>(s, "timestep") << " s\n";
+    std::cout << "  loading: sigma_x " << attr<double>(s, "confining_stress")
+              << " N/m, strain rate " << attr<double>(s, "strain_rate")
+              << " /s, S = " << attr<double>(s, "rate_parameter_S") << ", Z0 "
+              << attr<double>(s, "coordination0") << "\n";
   } else {
     std::cout << "  sample: not prepared yet\n";
   }
-  std::cout << "  timeseries: " << rows(f, "timeseries", "step") << " rows; catalog: "
-            << rows(f, "catalog", "index") << " avalanches; traces: "
+  std::cout << "  timeseries: " << rows(f, "timeseries", "step")
+            << " rows; catalog: " << rows(f, "catalog", "index") << " avalanches; traces: "
             << (f.isGroup("traces") ? f.openGroup("traces").members().size() : 0) << "; snapshots: "
             << (f.isGroup("snapshots") ? f.openGroup("snapshots").members().size() : 0) << "\n";
   std::cout << "  summary: steps " << attr<std::int64_t>(f, "steps") << ", final eps_y "
-            << attr<double>(f, "final_strain_y") << ", finished " << attr<std::int64_t>(f, "finished")
-            << ", energy residual / work " << attr<double>(f, "energy_residual_relative")
-            << " (max " << attr<double>(f, "energy_residual_max_relative") << "), servo error max "
-            << attr<double>(f, "servo_error_max") << " rms " << attr<double>(f, "servo_error_rms") << "\n";
+            << attr<double>(f, "final_strain_y") << ", finished "
+            << attr<std::int64_t>(f, "finished") << ", energy residual / work "
+            << attr<double>(f, "energy_residual_relative") << " (max "
+            << attr<double>(f, "energy_residual_max_relative") << "), servo error max "
+            << attr<double>(f, "servo_error_max") << " rms " << attr<double>(f, "servo_error_rms")
+            << "\n";
   if (f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")) {
     auto c = f.openGroup("checkpoint");
     std::cout << "  checkpoint: " << c.readAttribute<std::string>("current") << " at step "
-              << attr<std::int64_t>(c, "step") << " (resume with: gavel run --resume " << path << ")\n";
+              << attr<std::int64_t>(c, "step") << " (resume with: gavel run --resume " << path
+              << ")\n";
   } else {
     std::cout << "  checkpoint: none\n";
   }
@@ -87,7 +96,13 @@ void exportRun(std::string const& path, std::string const& format, std::string c
   if (from == "checkpoint") {
     const SystemState s = readCheckpointState(path);
     const auto& p = s.particles;
-    x = p.x; y = p.y; vx = p.vx; vy = p.vy; omega = p.omega; radius = p.radius; mass = p.mass;
+    x = p.x;
+    y = p.y;
+    vx = p.vx;
+    vy = p.vy;
+    omega = p.omega;
+    radius = p.radius;
+    mass = p.mass;
     id.assign(p.id.begin(), p.id.end());
     for (int k = 0; k < 4; ++k) walls[k] = s.control.kinematics.wall_position[k];
     origin = "checkpoint at step " + std::to_string(s.control.step);
@@ -99,31 +114,50 @@ void exportRun(std::string const& path, std::string const& format, std::string c
     radius = g.openDataset("radius").read<double>();
     const auto pos = g.openDataset(sample ? "position0" : "position").read<double>();
     const std::size_t n = radius.size();
-    x.resize(n); y.resize(n); id.resize(n);
-    for (std::size_t i = 0; i < n; ++i) { x[i] = pos[2 * i]; y[i] = pos[2 * i + 1]; id[i] = static_cast<std::int64_t>(i); }
+    x.resize(n);
+    y.resize(n);
+    id.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = pos[2 * i];
+      y[i] = pos[2 * i + 1];
+      id[i] = static_cast<std::int64_t>(i);
+    }
     if (!sample) {
       const auto vel = g.openDataset("velocity").read<double>();
-      vx.resize(n); vy.resize(n);
-      for (std::size_t i = 0; i < n; ++i) { vx[i] = vel[2 * i]; vy[i] = vel[2 * i + 1]; }
+      vx.resize(n);
+      vy.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        vx[i] = vel[2 * i];
+        vy[i] = vel[2 * i + 1];
+      }
       omega = g.openDataset("angular_velocity").read<double>();
     } else {
-      vx.assign(n, 0.0); vy.assign(n, 0.0); omega.assign(n, 0.0);
+      vx.assign(n, 0.0);
+      vy.assign(n, 0.0);
+      omega.assign(n, 0.0);
     }
     const auto s = f.openGroup("sample");
     const double mm = s.readAttribute<double>("mean_mass");
     double r2 = 0;
     for (double r : radius) r2 += r * r;
     mass.resize(n);
-    for (std::size_t i = 0; i < n; ++i) mass[i] = mm * n * radius[i] * radius[i] / r2; // same density
+    for (std::size_t i = 0; i < n; ++i)
+      mass[i] = mm * n * radius[i] * radius[i] / r2; // same density
     double lo_x = 1e300, hi_x = -1e300, lo_y = 1e300, hi_y = -1e300;
     for (std::size_t i = 0; i < n; ++i) {
-      lo_x = std::min(lo_x, x[i] - radius[i]); hi_x = std::max(hi_x, x[i] + radius[i]);
-      lo_y = std::min(lo_y, y[i] - radius[i]); hi_y = std::max(hi_y, y[i] + radius[i]);
+      lo_x = std::min(lo_x, x[i] - radius[i]);
+      hi_x = std::max(hi_x, x[i] + radius[i]);
+      lo_y = std::min(lo_y, y[i] - radius[i]);
+      hi_y = std::max(hi_y, y[i] + radius[i]);
     }
-    walls[0] = lo_x; walls[1] = hi_x; walls[2] = lo_y; walls[3] = hi_y;
+    walls[0] = lo_x;
+    walls[1] = hi_x;
+    walls[2] = lo_y;
+    walls[3] = hi_y;
     origin = sample ? "sample after preparation" : "snapshot " + from.substr(9);
   } else {
-    throw Error("gavel export: --from must be checkpoint, sample or snapshot:K, got '" + from + "'");
+    throw Error("gavel export: --from must be checkpoint, sample or snapshot:K, got '" + from +
+                "'");
   }
   std::ofstream o(out);
   if (!o) throw Error("gavel export: cannot write " + out);
@@ -132,21 +166,24 @@ void exportRun(std::string const& path, std::string const& format, std::string c
   if (format == "lammps-data") {
     // atom_style sphere in 2D: the density column is mass per area (LAMMPS read_data for
     // dimension 2), so that LAMMPS' mass equals gavel's m = rho pi r^2 per unit thickness
-    o << "LAMMPS data file written by gavel from " << path << " (" << origin << "), SI units, 2D\n\n"
+    o << "LAMMPS data file written by gavel from " << path << " (" << origin
+      << "), SI units, 2D\n\n"
       << n << " atoms\n1 atom types\n\n"
       << walls[0] << " " << walls[1] << " xlo xhi\n"
       << walls[2] << " " << walls[3] << " ylo yhi\n"
       << "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n";
     for (std::size_t i = 0; i < n; ++i)
-      o << id[i] + 1 << " 1 " << 2 * radius[i] << " " << mass[i] / (3.14159265358979323846 * radius[i] * radius[i])
-        << " " << x[i] << " " << y[i] << " 0\n";
+      o << id[i] + 1 << " 1 " << 2 * radius[i] << " "
+        << mass[i] / (3.14159265358979323846 * radius[i] * radius[i]) << " " << x[i] << " " << y[i]
+        << " 0\n";
     o << "\nVelocities\n\n";
     for (std::size_t i = 0; i < n; ++i)
       o << id[i] + 1 << " " << vx[i] << " " << vy[i] << " 0 0 0 " << omega[i] << "\n";
   } else {
     o << n << "\n"
-      << "Lattice=\"" << walls[1] - walls[0] << " 0 0 0 " << walls[3] - walls[2] << " 0 0 0 0.002\" Origin=\""
-      << walls[0] << " " << walls[2] << " -0.001\" Properties=id:I:1:pos:R:3:radius:R:1:velo:R:3:omega:R:1"
+      << "Lattice=\"" << walls[1] - walls[0] << " 0 0 0 " << walls[3] - walls[2]
+      << " 0 0 0 0.002\" Origin=\"" << walls[0] << " " << walls[2]
+      << " -0.001\" Properties=id:I:1:pos:R:3:radius:R:1:velo:R:3:omega:R:1"
       << " pbc=\"F F F\" Comment=\"gavel " << path << " " << origin << "\"\n";
     for (std::size_t i = 0; i < n; ++i)
       o << id[i] << " " << x[i] << " " << y[i] << " 0 " << radius[i] << " " << vx[i] << " " << vy[i]

@@ -34,20 +34,28 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   gavel::host::RunOptions run;
-  auto* run_cmd = app.add_subcommand("run", "prepare a sample and load it biaxially (kinetic-energy-gated driving), writing a run file");
+  auto* run_cmd = app.add_subcommand(
+      "run",
+      "prepare a sample and load it biaxially (kinetic-energy-gated driving), writing a run file");
   run_cmd->add_option("target", run.target, "a preset name (see `gavel presets`) or a TOML file");
   run_cmd->add_option("--out,-o", run.out, "run file to write (default: <preset or file stem>.h5)");
-  run_cmd->add_option("--set", run.sets, "override a configuration key: --set loading.strain_rate=1e-8 (repeatable)");
-  run_cmd->add_option("--until-strain", run.until_strain, "stop when the axial strain eps_y reaches this value (sets loading.until_strain)");
+  run_cmd->add_option("--set", run.sets,
+                      "override a configuration key: --set loading.strain_rate=1e-8 (repeatable)");
+  run_cmd->add_option(
+      "--until-strain", run.until_strain,
+      "stop when the axial strain eps_y reaches this value (sets loading.until_strain)");
   run_cmd->add_option("--resume", run.resume, "continue the run in this file from its checkpoint");
-  run_cmd->add_option("--stop-at-step", run.stop_at_step, "checkpoint and stop once this loading step is done (chained runs, tests)");
+  run_cmd->add_option("--stop-at-step", run.stop_at_step,
+                      "checkpoint and stop once this loading step is done (chained runs, tests)");
   run_cmd->add_flag("--overwrite", run.overwrite, "replace an existing run file");
   run_cmd->add_flag("--quiet,-q", run.quiet, "no progress output (for scripts)");
   run_cmd->callback([&]() {
     if (run.target.empty() == run.resume.empty())
       throw CLI::ValidationError("gavel run", "give either a preset/TOML target or --resume FILE");
     if (!run.resume.empty() && !run.out.empty())
-      throw CLI::ValidationError("gavel run", "--out cannot be combined with --resume (the run continues in its own file)");
+      throw CLI::ValidationError(
+          "gavel run",
+          "--out cannot be combined with --resume (the run continues in its own file)");
     guarded([&]() {
       // Kokkos takes its thread count from OMP_NUM_THREADS; binding stays off unless asked for
       setenv("OMP_PROC_BIND", "false", 0);
@@ -56,19 +64,33 @@ int main(int argc, char** argv) {
     });
   });
 
-  auto* presets_cmd = app.add_subcommand("presets", "list the built-in presets (the paper's Table I samples, demo, ci)");
+  auto* presets_cmd = app.add_subcommand(
+      "presets", "list the built-in presets (the paper's Table I samples, demo, ci)");
   presets_cmd->callback([&]() { std::cout << gavel::host::formatPresetTable(); });
 
   std::string info_file;
-  auto* info_cmd = app.add_subcommand("info", "describe a run file: sample, loading, catalog, checkpoint, energy balance");
+  auto* info_cmd = app.add_subcommand(
+      "info", "describe a run file: sample, loading, catalog, checkpoint, energy balance");
   info_cmd->add_option("file", info_file, "run file")->required();
-  info_cmd->callback([&]() { guarded([&]() { gavel::host::printRunInfo(info_file); return 0; }); });
+  info_cmd->callback([&]() {
+    guarded([&]() {
+      gavel::host::printRunInfo(info_file);
+      return 0;
+    });
+  });
 
   std::string export_file, export_format = "lammps-data", export_from = "checkpoint", export_out;
-  auto* export_cmd = app.add_subcommand("export", "write the packing of a run file for LAMMPS or OVITO");
+  auto* export_cmd =
+      app.add_subcommand("export", "write the packing of a run file for LAMMPS or OVITO");
   export_cmd->add_option("file", export_file, "run file")->required();
-  export_cmd->add_option("--format", export_format, "lammps-data (atom_style sphere, 2D) or xyz (extended XYZ)")->capture_default_str();
-  export_cmd->add_option("--from", export_from, "checkpoint (latest state), sample (after preparation) or snapshot:K")->capture_default_str();
+  export_cmd
+      ->add_option("--format", export_format,
+                   "lammps-data (atom_style sphere, 2D) or xyz (extended XYZ)")
+      ->capture_default_str();
+  export_cmd
+      ->add_option("--from", export_from,
+                   "checkpoint (latest state), sample (after preparation) or snapshot:K")
+      ->capture_default_str();
   export_cmd->add_option("--out,-o", export_out, "output file (default: <file stem>.data or .xyz)");
   export_cmd->callback([&]() {
     guarded([&]() {

@@ -573,11 +573,10 @@ File File::open(const std::string& file_name, Access access) {
   }
   if (!isHdf5(file_name)) throw Error("gavel::hdf5: " + what + ": it is not an HDF5 file");
   Handle fapl = unlockedAccess(what);
-  Handle file(
-      check(H5Fopen(file_name.c_str(), access == Access::ReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
-                    fapl.get()),
-            what),
-      H5Fclose);
+  Handle file(check(H5Fopen(file_name.c_str(),
+                            access == Access::ReadOnly ? H5F_ACC_RDONLY : H5F_ACC_RDWR, fapl.get()),
+                    what),
+              H5Fclose);
   return File(std::move(file), file_name, "/");
 }
 

@@ -100,7 +100,8 @@ void AvalancheRecorder::close(StepState const& s) {
   r.elastic_energy_resume = s.elastic_energy;
   r.energy_residual = s.energy_residual - _s.residual0;
   r.step_resume = s.step;
-  r.restart_artefact = (r.step0 - _s.last_resume_step <= _restart_window && r.energy_drop <= 0.0) ? 1 : 0;
+  r.restart_artefact =
+      (r.step0 - _s.last_resume_step <= _restart_window && r.energy_drop <= 0.0) ? 1 : 0;
   _s.last_resume_step = s.step;
   _s.next_index += 1;
   _s.active = 0;

@@ -28,7 +28,7 @@ struct AvalancheRecorderState {
   std::int64_t last_resume_step = -1000000000; ///< step of the previous resume
   int active = 0;                              ///< an avalanche is being measured
   int duration_found = 0, duration_stress_found = 0;
-  CatalogRow row;                              ///< the avalanche being measured
+  CatalogRow row; ///< the avalanche being measured
   // onset reference values
   double friction0 = 0, damping0 = 0, work_x0 = 0, work_y0 = 0, residual0 = 0;
   // sampling every n_s steps
@@ -43,7 +43,8 @@ public:
   using RowSink = std::function<void(CatalogRow const&)>;
 
   AvalancheRecorder(std::int64_t sample_interval, std::int64_t restart_window)
-      : _sample_interval(sample_interval), _restart_window(restart_window) {}
+      : _sample_interval(sample_interval)
+      , _restart_window(restart_window) {}
 
   /// Consumes the next step (in step order); calls `sink` when an avalanche closes.
   void consume(StepState const& s, RowSink const& sink);
@@ -61,7 +62,10 @@ public:
   bool pending() const { return _pending; }
 
   AvalancheRecorderState const& state() const { return _s; }
-  void restore(AvalancheRecorderState const& s) { _s = s; _pending = false; }
+  void restore(AvalancheRecorderState const& s) {
+    _s = s;
+    _pending = false;
+  }
 
 private:
   void sample(StepState const& s);

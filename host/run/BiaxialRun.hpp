@@ -39,8 +39,11 @@ public:
   using SystemType = System<ExecSpace>;
 
   BiaxialRun(Config const& config, SystemType& system, RunFile& file, Progress& progress)
-      : _config(config), _system(system), _file(file), _progress(progress),
-        _recorder(config.output.relaxation_interval, config.loading.restart_window) {}
+      : _config(config)
+      , _system(system)
+      , _file(file)
+      , _progress(progress)
+      , _recorder(config.output.relaxation_interval, config.loading.restart_window) {}
 
   /// Sets the walls, gate and references at the start of the deviatoric stage (5.5 step 4).
   void begin() {
@@ -52,14 +55,17 @@ public:
     _d.reference_area = _d.reference_width * _d.reference_height;
     _d.solid_area = _system.observe().solid_area;
     const double sx = _config.loading.confining_stress;
-    c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] = static_cast<int>(kernels::WallMode::Servo);
+    c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
+        static_cast<int>(kernels::WallMode::Servo);
     c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = sx;
-    c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] = static_cast<int>(kernels::WallMode::Platen);
+    c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
+        static_cast<int>(kernels::WallMode::Platen);
     c.platen_speed = 0.5 * _config.loading.strain_rate * _d.reference_height;
     c.servo_relaxation = _config.loading.servo_gain;
     c.servo_cap = _config.loading.servo_cap;
     c.servo_search = _config.loading.servo_search;
-    c.servo_reference_overlap = sx / _config.contact.normal_stiffness * 2.0 * _config.sample.mean_radius;
+    c.servo_reference_overlap =
+        sx / _config.contact.normal_stiffness * 2.0 * _config.sample.mean_radius;
     c.gate_enabled = 1;
     c.gate_network = _config.loading.gate_energy == "network" ? 1 : 0;
     c.driving = 1;
@@ -109,7 +115,8 @@ public:
         out.finished = true;
         break;
       }
-      if (g_stop_requested || (limits.stop_at_step >= 0 && _system.control().step >= limits.stop_at_step)) {
+      if (g_stop_requested ||
+          (limits.stop_at_step >= 0 && _system.control().step >= limits.stop_at_step)) {
         out.interrupted = true;
         break;
       }
@@ -125,7 +132,8 @@ public:
         _file.flush();
         last_flush = now;
       }
-      if (std::chrono::duration<double>(now - last_checkpoint).count() > _config.output.checkpoint_interval) {
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >
+          _config.output.checkpoint_interval) {
         checkpoint();
         last_checkpoint = now;
       }
@@ -138,9 +146,11 @@ public:
     out.steps_run = out.steps - first_step;
     out.avalanches = _recorder.count();
     out.strain_y = _d.last.strain_y;
-    out.energy_residual_relative = _d.work_total_max > 0 ? _d.last.energy_residual / _d.work_total_max : 0.0;
+    out.energy_residual_relative =
+        _d.work_total_max > 0 ? _d.last.energy_residual / _d.work_total_max : 0.0;
     out.servo_error_max = _d.servo_error_max;
-    out.servo_error_rms = _d.servo_error_samples > 0 ? std::sqrt(_d.servo_error_sum2 / _d.servo_error_samples) : 0.0;
+    out.servo_error_rms =
+        _d.servo_error_samples > 0 ? std::sqrt(_d.servo_error_sum2 / _d.servo_error_samples) : 0.0;
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
   }
@@ -149,7 +159,8 @@ public:
 
 private:
   bool finishedCondition() const {
-    if (_d.seen_any && _d.last.driving && _d.last.strain_y >= _config.loading.until_strain) return true;
+    if (_d.seen_any && _d.last.driving && _d.last.strain_y >= _config.loading.until_strain)
+      return true;
     if (_config.loading.max_avalanches > 0 && _recorder.count() >= _config.loading.max_avalanches &&
         !_recorder.active())
       return true;
@@ -232,7 +243,8 @@ private:
         if (s.transition > 0) _file.endTrace();
       } else {
         _trace_buffer.push_back(t);
-        const auto keep = static_cast<std::size_t>(_config.output.trace_before / _config.output.trace_stride + 1);
+        const auto keep =
+            static_cast<std::size_t>(_config.output.trace_before / _config.output.trace_stride + 1);
         while (_trace_buffer.size() > keep) _trace_buffer.pop_front();
       }
     }
@@ -256,7 +268,8 @@ private:
 
   void afterChunk(AdvanceResult const& result) {
     const bool gate = (result.stop_reason & kernels::kStopGate) != 0;
-    const bool row_observed = !_pending_rows.empty() && _pending_rows.back().state.step == _d.last.step;
+    const bool row_observed =
+        !_pending_rows.empty() && _pending_rows.back().state.step == _d.last.step;
     if (gate || row_observed) {
       const Observables o = _system.observe();
       if (row_observed) {
@@ -304,7 +317,9 @@ private:
     _file.writeSummary("energy_residual_max_relative",
                        _d.work_total_max > 0 ? _d.residual_max / _d.work_total_max : 0.0);
     _file.writeSummary("servo_error_max", _d.servo_error_max);
-    _file.writeSummary("servo_error_rms", _d.servo_error_samples > 0 ? std::sqrt(_d.servo_error_sum2 / _d.servo_error_samples) : 0.0);
+    _file.writeSummary(
+        "servo_error_rms",
+        _d.servo_error_samples > 0 ? std::sqrt(_d.servo_error_sum2 / _d.servo_error_samples) : 0.0);
     _file.writeSummary("servo_cap_hits", _system.control().servo_cap_hits);
     _file.writeSummary("neighbor_rebuilds", _system.rebuilds());
     _file.writeSummary("finished", static_cast<std::int64_t>(_d.finished));

@@ -8,9 +8,9 @@
 #include "host/Timestep.hpp"
 #include "host/config/Config.hpp"
 #include "host/run/Progress.hpp"
-#include <csignal>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -34,7 +34,8 @@ inline void stopIfRequested(char const* stage) {
 /// numbers on every platform (std::uniform_real_distribution is implementation-defined).
 class UniformSource {
 public:
-  explicit UniformSource(std::uint64_t seed) : _engine(seed) {}
+  explicit UniformSource(std::uint64_t seed)
+      : _engine(seed) {}
   double next() { return static_cast<double>(_engine() >> 11) * 0x1.0p-53; }
   double between(double lo, double hi) { return lo + (hi - lo) * next(); }
 
@@ -45,8 +46,8 @@ private:
 /// The initial state: final radii by global ID, disks of radius r_i / lambda_0 placed at random
 /// without overlaps in the box of the target porosity (5.1, 5.2). Deterministic in the seed.
 struct InitialSample {
-  std::vector<double> radius; ///< final (nominal) radii [m]
-  std::vector<double> x, y;   ///< centres [m], box centred at the origin
+  std::vector<double> radius;   ///< final (nominal) radii [m]
+  std::vector<double> x, y;     ///< centres [m], box centred at the origin
   double width = 0, height = 0; ///< [m]
 };
 
@@ -91,7 +92,10 @@ inline InitialSample placeSample(Config const& config) {
         for (int gx = std::max(0, cx - 1); gx <= std::min(nx - 1, cx + 1) && free; ++gx)
           for (std::uint32_t j : grid[static_cast<std::size_t>(gy) * nx + gx]) {
             const double dx = s.x[j] - x, dy = s.y[j] - y, rs = s.radius[j] / lambda + r;
-            if (dx * dx + dy * dy < rs * rs) { free = false; break; }
+            if (dx * dx + dy * dy < rs * rs) {
+              free = false;
+              break;
+            }
           }
       if (free) {
         s.x[i] = x;
@@ -130,7 +134,9 @@ public:
   using SystemType = System<ExecSpace>;
 
   Preparation(ExecSpace const& space, Config const& config, Progress& progress)
-      : _space(space), _config(config), _progress(progress) {}
+      : _space(space)
+      , _config(config)
+      , _progress(progress) {}
 
   /// Prepares the sample; returns the system at the reference state of the deviatoric stage.
   std::unique_ptr<SystemType> run(PreparationReport& report) {
@@ -244,8 +250,10 @@ private:
       smallest_mass = std::min(smallest_mass, m);
     }
     for (auto* v : {&p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque}) v->assign(n, 0.0);
-    auto system = std::make_unique<SystemType>(_space, parameters(mu_comp, _config.damping.alpha_preparation), p);
-    system->setWalls(-0.5 * initial.width, 0.5 * initial.width, -0.5 * initial.height, 0.5 * initial.height);
+    auto system = std::make_unique<SystemType>(
+        _space, parameters(mu_comp, _config.damping.alpha_preparation), p);
+    system->setWalls(-0.5 * initial.width, 0.5 * initial.width, -0.5 * initial.height,
+                     0.5 * initial.height);
     system->setTimestep(timestepFor(smallest_mass));
     const double kn = _config.contact.normal_stiffness;
     const double s0 = sigma0();
@@ -271,7 +279,8 @@ private:
         growth = _config.preparation.growth_slow * s0 / kn;
       }
       if (reached && cycle % 20 == 0 &&
-          settled(*system, w, false, initial.height, mean_mass_final, steps, last_quench, report.quenches))
+          settled(*system, w, false, initial.height, mean_mass_final, steps, last_quench,
+                  report.quenches))
         break;
       const double multiplier = 1.0 + (s0 - mean) / s0 * growth;
       system->scaleRadii(multiplier);
@@ -283,9 +292,10 @@ private:
         _progress.status(stage.str(), detail.str(), report.steps + steps, -1.0);
       }
       if (steps > _config.preparation.max_steps)
-        throw Error("gavel::Preparation: radius inflation did not settle within preparation.max_steps = " +
-                    std::to_string(_config.preparation.max_steps) + " steps (mean wall stress " +
-                    std::to_string(mean) + " N/m, target " + std::to_string(s0) + ")");
+        throw Error(
+            "gavel::Preparation: radius inflation did not settle within preparation.max_steps = " +
+            std::to_string(_config.preparation.max_steps) + " steps (mean wall stress " +
+            std::to_string(mean) + " N/m, target " + std::to_string(s0) + ")");
     }
 
     // end of compaction (5.5): friction, exact mean radius, equilibration with servo walls
@@ -316,7 +326,9 @@ private:
       const auto& k = system->control().kinematics;
       const double height = k.wall_position[kernels::kTop] - k.wall_position[kernels::kBottom];
       const Walls w = wallStress(last);
-      if (settled(*system, w, true, height, mean_mass_final, steps + equilibration, last_quench, report.quenches)) break;
+      if (settled(*system, w, true, height, mean_mass_final, steps + equilibration, last_quench,
+                  report.quenches))
+        break;
       if (equilibration % 2000 == 0) {
         std::ostringstream detail;
         detail << "sigma_x " << 0.5 * (w.stress[0] + w.stress[1]) << " sigma_y "
@@ -324,8 +336,9 @@ private:
         _progress.status("equilibration", detail.str(), report.steps + steps + equilibration, -1.0);
       }
       if (equilibration > _config.preparation.max_steps)
-        throw Error("gavel::Preparation: equilibration did not settle within preparation.max_steps = " +
-                    std::to_string(_config.preparation.max_steps) + " steps");
+        throw Error(
+            "gavel::Preparation: equilibration did not settle within preparation.max_steps = " +
+            std::to_string(_config.preparation.max_steps) + " steps");
     }
     steps += equilibration;
     report.steps += steps;
@@ -376,10 +389,12 @@ private:
         phi_hi = trial.porosity;
       }
       if (error > 0 && mu == 0.0) break; // even frictionless compaction is too loose
-      if (hi < 0) mu = (mu == 0.0) ? 0.3 : 2.0 * mu; // no upper bracket yet
-      else if (phi_lo >= 0 && phi_hi > phi_lo)       // secant inside the bracket, kept inside
-        mu = std::min(std::max(lo + (target - phi_lo) / (phi_hi - phi_lo) * (hi - lo),
-                               lo + 0.1 * (hi - lo)), hi - 0.1 * (hi - lo));
+      if (hi < 0)
+        mu = (mu == 0.0) ? 0.3 : 2.0 * mu;     // no upper bracket yet
+      else if (phi_lo >= 0 && phi_hi > phi_lo) // secant inside the bracket, kept inside
+        mu = std::min(
+            std::max(lo + (target - phi_lo) / (phi_hi - phi_lo) * (hi - lo), lo + 0.1 * (hi - lo)),
+            hi - 0.1 * (hi - lo));
       else
         mu = 0.5 * (lo + hi);
     }

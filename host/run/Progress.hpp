@@ -13,7 +13,9 @@ namespace host {
 
 class Progress {
 public:
-  explicit Progress(bool quiet) : _quiet(quiet), _tty(isatty(fileno(stderr)) != 0) {}
+  explicit Progress(bool quiet)
+      : _quiet(quiet)
+      , _tty(isatty(fileno(stderr)) != 0) {}
 
   /// A message on its own line (stage changes, results), unless quiet.
   void note(std::string const& line) {
@@ -23,10 +25,13 @@ public:
   }
 
   /// The live line; `fraction` in [0, 1] of the current stage for the time estimate (< 0: none).
-  void status(std::string const& stage, std::string const& detail, long long steps, double fraction) {
+  void status(std::string const& stage, std::string const& detail, long long steps,
+              double fraction) {
     if (_quiet) return;
     const auto now = std::chrono::steady_clock::now();
-    if (_started && now - _last < (_tty ? std::chrono::milliseconds(500) : std::chrono::milliseconds(30000))) return;
+    if (_started &&
+        now - _last < (_tty ? std::chrono::milliseconds(500) : std::chrono::milliseconds(30000)))
+      return;
     _started = true;
     if (stage != _stage) {
       _stage = stage;
@@ -72,9 +77,12 @@ public:
   static std::string clock(double seconds) {
     char buffer[32];
     const long s = static_cast<long>(seconds + 0.5);
-    if (s >= 3600) std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", s / 3600, (s / 60) % 60);
-    else if (s >= 60) std::snprintf(buffer, sizeof buffer, "%ldm%02lds", s / 60, s % 60);
-    else std::snprintf(buffer, sizeof buffer, "%lds", s);
+    if (s >= 3600)
+      std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+    else if (s >= 60)
+      std::snprintf(buffer, sizeof buffer, "%ldm%02lds", s / 60, s % 60);
+    else
+      std::snprintf(buffer, sizeof buffer, "%lds", s);
     return buffer;
   }
 

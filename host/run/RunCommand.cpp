@@ -18,7 +18,9 @@ namespace host {
 
 namespace {
 
-extern "C" void requestStop(int) { g_stop_requested = 1; }
+extern "C" void requestStop(int) {
+  g_stop_requested = 1;
+}
 
 /// Below this many disks a CPU step is too short to pay for the parallel region: "default"
 /// runs them on Serial, which gives bitwise the same results as OpenMP (fixed-order block
@@ -30,7 +32,8 @@ template <class F>
 int withBackend(std::string const& name, std::int64_t particles, F&& body) {
   if (name == "default") {
 #ifdef KOKKOS_ENABLE_SERIAL
-    if (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Kokkos::DefaultExecutionSpace::memory_space>::accessible &&
+    if (Kokkos::SpaceAccessibility<Kokkos::HostSpace,
+                                   Kokkos::DefaultExecutionSpace::memory_space>::accessible &&
         particles < kSerialBelow)
       return body(Kokkos::Serial());
 #endif
@@ -45,8 +48,8 @@ int withBackend(std::string const& name, std::int64_t particles, F&& body) {
 #ifdef KOKKOS_ENABLE_CUDA
   if (name == "cuda") return body(Kokkos::Cuda());
 #endif
-  throw Error("gavel run: key 'run.backend' = '" + name + "' is not compiled in; available: default " +
-              availableBackends());
+  throw Error("gavel run: key 'run.backend' = '" + name +
+              "' is not compiled in; available: default " + availableBackends());
 }
 
 std::string isoNow() {
@@ -83,7 +86,8 @@ template <class ExecSpace>
 RunOutcome loadAndRun(Config const& config, System<ExecSpace>& system, RunFile& file,
                       Progress& progress, RunOptions const& options, Checkpoint const* checkpoint) {
   BiaxialRun<ExecSpace> run(config, system, file, progress);
-  if (checkpoint) run.resume(*checkpoint);
+  if (checkpoint)
+    run.resume(*checkpoint);
   else {
     run.begin();
   }
@@ -92,13 +96,14 @@ RunOutcome loadAndRun(Config const& config, System<ExecSpace>& system, RunFile& 
   return run.run(limits);
 }
 
-void report(Progress& progress, Config const& config, RunOutcome const& o, std::string const& path) {
+void report(Progress& progress, Config const& config, RunOutcome const& o,
+            std::string const& path) {
   std::ostringstream line;
   line.precision(4);
-  line << "gavel: " << (o.finished ? "finished" : "stopped") << " at step " << o.steps
-       << ", eps_y " << o.strain_y << ", " << o.avalanches << " avalanches in " << o.seconds
-       << " s of loading (" << o.steps_run << " steps, "
-       << (o.seconds > 0 ? o.steps_run / o.seconds : 0.0) << " steps/s)\n"
+  line << "gavel: " << (o.finished ? "finished" : "stopped") << " at step " << o.steps << ", eps_y "
+       << o.strain_y << ", " << o.avalanches << " avalanches in " << o.seconds << " s of loading ("
+       << o.steps_run << " steps, " << (o.seconds > 0 ? o.steps_run / o.seconds : 0.0)
+       << " steps/s)\n"
        << "gavel: S = strain_rate sqrt(<m>/k_n) = " << config.scaledStrainRate()
        << "; energy residual " << o.energy_residual_relative
        << " of the input work; servo error |sigma_x - target|/target while driving: max "
@@ -150,11 +155,12 @@ int runCommand(RunOptions const& options) {
       id.backend = Space::name();
       RunFile file = RunFile::create(path, options.overwrite, id, config.toToml());
       std::ostringstream line;
-      line << "gavel: " << (config.run.preset.empty() ? options.target : config.run.preset) << ": N = "
-           << config.sample.particles << ", sigma_x = " << config.loading.confining_stress
-           << " N/m, strain rate " << config.loading.strain_rate << " /s (S = "
-           << config.scaledStrainRate() << "), target porosity " << config.sample.porosity << ", backend "
-           << Space::name() << " (" << space.concurrency() << " threads), run file " << path;
+      line << "gavel: " << (config.run.preset.empty() ? options.target : config.run.preset)
+           << ": N = " << config.sample.particles
+           << ", sigma_x = " << config.loading.confining_stress << " N/m, strain rate "
+           << config.loading.strain_rate << " /s (S = " << config.scaledStrainRate()
+           << "), target porosity " << config.sample.porosity << ", backend " << Space::name()
+           << " (" << space.concurrency() << " threads), run file " << path;
       progress.note(line.str());
       Preparation<Space> preparation(space, config, progress);
       PreparationReport prep;
@@ -178,7 +184,8 @@ int runCommand(RunOptions const& options) {
       sample.mean_mass = prep.mean_mass;
       sample.confining_stress = config.loading.confining_stress;
       sample.strain_rate = config.loading.strain_rate;
-      sample.rate_parameter = config.loading.strain_rate * std::sqrt(prep.mean_mass / config.contact.normal_stiffness);
+      sample.rate_parameter =
+          config.loading.strain_rate * std::sqrt(prep.mean_mass / config.contact.normal_stiffness);
       sample.timestep = prep.timestep;
       sample.coordination0 = prep.observables.coordination;
       sample.coordination_mechanical0 = prep.observables.coordination_mechanical;
@@ -206,8 +213,9 @@ int runCommand(RunOptions const& options) {
       const bool allowed = key == "loading.until_strain" || key == "loading.max_avalanches" ||
                            key.rfind("output.", 0) == 0 || key == "run.backend";
       if (!allowed)
-        throw Error("gavel run --resume: key '" + key + "' would change the physics of the run in " +
-                    path + "; only loading.until_strain, loading.max_avalanches, run.backend and "
+        throw Error("gavel run --resume: key '" + key +
+                    "' would change the physics of the run in " + path +
+                    "; only loading.until_strain, loading.max_avalanches, run.backend and "
                     "output.* may change on resume");
     }
     if (config != stored) {
@@ -222,15 +230,17 @@ int runCommand(RunOptions const& options) {
       const std::string stored_backend = file.file().readAttribute<std::string>("backend");
       // host backends (Serial, OpenMP at any thread count) give the same bits; a device does not
       const bool was_device = stored_backend != "Serial" && stored_backend != "OpenMP";
-      const bool is_device = !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+      const bool is_device =
+          !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
       if (was_device != is_device)
-        progress.note(std::string("gavel: warning: the run was made on ") + stored_backend + ", it continues on " +
-                      Space::name() + " (the continuation agrees to rounding, not bitwise)");
+        progress.note(std::string("gavel: warning: the run was made on ") + stored_backend +
+                      ", it continues on " + Space::name() +
+                      " (the continuation agrees to rounding, not bitwise)");
       System<Space> system(space, loadingParameters(config), checkpoint.system.particles);
       std::ostringstream line;
       line << "gavel: resuming " << path << " at step " << checkpoint.system.control.step
-           << " (eps_y " << checkpoint.driver.last.strain_y << ", " << checkpoint.recorder.next_index
-           << " avalanches) on " << Space::name();
+           << " (eps_y " << checkpoint.driver.last.strain_y << ", "
+           << checkpoint.recorder.next_index << " avalanches) on " << Space::name();
       progress.note(line.str());
       outcome = loadAndRun(config, system, file, progress, options, &checkpoint);
       report(progress, config, outcome, path);

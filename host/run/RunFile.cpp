@@ -31,25 +31,38 @@ const DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
     {"stress_x", "N/m", "lateral wall stress (|F_left| + |F_right|)/(2 l_y)", GAVEL_TS(stress_x)},
     {"stress_y", "N/m", "axial wall stress (|F_bottom| + |F_top|)/(2 l_x)", GAVEL_TS(stress_y)},
     {"porosity", "1", "1 - sum pi r^2 / (l_x l_y)", GAVEL_TS(porosity)},
-    {"elastic_energy", "J", "U: strain energy of ball-ball and ball-wall springs", GAVEL_TS(elastic_energy)},
+    {"elastic_energy", "J", "U: strain energy of ball-ball and ball-wall springs",
+     GAVEL_TS(elastic_energy)},
     {"kinetic_energy", "J", "E_K at the half step, all disks", GAVEL_TS(kinetic_energy)},
-    {"kinetic_energy_gated", "J", "the E_K the gate compares with K_h and K_r (loading.gate_energy)", GAVEL_TS(kinetic_energy_gate)},
-    {"kinetic_energy_onstep", "J", "on-step kinetic energy used in the energy balance", GAVEL_TS(kinetic_energy_onstep)},
+    {"kinetic_energy_gated", "J",
+     "the E_K the gate compares with K_h and K_r (loading.gate_energy)",
+     GAVEL_TS(kinetic_energy_gate)},
+    {"kinetic_energy_onstep", "J", "on-step kinetic energy used in the energy balance",
+     GAVEL_TS(kinetic_energy_onstep)},
     {"friction_dissipation", "J", "D_f since the reference state", GAVEL_TS(friction_dissipation)},
-    {"damping_dissipation", "J", "D_d (local damping) since the reference state", GAVEL_TS(damping_dissipation)},
+    {"damping_dissipation", "J", "D_d (local damping) since the reference state",
+     GAVEL_TS(damping_dissipation)},
     {"work_x", "J", "W_x: boundary work of the lateral walls", GAVEL_TS(work_x)},
     {"work_y", "J", "W_y: boundary work of the platens", GAVEL_TS(work_y)},
-    {"energy_residual", "J", "(W_x + W_y) - (U - U_0 + D_f + D_d + E_K - E_K0)", GAVEL_TS(energy_residual)},
+    {"energy_residual", "J", "(W_x + W_y) - (U - U_0 + D_f + D_d + E_K - E_K0)",
+     GAVEL_TS(energy_residual)},
     {"kinetic_reference", "J", "K_D = N <m> (h strain_rate)^2 / 6", GAVEL_TS(kinetic_reference)},
-    {"coordination", "1", "Z = 2 C_bb / N (NaN where not observed)", [](TimeseriesRow const& r) { return r.coordination; }},
-    {"coordination_mechanical", "1", "Z_m = (2 C_bb - N_1)/(N - N_0 - N_1) (NaN where not observed)", [](TimeseriesRow const& r) { return r.coordination_mechanical; }},
-    {"rigidity_ratio", "1", "<delta>/<d> over ball-ball contacts (NaN where not observed)", [](TimeseriesRow const& r) { return r.rigidity_ratio; }},
-    {"anisotropy", "1", "signed fabric anisotropy 2 (Phi_yy - Phi_xx) (NaN where not observed)", [](TimeseriesRow const& r) { return r.anisotropy; }},
+    {"coordination", "1", "Z = 2 C_bb / N (NaN where not observed)",
+     [](TimeseriesRow const& r) { return r.coordination; }},
+    {"coordination_mechanical", "1",
+     "Z_m = (2 C_bb - N_1)/(N - N_0 - N_1) (NaN where not observed)",
+     [](TimeseriesRow const& r) { return r.coordination_mechanical; }},
+    {"rigidity_ratio", "1", "<delta>/<d> over ball-ball contacts (NaN where not observed)",
+     [](TimeseriesRow const& r) { return r.rigidity_ratio; }},
+    {"anisotropy", "1", "signed fabric anisotropy 2 (Phi_yy - Phi_xx) (NaN where not observed)",
+     [](TimeseriesRow const& r) { return r.anisotropy; }},
 };
 #undef GAVEL_TS
 const IntegerColumn<TimeseriesRow> kTimeseriesIntegers[] = {
-    {"step", "1", "step n since the start of the deviatoric stage", [](TimeseriesRow const& r) { return r.state.step; }},
-    {"driving", "1", "1 while the platens move, 0 while halted", [](TimeseriesRow const& r) { return static_cast<std::int64_t>(r.state.driving); }},
+    {"step", "1", "step n since the start of the deviatoric stage",
+     [](TimeseriesRow const& r) { return r.state.step; }},
+    {"driving", "1", "1 while the platens move, 0 while halted",
+     [](TimeseriesRow const& r) { return static_cast<std::int64_t>(r.state.driving); }},
 };
 
 #define GAVEL_CAT(member) [](CatalogRow const& r) { return r.member; }
@@ -62,11 +75,14 @@ const DoubleColumn<CatalogRow> kCatalogDoubles[] = {
     {"stress_y_plus", "N/m", "sigma_y(t+) = sigma_y(t0 + T)", GAVEL_CAT(stress_y_plus)},
     {"stress_y_resume", "N/m", "sigma_y when driving resumes (t_r)", GAVEL_CAT(stress_y_resume)},
     {"stress_x0", "N/m", "sigma_x at onset", GAVEL_CAT(stress_x0)},
-    {"duration", "s", "T: first rebound of U (dU/dt >= 0, samples every n_s steps)", GAVEL_CAT(duration)},
+    {"duration", "s", "T: first rebound of U (dU/dt >= 0, samples every n_s steps)",
+     GAVEL_CAT(duration)},
     {"duration_stress", "s", "T_sigma: first rebound of sigma_y", GAVEL_CAT(duration_stress)},
     {"energy_drop", "J", "Delta U = U(t0) - U(t0 + T)", GAVEL_CAT(energy_drop)},
-    {"stress_drop", "N/m", "Delta sigma_y = sigma_y(t0) - sigma_y(t0 + T_sigma)", GAVEL_CAT(stress_drop)},
-    {"kinetic_peak", "J", "K = max E_K over [t0, t_r] - K_D(t0), with the gated E_K", GAVEL_CAT(kinetic_peak)},
+    {"stress_drop", "N/m", "Delta sigma_y = sigma_y(t0) - sigma_y(t0 + T_sigma)",
+     GAVEL_CAT(stress_drop)},
+    {"kinetic_peak", "J", "K = max E_K over [t0, t_r] - K_D(t0), with the gated E_K",
+     GAVEL_CAT(kinetic_peak)},
     {"kinetic_max", "J", "max of the gated E_K over [t0, t_r]", GAVEL_CAT(kinetic_max)},
     {"kinetic_reference", "J", "K_D at onset", GAVEL_CAT(kinetic_reference)},
     {"friction_dissipation", "J", "D_f over [t0, t_r]", GAVEL_CAT(friction_dissipation)},
@@ -75,33 +91,41 @@ const DoubleColumn<CatalogRow> kCatalogDoubles[] = {
     {"work_x", "J", "W_x over [t0, t0 + T]", GAVEL_CAT(work_x)},
     {"work_x_relax", "J", "W_x over [t0, t_r]", GAVEL_CAT(work_x_relax)},
     {"work_y_relax", "J", "W_y over [t0, t_r] (zero: platens halted)", GAVEL_CAT(work_y_relax)},
-    {"energy_drop_squared", "J^2/s", "Delta(U^2) = integral of (dU/dt)^2 over [t0, t0 + T]", GAVEL_CAT(energy_drop_squared)},
+    {"energy_drop_squared", "J^2/s", "Delta(U^2) = integral of (dU/dt)^2 over [t0, t0 + T]",
+     GAVEL_CAT(energy_drop_squared)},
     {"relaxation_time", "s", "t_r - t0", GAVEL_CAT(relaxation_time)},
     {"elastic_energy0", "J", "U(t0)", GAVEL_CAT(elastic_energy0)},
     {"elastic_energy_resume", "J", "U(t_r)", GAVEL_CAT(elastic_energy_resume)},
     {"kinetic_energy0", "J", "E_K(t0)", GAVEL_CAT(kinetic_energy0)},
-    {"energy_residual", "J", "change of the energy-balance residual over [t0, t_r]", GAVEL_CAT(energy_residual)},
+    {"energy_residual", "J", "change of the energy-balance residual over [t0, t_r]",
+     GAVEL_CAT(energy_residual)},
     {"coordination0", "1", "Z at onset (SES)", GAVEL_CAT(coordination0)},
     {"coordination_mechanical0", "1", "Z_m at onset (SES)", GAVEL_CAT(coordination_mechanical0)},
     {"rigidity_ratio0", "1", "<delta>/<d> at onset (SES)", GAVEL_CAT(rigidity_ratio0)},
     {"anisotropy0", "1", "2 (Phi_yy - Phi_xx) at onset (SES)", GAVEL_CAT(anisotropy0)},
     {"coordination_resume", "1", "Z when driving resumes", GAVEL_CAT(coordination_resume)},
-    {"rigidity_ratio_resume", "1", "<delta>/<d> when driving resumes", GAVEL_CAT(rigidity_ratio_resume)},
-    {"anisotropy_resume", "1", "2 (Phi_yy - Phi_xx) when driving resumes", GAVEL_CAT(anisotropy_resume)},
+    {"rigidity_ratio_resume", "1", "<delta>/<d> when driving resumes",
+     GAVEL_CAT(rigidity_ratio_resume)},
+    {"anisotropy_resume", "1", "2 (Phi_yy - Phi_xx) when driving resumes",
+     GAVEL_CAT(anisotropy_resume)},
 };
 #undef GAVEL_CAT
 const IntegerColumn<CatalogRow> kCatalogIntegers[] = {
     {"index", "1", "avalanche index, in onset order", [](CatalogRow const& r) { return r.index; }},
     {"step0", "1", "onset step", [](CatalogRow const& r) { return r.step0; }},
-    {"step_resume", "1", "step at which driving resumes", [](CatalogRow const& r) { return r.step_resume; }},
-    {"restart_artefact", "1", "1: onset within restart_window steps of a resume with Delta U <= 0 (method spec 8.2)", [](CatalogRow const& r) { return r.restart_artefact; }},
+    {"step_resume", "1", "step at which driving resumes",
+     [](CatalogRow const& r) { return r.step_resume; }},
+    {"restart_artefact", "1",
+     "1: onset within restart_window steps of a resume with Delta U <= 0 (method spec 8.2)",
+     [](CatalogRow const& r) { return r.restart_artefact; }},
 };
 
 #define GAVEL_TR(member) [](TraceRow const& r) { return r.member; }
 const DoubleColumn<TraceRow> kTraceDoubles[] = {
     {"time", "s", "scaled time", GAVEL_TR(time)},
     {"kinetic_energy", "J", "E_K, all disks", GAVEL_TR(kinetic_energy)},
-    {"kinetic_energy_gated", "J", "the E_K the gate compares with K_h and K_r", GAVEL_TR(kinetic_energy_gate)},
+    {"kinetic_energy_gated", "J", "the E_K the gate compares with K_h and K_r",
+     GAVEL_TR(kinetic_energy_gate)},
     {"elastic_energy", "J", "U", GAVEL_TR(elastic_energy)},
     {"friction_dissipation", "J", "D_f since the reference state", GAVEL_TR(friction_dissipation)},
     {"damping_dissipation", "J", "D_d since the reference state", GAVEL_TR(damping_dissipation)},
@@ -119,7 +143,7 @@ const IntegerColumn<TraceRow> kTraceIntegers[] = {
 
 template <class Row, std::size_t D, std::size_t I>
 void makeColumns(hdf5::Group& g, DoubleColumn<Row> const (&doubles)[D],
-                   IntegerColumn<Row> const (&integers)[I]) {
+                 IntegerColumn<Row> const (&integers)[I]) {
   for (auto const& c : integers) g.createColumn<std::int64_t>(c.name, c.unit, c.description);
   for (auto const& c : doubles) g.createColumn<double>(c.name, c.unit, c.description);
 }
@@ -201,7 +225,8 @@ std::vector<T> getVector(hdf5::Group const& g, std::string const& name, std::siz
 
 void checkFormat(hdf5::File const& f, std::string const& path) {
   if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != "gavel-run")
-    throw Error("gavel: " + path + " is an HDF5 file but not a gavel run file (no root attribute "
+    throw Error("gavel: " + path +
+                " is an HDF5 file but not a gavel run file (no root attribute "
                 "format = \"gavel-run\")");
   const auto version = f.readAttribute<std::int64_t>("format_version");
   if (version > kRunFormatVersion)
@@ -253,7 +278,8 @@ RunFile RunFile::openForResume(std::string const& path) {
   RunFile rf(hdf5::File::open(path, hdf5::Access::ReadWrite), path);
   checkFormat(rf._file, path);
   if (!rf.hasCheckpoint())
-    throw Error("gavel run --resume: " + path + " holds no checkpoint (the run stopped before its "
+    throw Error("gavel run --resume: " + path +
+                " holds no checkpoint (the run stopped before its "
                 "deviatoric stage began); start it again with gavel run --overwrite");
   return rf;
 }
@@ -285,8 +311,10 @@ void RunFile::writeSample(SampleRecord const& s) {
   g.writeAttribute("preparation_steps", s.preparation_steps);
   g.writeAttribute("preparation_velocity_resets", s.velocity_resets);
   if (!s.calibration_friction.empty()) {
-    put(g, "calibration_friction", s.calibration_friction, "1", "compaction friction of each calibration trial");
-    put(g, "calibration_porosity", s.calibration_porosity, "1", "porosity reached by each calibration trial");
+    put(g, "calibration_friction", s.calibration_friction, "1",
+        "compaction friction of each calibration trial");
+    put(g, "calibration_porosity", s.calibration_porosity, "1",
+        "porosity reached by each calibration trial");
   }
   _file.writeAttribute("confining_stress", s.confining_stress);
   _file.flush();
@@ -386,7 +414,8 @@ void RunFile::writeCheckpoint(Checkpoint const& c) {
   flush();
   auto root = _file.requireGroup("checkpoint");
   std::string spare = "slot0";
-  if (root.hasAttribute("current") && root.readAttribute<std::string>("current") == "slot0") spare = "slot1";
+  if (root.hasAttribute("current") && root.readAttribute<std::string>("current") == "slot0")
+    spare = "slot1";
   auto g = root.requireGroup(spare);
   g.writeAttribute("complete", std::int64_t(0));
   _file.flush();
@@ -419,10 +448,15 @@ void RunFile::writeCheckpoint(Checkpoint const& c) {
   driver.catalog_rows = static_cast<std::int64_t>(_file.openDataset("catalog/index").rows());
   driver.open_trace = _open_trace;
   driver.open_trace_rows =
-      _open_trace >= 0 ? static_cast<std::int64_t>(_file.openDataset("traces/" + std::to_string(_open_trace) + "/step").rows()) : 0;
+      _open_trace >= 0
+          ? static_cast<std::int64_t>(
+                _file.openDataset("traces/" + std::to_string(_open_trace) + "/step").rows())
+          : 0;
   putBlob(g, "driver", driver, "run driver state, raw bytes");
   std::vector<std::int64_t> trace_words((c.trace_buffer.size() * sizeof(TraceRow) + 7) / 8, 0);
-  if (!c.trace_buffer.empty()) std::memcpy(trace_words.data(), c.trace_buffer.data(), c.trace_buffer.size() * sizeof(TraceRow));
+  if (!c.trace_buffer.empty())
+    std::memcpy(trace_words.data(), c.trace_buffer.data(),
+                c.trace_buffer.size() * sizeof(TraceRow));
   put(g, "trace_buffer", trace_words, "1", "rows kept for a coming trace, raw bytes");
   g.writeAttribute("trace_buffer_rows", static_cast<std::int64_t>(c.trace_buffer.size()));
   g.writeAttribute("trace_row_bytes", static_cast<std::int64_t>(sizeof(TraceRow)));
@@ -491,18 +525,22 @@ Checkpoint RunFile::readCheckpoint() const {
   c.recorder = getBlob<AvalancheRecorderState>(g, "recorder");
   c.driver = getBlob<DriverState>(g, "driver");
   const auto rows = g.readAttribute<std::int64_t>("trace_buffer_rows");
-  if (g.readAttribute<std::int64_t>("trace_row_bytes") != static_cast<std::int64_t>(sizeof(TraceRow)))
-    throw Error("gavel: checkpoint trace rows of " + _path + " were written by another gavel version");
+  if (g.readAttribute<std::int64_t>("trace_row_bytes") !=
+      static_cast<std::int64_t>(sizeof(TraceRow)))
+    throw Error("gavel: checkpoint trace rows of " + _path +
+                " were written by another gavel version");
   const auto words = g.openDataset("trace_buffer").read<std::int64_t>();
   c.trace_buffer.resize(static_cast<std::size_t>(rows));
   if (rows > 0)
-    std::memcpy(static_cast<void*>(c.trace_buffer.data()), words.data(), c.trace_buffer.size() * sizeof(TraceRow));
+    std::memcpy(static_cast<void*>(c.trace_buffer.data()), words.data(),
+                c.trace_buffer.size() * sizeof(TraceRow));
   return c;
 }
 
 void RunFile::truncateTo(DriverState const& d) {
   auto ts = _file.openGroup("timeseries");
-  truncateRows(ts, static_cast<hsize_t>(d.timeseries_rows), kTimeseriesDoubles, kTimeseriesIntegers);
+  truncateRows(ts, static_cast<hsize_t>(d.timeseries_rows), kTimeseriesDoubles,
+               kTimeseriesIntegers);
   auto cat = _file.openGroup("catalog");
   truncateRows(cat, static_cast<hsize_t>(d.catalog_rows), kCatalogDoubles, kCatalogIntegers);
   // traces: groups of avalanches that began after the checkpoint go; the one open at the
@@ -523,11 +561,16 @@ void RunFile::truncateTo(DriverState const& d) {
   _file.flush();
 }
 
-void RunFile::writeSummary(std::string const& name, double value) { _file.writeAttribute(name, value); }
-void RunFile::writeSummary(std::string const& name, std::int64_t value) { _file.writeAttribute(name, value); }
+void RunFile::writeSummary(std::string const& name, double value) {
+  _file.writeAttribute(name, value);
+}
+void RunFile::writeSummary(std::string const& name, std::int64_t value) {
+  _file.writeAttribute(name, value);
+}
 
 SystemState readCheckpointState(std::string const& path) {
-  if (!hdf5::File::isHdf5(path)) throw Error("gavel: " + path + " is not an HDF5 file (or does not exist)");
+  if (!hdf5::File::isHdf5(path))
+    throw Error("gavel: " + path + " is not an HDF5 file (or does not exist)");
   auto f = hdf5::File::open(path, hdf5::Access::ReadOnly);
   checkFormat(f, path);
   if (!(f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")))

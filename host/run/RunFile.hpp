@@ -30,10 +30,10 @@ struct SampleRecord {
   std::vector<double> position; ///< by global ID, N x 2 [m]
   std::int64_t particles = 0;
   double porosity0 = 0, friction_compaction = 0, width0 = 0, height0 = 0, mean_mass = 0;
-  double confining_stress = 0;   ///< sigma_x target [N/m]
-  double strain_rate = 0;        ///< [1/s]
-  double rate_parameter = 0;     ///< S = strain_rate sqrt(<m>/k_n) [1]
-  double timestep = 0;           ///< [s]
+  double confining_stress = 0; ///< sigma_x target [N/m]
+  double strain_rate = 0;      ///< [1/s]
+  double rate_parameter = 0;   ///< S = strain_rate sqrt(<m>/k_n) [1]
+  double timestep = 0;         ///< [s]
   double coordination0 = 0, coordination_mechanical0 = 0, anisotropy0 = 0, rigidity_ratio0 = 0;
   double preparation_steps = 0;
   std::int64_t velocity_resets = 0; ///< velocity resets of the preparation's settling rule
@@ -45,19 +45,19 @@ struct DriverState {
   std::int64_t timeseries_rows = 0; ///< rows in /timeseries at the checkpoint (set by RunFile)
   std::int64_t catalog_rows = 0;    ///< (set by RunFile)
   std::int64_t snapshots = 0;       ///< snapshots written
-  std::int64_t open_trace = -1;     ///< trace being written at the checkpoint, -1 none (set by RunFile)
-  std::int64_t open_trace_rows = 0; ///< its rows in the file at the checkpoint (set by RunFile)
+  std::int64_t open_trace = -1; ///< trace being written at the checkpoint, -1 none (set by RunFile)
+  std::int64_t open_trace_rows = 0;   ///< its rows in the file at the checkpoint (set by RunFile)
   std::int64_t last_trace_sample = 0; ///< step of the last trace sample
   double reference_height = 0, reference_width = 0, reference_area = 0; ///< h0, l_x0, V0
-  double solid_area = 0;          ///< sum pi r^2 [m^2]
-  double elastic_energy0 = 0, kinetic_energy0 = 0; ///< U_0, E_K0 (on-step) [J]
+  double solid_area = 0;                                                ///< sum pi r^2 [m^2]
+  double elastic_energy0 = 0, kinetic_energy0 = 0;                      ///< U_0, E_K0 (on-step) [J]
   double servo_error_max = 0, servo_error_sum2 = 0; ///< |sigma_x - target|/target while driving
   std::int64_t servo_error_samples = 0;
-  double work_total_max = 0;      ///< max |W| so far [J]
-  double residual_max = 0;        ///< max |R| so far [J]
-  int finished = 0;               ///< the run reached its end condition
-  int seen_any = 0;               ///< `last` holds a step
-  StepState last;                 ///< the last step consumed
+  double work_total_max = 0; ///< max |W| so far [J]
+  double residual_max = 0;   ///< max |R| so far [J]
+  int finished = 0;          ///< the run reached its end condition
+  int seen_any = 0;          ///< `last` holds a step
+  StepState last;            ///< the last step consumed
 };
 static_assert(std::is_trivially_copyable<DriverState>::value, "stored as bytes");
 
@@ -108,7 +108,9 @@ public:
   hdf5::File& file() { return _file; }
 
 private:
-  RunFile(hdf5::File file, std::string path) : _file(std::move(file)), _path(std::move(path)) {}
+  RunFile(hdf5::File file, std::string path)
+      : _file(std::move(file))
+      , _path(std::move(path)) {}
   void createColumns();
   void flushTrace();
 

@@ -7,7 +7,8 @@ gavel_target_options(gavel_determinism_probe)
 add_test(NAME determinism.threads
          COMMAND ${CMAKE_COMMAND} -DPROBE=$<TARGET_FILE:gavel_determinism_probe>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/determinism.cmake)
-# Tests that run OpenMP with two threads claim both cores (see tests/unit/CMakeLists.txt).
+# The thread probe runs OpenMP with two threads and claims both cores (see
+# tests/unit/CMakeLists.txt); the ci runs below are under 2000 disks and run on Serial.
 set_tests_properties(determinism.threads PROPERTIES PROCESSORS 2 ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
 set(_h5py_found FALSE)
@@ -28,14 +29,14 @@ file(MAKE_DIRECTORY ${_work})
 # `gavel run ci`: at least 20 avalanches, energy residual below 1e-3 of the input work and
 # sigma_x error below 1e-3 while driving; then the file read with h5py against format.md
 add_test(NAME run.ci COMMAND gavel run ci --out ${_work}/ci.h5 --overwrite --quiet)
-set_tests_properties(run.ci PROPERTIES FIXTURES_SETUP ci_run TIMEOUT 600 PROCESSORS 2 ENVIRONMENT "OMP_WAIT_POLICY=passive")
+set_tests_properties(run.ci PROPERTIES FIXTURES_SETUP ci_run TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=passive")
 add_test(NAME run.ci.h5py
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_run_file.py ${_work}/ci.h5
                  --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3)
 set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)
 add_test(NAME run.resume_bitwise
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume)
-set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900 PROCESSORS 2 ENVIRONMENT "OMP_WAIT_POLICY=passive")
+set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_WAIT_POLICY=passive")
 add_test(NAME run.bad_input
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py $<TARGET_FILE:gavel> ${_work}/bad_input)
 

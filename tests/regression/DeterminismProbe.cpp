@@ -25,10 +25,12 @@ std::uint64_t trajectoryHash() {
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
   auto& c = s.control();
-  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] = static_cast<int>(kernels::WallMode::Servo);
+  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
+      static_cast<int>(kernels::WallMode::Servo);
   c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
   c.servo_reference_overlap = 2e-7;
-  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] = static_cast<int>(kernels::WallMode::Platen);
+  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
+      static_cast<int>(kernels::WallMode::Platen);
   c.platen_speed = 0.5 * 2e-3 * (prep.walls[3] - prep.walls[2]) / (20000 * prep.dt);
   s.pushControl();
   std::uint64_t h = 1469598103934665603ull;
@@ -54,10 +56,12 @@ std::uint64_t trajectoryHash() {
 int main(int argc, char* argv[]) {
   Kokkos::ScopeGuard guard(argc, argv);
 #ifdef KOKKOS_ENABLE_SERIAL
-  std::printf("Serial %016llx\n", static_cast<unsigned long long>(trajectoryHash<Kokkos::Serial>()));
+  std::printf("Serial %016llx\n",
+              static_cast<unsigned long long>(trajectoryHash<Kokkos::Serial>()));
 #endif
 #ifdef KOKKOS_ENABLE_OPENMP
-  std::printf("OpenMP %016llx\n", static_cast<unsigned long long>(trajectoryHash<Kokkos::OpenMP>()));
+  std::printf("OpenMP %016llx\n",
+              static_cast<unsigned long long>(trajectoryHash<Kokkos::OpenMP>()));
 #endif
   return 0;
 }

@@ -5,8 +5,8 @@
 // CUDA issue, before chaos separates the trajectories.
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
 #include <tuple>
@@ -18,7 +18,7 @@ using namespace gavel;
 
 struct Trajectory {
   std::string backend;
-  host::HostParticles particles; ///< ordered by global ID
+  host::HostParticles particles;                                 ///< ordered by global ID
   std::vector<double> elastic, kinetic, friction, damping, work; ///< per step [J]
 };
 
@@ -27,8 +27,14 @@ host::HostParticles byId(host::HostParticles const& p) {
   q.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::size_t k = static_cast<std::size_t>(p.id[i]);
-    q.x[k] = p.x[i]; q.y[k] = p.y[i]; q.vx[k] = p.vx[i]; q.vy[k] = p.vy[i];
-    q.omega[k] = p.omega[i]; q.radius[k] = p.radius[i]; q.fx[k] = p.fx[i]; q.fy[k] = p.fy[i];
+    q.x[k] = p.x[i];
+    q.y[k] = p.y[i];
+    q.vx[k] = p.vx[i];
+    q.vy[k] = p.vy[i];
+    q.omega[k] = p.omega[i];
+    q.radius[k] = p.radius[i];
+    q.fx[k] = p.fx[i];
+    q.fy[k] = p.fy[i];
     q.id[k] = static_cast<int>(k);
   }
   return q;
@@ -43,10 +49,12 @@ Trajectory run(int steps) {
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
   auto& c = s.control();
-  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] = static_cast<int>(kernels::WallMode::Servo);
+  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
+      static_cast<int>(kernels::WallMode::Servo);
   c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
   c.servo_reference_overlap = 2e-7;
-  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] = static_cast<int>(kernels::WallMode::Platen);
+  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
+      static_cast<int>(kernels::WallMode::Platen);
   const double height = prep.walls[3] - prep.walls[2];
   c.strain_rate = 2.0e-8;
   c.platen_speed = 0.5 * c.strain_rate * height;
@@ -86,18 +94,22 @@ std::vector<Trajectory> runAll(std::tuple<Spaces...>*, int steps) {
 
 } // namespace
 
-TEST_CASE("Backend consistency: 1e4 steps of a 5000-disk packing under the full protocol", "[backends][slow]") {
+TEST_CASE("Backend consistency: 1e4 steps of a 5000-disk packing under the full protocol",
+          "[backends][slow]") {
   const auto trajectories = runAll(static_cast<test::Backends*>(nullptr), 10000);
   const Trajectory& reference = trajectories.front();
   for (std::size_t k = 1; k < trajectories.size(); ++k) {
     const Trajectory& t = trajectories[k];
-    const double position = std::max(worst(reference.particles.x, t.particles.x), worst(reference.particles.y, t.particles.y));
-    const double velocity = std::max(worst(reference.particles.vx, t.particles.vx), worst(reference.particles.vy, t.particles.vy));
-    const double energy = std::max({worst(reference.elastic, t.elastic), worst(reference.kinetic, t.kinetic),
-                                    worst(reference.friction, t.friction), worst(reference.damping, t.damping),
-                                    worst(reference.work, t.work)});
-    WARN(t.backend << " vs " << reference.backend << ": max relative difference in positions " << position
-                   << ", velocities " << velocity << ", energies " << energy);
+    const double position = std::max(worst(reference.particles.x, t.particles.x),
+                                     worst(reference.particles.y, t.particles.y));
+    const double velocity = std::max(worst(reference.particles.vx, t.particles.vx),
+                                     worst(reference.particles.vy, t.particles.vy));
+    const double energy =
+        std::max({worst(reference.elastic, t.elastic), worst(reference.kinetic, t.kinetic),
+                  worst(reference.friction, t.friction), worst(reference.damping, t.damping),
+                  worst(reference.work, t.work)});
+    WARN(t.backend << " vs " << reference.backend << ": max relative difference in positions "
+                   << position << ", velocities " << velocity << ", energies " << energy);
     const bool device = t.backend == std::string("Cuda");
     const double tolerance = device ? 1e-10 : 0.0; // host backends: bitwise
     CHECK(position <= tolerance);

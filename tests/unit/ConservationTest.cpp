@@ -35,12 +35,13 @@ std::unique_ptr<host::System<Space>> compressed(int n, double mu, std::uint64_t 
 
 } // namespace
 
-TEMPLATE_LIST_TEST_CASE("Newton's third law: particle forces balance the wall forces, torques balance",
-                        "[conservation]", gavel::test::Backends) {
+TEMPLATE_LIST_TEST_CASE(
+    "Newton's third law: particle forces balance the wall forces, torques balance",
+    "[conservation]", gavel::test::Backends) {
   auto s = compressed<TestType>(500, 0.5, 99);
-  const auto before = s->hostParticles();           // x^n
-  const auto walls = s->control().kinematics;       // p^n
-  s->advance(1);                                    // forces at x^n
+  const auto before = s->hostParticles();     // x^n
+  const auto walls = s->control().kinematics; // p^n
+  s->advance(1);                              // forces at x^n
   const auto after = s->hostParticles();
   const auto& c = s->control();
   std::vector<std::size_t> at(before.size());
@@ -60,9 +61,11 @@ TEMPLATE_LIST_TEST_CASE("Newton's third law: particle forces balance the wall fo
     wfx -= kernels::wallNormalForce(walls.wall_position[kernels::kRight] - x, r, k_w);
     wfy += kernels::wallNormalForce(y - walls.wall_position[kernels::kBottom], r, k_w);
     wfy -= kernels::wallNormalForce(walls.wall_position[kernels::kTop] - y, r, k_w);
-    const double contact_moment = after.torque[k] + x * (after.fy[k] - wfy) - y * (after.fx[k] - wfx);
+    const double contact_moment =
+        after.torque[k] + x * (after.fy[k] - wfy) - y * (after.fx[k] - wfx);
     torque_total += contact_moment;
-    torque_scale += std::fabs(after.torque[k]) + std::fabs(x * after.fy[k]) + std::fabs(y * after.fx[k]);
+    torque_scale +=
+        std::fabs(after.torque[k]) + std::fabs(x * after.fy[k]) + std::fabs(y * after.fx[k]);
   }
   const double wall_x = c.wall_force[kernels::kLeft] - c.wall_force[kernels::kRight];
   const double wall_y = c.wall_force[kernels::kBottom] - c.wall_force[kernels::kTop];

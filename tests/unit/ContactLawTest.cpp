@@ -1,9 +1,9 @@
 // Contact-level tests of the linear spring-Coulomb law (method spec 2.1, 7.2, 12.3-12.4),
 // evaluated inside a kernel on every backend with prescribed kinematics.
 #include "kernels/ContactLaw.hpp"
+#include "kernels/Math.hpp"
 #include "tests/Backends.hpp"
 #include <catch2/catch.hpp>
-#include "kernels/Math.hpp"
 #include <cmath>
 
 using gavel::kernels::LinearContactParameters;
@@ -71,8 +71,10 @@ TEMPLATE_LIST_TEST_CASE("Two disks co-rotating rigidly do not slip and keep F_t"
           // positions at step s on a rigid rotation about the pair's midpoint; the velocities are
           // the half-step ones that moved them there (rotation by omega dt about the midpoint)
           const double th = omega * dt * s, th_prev = omega * dt * (s - 1);
-          const double xa = -0.5 * L * gavel::kernels::cosd(th), ya = -0.5 * L * gavel::kernels::sind(th);
-          const double xb = 0.5 * L * gavel::kernels::cosd(th), yb = 0.5 * L * gavel::kernels::sind(th);
+          const double xa = -0.5 * L * gavel::kernels::cosd(th),
+                       ya = -0.5 * L * gavel::kernels::sind(th);
+          const double xb = 0.5 * L * gavel::kernels::cosd(th),
+                       yb = 0.5 * L * gavel::kernels::sind(th);
           const double vax = (xa + 0.5 * L * gavel::kernels::cosd(th_prev)) / dt;
           const double vay = (ya + 0.5 * L * gavel::kernels::sind(th_prev)) / dt;
           const double vbx = (xb - 0.5 * L * gavel::kernels::cosd(th_prev)) / dt;
@@ -82,11 +84,15 @@ TEMPLATE_LIST_TEST_CASE("Two disks co-rotating rigidly do not slip and keep F_t"
           // so the spin of a discrete rigid rotation is 2 tan(omega dt/2)/dt
           const double half = 0.5 * omega * dt;
           const double spin = 2.0 * gavel::kernels::sind(half) / (gavel::kernels::cosd(half) * dt);
-          const PairContact c = law.evaluate(xa, ya, xb, yb, ra, rb, vax, vay, vbx, vby, spin, spin, ft, dt);
-          const double fn = -(c.force_x * gavel::kernels::cosd(th) + c.force_y * gavel::kernels::sind(th));
+          const PairContact c =
+              law.evaluate(xa, ya, xb, yb, ra, rb, vax, vay, vbx, vby, spin, spin, ft, dt);
+          const double fn =
+              -(c.force_x * gavel::kernels::cosd(th) + c.force_y * gavel::kernels::sind(th));
           fn_min = fn < fn_min ? fn : fn_min;
           fn_max = fn > fn_max ? fn : fn_max;
-          drift = gavel::kernels::fabsd(c.tangential_force - ft0) > drift ? gavel::kernels::fabsd(c.tangential_force - ft0) : drift;
+          drift = gavel::kernels::fabsd(c.tangential_force - ft0) > drift
+                      ? gavel::kernels::fabsd(c.tangential_force - ft0)
+                      : drift;
           ft = c.tangential_force;
         }
         out(0) = ft;

@@ -42,14 +42,17 @@ BalanceRun runBalance(Protocol protocol, double sigma, double mu, double alpha,
   auto& c = system.control();
   if (protocol != Protocol::Isotropic) {
     if (protocol == Protocol::Biaxial) {
-      c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] = static_cast<int>(kernels::WallMode::Servo);
+      c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
+          static_cast<int>(kernels::WallMode::Servo);
       c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = sigma;
       c.servo_reference_overlap = sigma / 1.0e9 * 2.0e-3;
     }
-    c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] = static_cast<int>(kernels::WallMode::Platen);
+    c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
+        static_cast<int>(kernels::WallMode::Platen);
     c.platen_speed = 0.5 * 2.0e-3 * height / duration;
   } else {
-    const double vx = 0.5 * 5e-4 * width / (0.6 * duration), vy = 0.5 * 5e-4 * height / (0.6 * duration);
+    const double vx = 0.5 * 5e-4 * width / (0.6 * duration),
+                 vy = 0.5 * 5e-4 * height / (0.6 * duration);
     c.wall_prescribed_velocity[kernels::kLeft] = vx;
     c.wall_prescribed_velocity[kernels::kRight] = -vx;
     c.wall_prescribed_velocity[kernels::kBottom] = vy;
@@ -98,8 +101,10 @@ void checkBounded(BalanceRun const& run, double mu, double alpha) {
     scale = std::max(scale, std::fabs(run.work[k]));
     if (scale == 0.0) continue;
     const double r = std::fabs(run.residual[k]) / scale;
-    if (k < half) first_half = std::max(first_half, r);
-    else second_half = std::max(second_half, r);
+    if (k < half)
+      first_half = std::max(first_half, r);
+    else
+      second_half = std::max(second_half, r);
   }
   const double worst = std::max(first_half, second_half);
   WARN("mu " << mu << ", alpha " << alpha << ": max |W| " << scale << " J, D_f " << run.friction
@@ -120,11 +125,14 @@ void checkBounded(BalanceRun const& run, double mu, double alpha) {
 
 TEMPLATE_LIST_TEST_CASE("Energy balance: bounded residual below 1e-4 of the work over 1e5 steps",
                         "[energy]", gavel::test::Backends) {
-  struct Case { double mu, alpha; };
+  struct Case {
+    double mu, alpha;
+  };
   // walls compress and release a packing jammed at 1e6 N/m: frictionless and frictional,
   // damped and undamped
   for (Case c : {Case{0.0, 0.0}, Case{0.5, 0.0}, Case{0.0, 0.05}, Case{0.5, 0.05}}) {
-    const auto run = runBalance<TestType>(Protocol::Isotropic, 1.0e6, c.mu, c.alpha, 100000, 1, 1000);
+    const auto run =
+        runBalance<TestType>(Protocol::Isotropic, 1.0e6, c.mu, c.alpha, 100000, 1, 1000);
     checkBounded(run, c.mu, c.alpha);
   }
   // the paper's loading: platens at constant speed, servo lateral walls at 1e5 N/m; friction
@@ -135,22 +143,30 @@ TEMPLATE_LIST_TEST_CASE("Energy balance: bounded residual below 1e-4 of the work
   }
 }
 
-TEMPLATE_LIST_TEST_CASE("Energy balance: the residual scales as dt^2", "[energy]", gavel::test::Backends) {
+TEMPLATE_LIST_TEST_CASE("Energy balance: the residual scales as dt^2", "[energy]",
+                        gavel::test::Backends) {
   // R at dt, dt/2 and dt/4 after the same 20000 default steps: the factor per halving is
   // sqrt(R(dt)/R(dt/4)), the geometric mean of the two halvings (slip events make a single
   // halving noisier). Undamped: platens with fixed lateral walls (the same protocol in
   // physical time at every dt). Damped: the biaxial protocol with servo; there the residual at
   // dt/4 of the platen protocol reaches the ~5e-9 J floor of rounding in the position updates.
-  struct Case { double alpha; Protocol protocol; char const* name; };
-  for (Case c : {Case{0.0, Protocol::Platens, "platens"}, Case{0.05, Protocol::Biaxial, "biaxial"}}) {
+  struct Case {
+    double alpha;
+    Protocol protocol;
+    char const* name;
+  };
+  for (Case c :
+       {Case{0.0, Protocol::Platens, "platens"}, Case{0.05, Protocol::Biaxial, "biaxial"}}) {
     double residual[3];
     for (int k = 0; k < 3; ++k)
-      residual[k] = runBalance<TestType>(c.protocol, 1.0e5, 0.5, c.alpha, 20000, 1 << k, 1000).residual.back();
+      residual[k] = runBalance<TestType>(c.protocol, 1.0e5, 0.5, c.alpha, 20000, 1 << k, 1000)
+                        .residual.back();
     const double per_halving = std::sqrt(residual[0] / residual[2]);
-    WARN(c.name << ", mu 0.5, alpha " << c.alpha << ": residual after 20000 steps at dt, dt/2, dt/4: "
-                << residual[0] << ", " << residual[1] << ", " << residual[2]
-                << " J; factor per halving " << per_halving << " (single halvings "
-                << residual[0] / residual[1] << ", " << residual[1] / residual[2] << ")");
+    WARN(c.name << ", mu 0.5, alpha " << c.alpha
+                << ": residual after 20000 steps at dt, dt/2, dt/4: " << residual[0] << ", "
+                << residual[1] << ", " << residual[2] << " J; factor per halving " << per_halving
+                << " (single halvings " << residual[0] / residual[1] << ", "
+                << residual[1] / residual[2] << ")");
     CHECK(per_halving == Approx(4.0).margin(0.5));
   }
 }

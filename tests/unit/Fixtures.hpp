@@ -38,7 +38,8 @@ inline host::HostParticles randomDisks(int n, double w, double h, double r_min, 
   host::HostParticles p;
   // bucket grid for the overlap checks
   const double cell = 2.0 * r_max + gap;
-  const int nx = std::max(1, static_cast<int>(w / cell)), ny = std::max(1, static_cast<int>(h / cell));
+  const int nx = std::max(1, static_cast<int>(w / cell)),
+            ny = std::max(1, static_cast<int>(h / cell));
   std::vector<std::vector<int>> grid(nx * ny);
   auto cellOf = [&](double x, double y) {
     int cx = std::min(nx - 1, std::max(0, static_cast<int>((x + 0.5 * w) / cell)));
@@ -58,7 +59,10 @@ inline host::HostParticles randomDisks(int n, double w, double h, double r_min, 
         if (gx < 0 || gy < 0 || gx >= nx || gy >= ny) continue;
         for (int j : grid[gy * nx + gx]) {
           const double dx = p.x[j] - x, dy = p.y[j] - y, rs = p.radius[j] + r + gap;
-          if (dx * dx + dy * dy < rs * rs) { ok = false; break; }
+          if (dx * dx + dy * dy < rs * rs) {
+            ok = false;
+            break;
+          }
         }
       }
     if (!ok) continue;
@@ -78,10 +82,15 @@ struct PreparedPacking {
 };
 
 inline PreparedPacking const& preparedPacking(int n, std::uint64_t seed, double sigma = 1.0e5) {
-  struct Key { int n; std::uint64_t seed; double sigma; };
+  struct Key {
+    int n;
+    std::uint64_t seed;
+    double sigma;
+  };
   static std::vector<std::pair<Key, PreparedPacking>> cache;
   for (auto const& entry : cache)
-    if (entry.first.n == n && entry.first.seed == seed && entry.first.sigma == sigma) return entry.second;
+    if (entry.first.n == n && entry.first.seed == seed && entry.first.sigma == sigma)
+      return entry.second;
   using Space = Kokkos::DefaultHostExecutionSpace;
   const double w = std::sqrt(n * 3.14159265358979323846 * 1.0133e-6 / 0.5 / 2.0);
   const auto p = randomDisks(n, w, 2 * w, 0.8e-3, 1.2e-3, 1.96e15, seed);
@@ -121,7 +130,8 @@ inline PreparedPacking const& preparedPacking(int n, std::uint64_t seed, double 
   s.zeroVelocities();
   PreparedPacking out;
   out.particles = s.hostParticles();
-  for (int k = 0; k < kernels::kWallCount; ++k) out.walls[k] = s.control().kinematics.wall_position[k];
+  for (int k = 0; k < kernels::kWallCount; ++k)
+    out.walls[k] = s.control().kinematics.wall_position[k];
   out.dt = dt;
   cache.push_back({Key{n, seed, sigma}, out});
   return cache.back().second;
@@ -159,7 +169,9 @@ inline PreparedPacking tiledPacking(PreparedPacking const& tile, int nx, int ny)
 }
 
 /// Bitwise equality of doubles (distinguishes nothing finer than the bit pattern).
-inline bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
+inline bool sameBits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof(double)) == 0;
+}
 
 } // namespace test
 } // namespace gavel

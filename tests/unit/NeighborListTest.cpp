@@ -32,16 +32,26 @@ host::HostParticles listTestSet(int n, double skin, std::uint64_t seed, double& 
   for (int k = 0; k < exact; ++k) { // a pair exactly at the cutoff r_i + r_j + s
     const double ri = ur(rng), rj = ur(rng), x = ux(rng) * 0.9, y = uy(rng) * 0.9;
     test::addDisk(p, x, y, ri, 1.0);
-    if (k % 2 == 0) test::addDisk(p, x + (ri + rj + skin), y, rj, 1.0);
-    else test::addDisk(p, x, y + (ri + rj + skin), rj, 1.0);
+    if (k % 2 == 0)
+      test::addDisk(p, x + (ri + rj + skin), y, rj, 1.0);
+    else
+      test::addDisk(p, x, y + (ri + rj + skin), rj, 1.0);
   }
   for (int k = 0; k < walls; ++k) { // touching one of the four walls
     const double r = ur(rng);
     switch (k % 4) {
-    case 0: test::addDisk(p, -half_w + r, uy(rng), r, 1.0); break;
-    case 1: test::addDisk(p, half_w - r, uy(rng), r, 1.0); break;
-    case 2: test::addDisk(p, ux(rng), -half_h + r, r, 1.0); break;
-    default: test::addDisk(p, ux(rng), half_h - r, r, 1.0); break;
+    case 0:
+      test::addDisk(p, -half_w + r, uy(rng), r, 1.0);
+      break;
+    case 1:
+      test::addDisk(p, half_w - r, uy(rng), r, 1.0);
+      break;
+    case 2:
+      test::addDisk(p, ux(rng), -half_h + r, r, 1.0);
+      break;
+    default:
+      test::addDisk(p, ux(rng), half_h - r, r, 1.0);
+      break;
     }
   }
   return p;
@@ -55,15 +65,18 @@ void checkAgainstOracle(host::System<Space> const& system, double skin) {
   std::vector<int> index_of(n);
   for (int i = 0; i < n; ++i) index_of[h.id[i]] = i;
   auto count = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().count);
-  auto partner = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().partner);
-  auto partner_id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().partner_id);
+  auto partner =
+      Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().partner);
+  auto partner_id =
+      Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), system.neighbors().partner_id);
   long listed = 0, expected_pairs = 0, at_cutoff = 0;
   for (int i = 0; i < n; ++i) {
     std::vector<int> expected;
     for (int j = 0; j < n; ++j) {
       if (j == i) continue;
       const double dx = h.x[j] - h.x[i], dy = h.y[j] - h.y[i];
-      if (kernels::withinCutoff(dx, dy, h.radius[i], h.radius[j], skin)) expected.push_back(h.id[j]);
+      if (kernels::withinCutoff(dx, dy, h.radius[i], h.radius[j], skin))
+        expected.push_back(h.id[j]);
       const double c = h.radius[i] + h.radius[j] + skin;
       if (dx * dx + dy * dy == c * c) ++at_cutoff;
     }
@@ -96,7 +109,8 @@ std::unique_ptr<host::System<Space>> loadedSystem(bool reorder) {
   s->setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s->setTimestep(prep.dt);
   auto& c = s->control();
-  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] = static_cast<int>(kernels::WallMode::Platen);
+  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
+      static_cast<int>(kernels::WallMode::Platen);
   c.platen_speed = 0.5 * 1e-3 * (prep.walls[3] - prep.walls[2]) / (3000 * prep.dt);
   s->pushControl();
   s->advance(3000);
@@ -105,7 +119,8 @@ std::unique_ptr<host::System<Space>> loadedSystem(bool reorder) {
 
 } // namespace
 
-TEMPLATE_LIST_TEST_CASE("Verlet list equals a brute-force oracle", "[neighbors]", gavel::test::Backends) {
+TEMPLATE_LIST_TEST_CASE("Verlet list equals a brute-force oracle", "[neighbors]",
+                        gavel::test::Backends) {
   for (int n : {100, 1000, 5000}) {
     double hw, hh;
     const double skin = 2.0e-4;

@@ -18,7 +18,7 @@ CollisionResult collide(int steps_per_contact) {
   const double pi = 3.14159265358979323846;
   const double k = 1.0e4, r = 0.01, rho = 1.0 / (pi * r * r); // m = 1 kg
   const double m_eff = 0.5;
-  const double v = 0.01;                                      // each disk, towards the other
+  const double v = 0.01; // each disk, towards the other
   const double t_contact = pi * std::sqrt(m_eff / k);
   const double dt = t_contact / steps_per_contact;
   host::SystemParameters params;
@@ -55,7 +55,7 @@ CollisionResult collide(int steps_per_contact) {
   }
   REQUIRE(first_in >= 0);
   REQUIRE(first_out > first_in);
-  const double closing = (d[first_in] - d[first_in + 1]) / dt;    // before any force acted
+  const double closing = (d[first_in] - d[first_in + 1]) / dt;      // before any force acted
   const double separating = (d[first_out + 1] - d[first_out]) / dt; // after the last force
   const double t_in = first_in * dt + (d[first_in] - 2 * r) / closing;
   const double t_out = first_out * dt - (d[first_out] - 2 * r) / separating;
