@@ -4,8 +4,9 @@
 # can fetch the trilinos source package from which Kokkos 3.4.01 is built. No mirror host is
 # written here: the entries are copies of the machine's own `deb` entries with the type changed.
 #
-# Usage: scripts/install-system-deps.sh [--with-bench]
+# Usage: scripts/install-system-deps.sh [--with-bench] [--with-tests]
 #   --with-bench   also install lammps (the peer code used by bench/compare_lammps.sh)
+#   --with-tests   also install clang-format (the style check of the test suite)
 set -euo pipefail
 
 packages=(build-essential cmake git ca-certificates dpkg-dev xz-utils
@@ -14,7 +15,8 @@ packages=(build-essential cmake git ca-certificates dpkg-dev xz-utils
 for arg in "$@"; do
   case "$arg" in
     --with-bench) packages+=(lammps) ;;
-    *) echo "install-system-deps.sh: unknown option '$arg' (expected --with-bench)" >&2; exit 2 ;;
+    --with-tests) packages+=(clang-format) ;;
+    *) echo "install-system-deps.sh: unknown option '$arg' (expected --with-bench or --with-tests)" >&2; exit 2 ;;
   esac
 done
 

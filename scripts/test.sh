@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds and runs the test suite on a fresh Debian 12 machine (what CI runs, via .ci/run):
-#   1. installs what is missing (scripts/install-system-deps.sh),
+#   1. installs what is missing (scripts/install-system-deps.sh --with-tests),
 #   2. a Release build with warnings as errors, all tests (ctest),
 #   3. a build with AddressSanitizer and UndefinedBehaviorSanitizer, its tests.
 # Usage: scripts/test.sh [--no-sanitizers]
@@ -15,7 +15,7 @@ for arg in "$@"; do
   esac
 done
 jobs=${GAVEL_JOBS:-$(nproc)}
-"$here/install-system-deps.sh"
+"$here/install-system-deps.sh" --with-tests
 export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
 
 echo "== Release build, warnings as errors"

@@ -5,3 +5,20 @@ foreach(_sub unit regression analysis host)
     add_subdirectory(${_sub})
   endif()
 endforeach()
+
+# House style: every C++ source follows .clang-format. The layout is fixed with Debian 12's
+# clang-format 14 (other majors lay out some constructs differently), so the check is registered
+# only with that major; scripts/test.sh installs it.
+find_program(GAVEL_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(GAVEL_CLANG_FORMAT)
+  execute_process(COMMAND ${GAVEL_CLANG_FORMAT} --version OUTPUT_VARIABLE _cf_version)
+  if(_cf_version MATCHES "version 14\\.")
+    add_test(NAME style.clang_format
+             COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${GAVEL_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+  else()
+    message(STATUS "gavel: ${GAVEL_CLANG_FORMAT} is not clang-format 14; style.clang_format not registered")
+  endif()
+else()
+  message(STATUS "gavel: no clang-format; style.clang_format not registered (apt-get install clang-format)")
+endif()
