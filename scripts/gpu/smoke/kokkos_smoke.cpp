@@ -27,14 +27,14 @@ struct Triple {
   }
 };
 
-}  // namespace
+} // namespace
 
 namespace Kokkos {
 template <>
 struct reduction_identity<Triple> {
   KOKKOS_FORCEINLINE_FUNCTION static Triple sum() { return Triple{}; }
 };
-}  // namespace Kokkos
+} // namespace Kokkos
 
 namespace {
 
@@ -45,7 +45,7 @@ int check(char const* what, double got, double expected, int& failed) {
   return ok ? 1 : 0;
 }
 
-}  // namespace
+} // namespace
 
 int main(int argc, char* argv[]) {
   int passed = 0;
@@ -110,7 +110,8 @@ int main(int argc, char* argv[]) {
     passed += check("TeamThreadRange reduce of struct: bad rows", team_failed, 0.0, failed);
     Triple const& last = per_row_host(rows - 1);
     passed += check("  last row count", last.count, row_length, failed);
-    passed += check("  last row index_sum", last.index_sum, 0.5 * row_length * (row_length - 1), failed);
+    passed +=
+        check("  last row index_sum", last.index_sum, 0.5 * row_length * (row_length - 1), failed);
     passed += check("  last row row_sum", last.row_sum, double(rows - 1) * row_length, failed);
   }
   std::printf("kokkos_smoke: %d passed, %d failed\n", passed, failed);
