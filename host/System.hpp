@@ -405,6 +405,22 @@ public:
   void setDamping(kernels::DampingParameters const& damping) { _parameters.damping = damping; }
 
   /// Sets all velocities and angular velocities to zero.
+  /// Sets the translational velocities [m/s] (memory order, as hostParticles() lists them);
+  /// positions, spins, lists and tangential history are kept.
+  void setVelocities(std::vector<double> const& vx, std::vector<double> const& vy) {
+    const int n = size();
+    if (static_cast<int>(vx.size()) != n || static_cast<int>(vy.size()) != n)
+      throw Error("gavel::System: " + std::to_string(vx.size()) + " velocities given, expected " +
+                  std::to_string(n));
+    auto vel = Kokkos::create_mirror_view(_particles.velocity);
+    for (int i = 0; i < n; ++i) {
+      vel(i, 0) = vx[i];
+      vel(i, 1) = vy[i];
+    }
+    Kokkos::deep_copy(_space, _particles.velocity, vel);
+    _space.fence();
+  }
+
   void zeroVelocities() {
     Kokkos::deep_copy(_space, _particles.velocity, 0.0);
     Kokkos::deep_copy(_space, _particles.angular_velocity, 0.0);

@@ -83,6 +83,9 @@ struct PreparationSection {
   int growth_interval = 10;   ///< n_g, steps between radius multiplications [steps]
   double growth_fast = 2.0;   ///< g_fast: M_max - 1 = g_fast sigma_0 / k_n before sigma_0 [1]
   double growth_slow = 0.2;   ///< g_slow: M_max - 1 = g_slow sigma_0 / k_n after sigma_0 [1]
+  int taps = 0; ///< taps after the inflation settles, each followed by more inflation [1]
+  /// kinetic energy of a tap per disk, in units of sigma_0 <r>^2 [1]
+  double tap_energy = 0.2;
   /// mu_comp, compaction friction [1]; empty: "calibrate" (bisection from friction_start, 5.4).
   std::optional<double> friction;
   double friction_start = 0.0;          ///< first guess of mu_comp for the calibration [1]

@@ -214,6 +214,16 @@ std::vector<KeyEntry> buildEntries() {
   e.push_back(real("preparation.growth_slow", &Config::preparation,
                    &PreparationSection::growth_slow, "1", gt(0), none,
                    "g_slow: M_max - 1 = g_slow sigma_0 / k_n afterwards (method 5.3, O8)."));
+  e.push_back(integer("preparation.taps", &Config::preparation, &PreparationSection::taps, "1",
+                      ge(0),
+                      "Taps once the inflation has settled (densification, our addition to "
+                      "method 5.4): each gives every disk the speed of preparation.tap_energy in "
+                      "a random direction, then the inflation goes on until it settles again."));
+  e.push_back(real("preparation.tap_energy", &Config::preparation, &PreparationSection::tap_energy,
+                   "1", gt(0), none,
+                   "Kinetic energy of a tap per disk, in units of sigma_0 <r>^2 (the work of "
+                   "the confining stress over one disk's cross-section, scale-free in sigma_0); "
+                   "0.2 is 1000 times a contact's elastic energy at sigma_0 / k_n = 1e-4."));
   {
     KeyEntry friction =
         makeEntry("preparation.friction", KeyKind::RealOrCalibrate, "1", ge(0), none,

@@ -29,6 +29,7 @@ struct PresetRow {
   double until_strain;            ///< [1]
   std::optional<double> friction; ///< mu_comp [1], or calibrate
   double friction_start;          ///< first guess of the calibration [1]
+  int taps;                       ///< preparation.taps (densification of dense samples) [1]
   const char* description;
 };
 
@@ -37,30 +38,36 @@ struct PresetRow {
 // (loose) until calibrated numbers replace them. demo and ci compact without friction and no
 // calibration (speed); their driving keeps S <= 5e-8, where the proportional servo's steady
 // error (proportional to S) stays below 1e-3.
+// Dense Table I samples are tapped after the frictionless inflation (preparation.taps, at the
+// default tap_energy): without taps, mu_comp = 0 compacts D2kSc5 to porosity 0.172 against the
+// paper's 0.165 (the layer along the flat walls is looser than the bulk, which is at 0.160);
+// ten taps give 0.1676, twenty no more (docs/method-notes.md). Loose samples are not tapped.
+constexpr int kDenseTaps = 10;
+
 // clang-format off
 const PresetRow preset_rows[] = {
-  // name       N      sigma_x  rate    phi_0  packing  until  friction   start
-  {"D20kSc5", 19520, 1.0e5, 2.3e-9, 0.156, "dense", 0.1, calibrate, 0.0,
+  // name       N      sigma_x  rate    phi_0  packing  until  friction   start taps
+  {"D20kSc5", 19520, 1.0e5, 2.3e-9, 0.156, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~20k disks, sigma_x = 1e5 N/m, slow driving"},
-  {"L20kSc5", 19353, 1.0e5, 2.3e-9, 0.190, "loose", 0.1, calibrate, 0.6,
+  {"L20kSc5", 19353, 1.0e5, 2.3e-9, 0.190, "loose", 0.1, calibrate, 0.6, 0,
    "Table I: loose, ~20k disks, sigma_x = 1e5 N/m, slow driving"},
-  {"D5kSc5",  6374,  1.0e5, 2.4e-9, 0.159, "dense", 0.1, calibrate, 0.0,
+  {"D5kSc5",  6374,  1.0e5, 2.4e-9, 0.159, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~6k disks, sigma_x = 1e5 N/m, slow driving (the reference sample)"},
-  {"L5kSc5",  5504,  1.0e5, 2.4e-9, 0.192, "loose", 0.1, calibrate, 0.6,
+  {"L5kSc5",  5504,  1.0e5, 2.4e-9, 0.192, "loose", 0.1, calibrate, 0.6, 0,
    "Table I: loose, ~5k disks, sigma_x = 1e5 N/m, slow driving"},
-  {"D2kSc5",  1593,  1.0e5, 1.3e-9, 0.165, "dense", 0.1, calibrate, 0.0,
+  {"D2kSc5",  1593,  1.0e5, 1.3e-9, 0.165, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~2k disks, sigma_x = 1e5 N/m, slow driving"},
-  {"D5kSc6",  6374,  1.0e6, 2.4e-9, 0.154, "dense", 0.1, calibrate, 0.0,
+  {"D5kSc6",  6374,  1.0e6, 2.4e-9, 0.154, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~6k disks, sigma_x = 1e6 N/m, slow driving"},
-  {"D5kFc5",  6374,  1.0e5, 7.0e-9, 0.159, "dense", 0.1, calibrate, 0.0,
+  {"D5kFc5",  6374,  1.0e5, 7.0e-9, 0.159, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~6k disks, sigma_x = 1e5 N/m, fast driving"},
-  {"D5kFc6",  6374,  1.0e6, 7.0e-9, 0.154, "dense", 0.1, calibrate, 0.0,
+  {"D5kFc6",  6374,  1.0e6, 7.0e-9, 0.154, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~6k disks, sigma_x = 1e6 N/m, fast driving"},
-  {"D5kFc7",  6374,  1.0e7, 7.0e-9, 0.120, "dense", 0.1, calibrate, 0.0,
+  {"D5kFc7",  6374,  1.0e7, 7.0e-9, 0.120, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~6k disks, sigma_x = 1e7 N/m, fast driving"},
-  {"demo",    400,   1.0e5, 2.0e-8, 0.165, "dense", 0.03,  0.0,     0.0,
+  {"demo",    400,   1.0e5, 2.0e-8, 0.165, "dense", 0.03,  0.0,     0.0, 0,
    "small dense sample: hundreds of avalanches in a few minutes on a laptop"},
-  {"ci",      200,   1.0e5, 8.0e-9, 0.17,  "dense", 0.005, 0.0,     0.0,
+  {"ci",      200,   1.0e5, 8.0e-9, 0.17,  "dense", 0.005, 0.0,     0.0, 0,
    "tiny sample for continuous integration: a run in seconds"},
 };
 // clang-format on
@@ -76,6 +83,7 @@ Config fromRow(const PresetRow& row) {
   config.loading.until_strain = row.until_strain;
   config.preparation.friction = row.friction;
   config.preparation.friction_start = row.friction_start;
+  config.preparation.taps = row.taps;
   return config;
 }
 

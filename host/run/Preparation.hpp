@@ -226,6 +226,21 @@ private:
     return system.observe().unbalanced_force_ratio < _config.preparation.unbalanced_tolerance;
   }
 
+  /// Gives every disk the tap speed of preparation.tap_energy in a uniformly random direction.
+  void tapPacking(SystemType& system, UniformSource& kicks) const {
+    const auto p = system.hostParticles();
+    const double r = _config.sample.mean_radius;
+    const double energy = _config.preparation.tap_energy * sigma0() * r * r;
+    std::vector<double> vx(p.size()), vy(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double speed = std::sqrt(2.0 * energy / p.mass[i]);
+      const double angle = kicks.between(0.0, 2.0 * 3.14159265358979323846);
+      vx[i] = speed * std::cos(angle);
+      vy[i] = speed * std::sin(angle);
+    }
+    system.setVelocities(vx, vy);
+  }
+
   /// One preparation with compaction friction mu_comp: inflation, then the end of compaction.
   std::unique_ptr<SystemType> prepareWith(double mu_comp, InitialSample const& initial,
                                           PreparationReport& report) {
@@ -268,6 +283,9 @@ private:
     std::int64_t steps = 0, last_quench = 0;
     std::ostringstream stage;
     stage << "inflation mu_comp=" << mu_comp;
+    const int taps = _config.preparation.taps;
+    UniformSource kicks(static_cast<std::uint64_t>(_config.run.seed) ^ 0x7a9f3c5d2b1e4a68ULL);
+    int tap = 0;
     for (std::int64_t cycle = 0;; ++cycle) {
       stopIfRequested("radius inflation");
       system->advance(interval, keep);
@@ -280,8 +298,18 @@ private:
       }
       if (reached && cycle % 20 == 0 &&
           settled(*system, w, false, initial.height, mean_mass_final, steps, last_quench,
-                  report.quenches))
-        break;
+                  report.quenches)) {
+        if (tap == taps) break;
+        // a tap (5.4, our densification): every disk gets a speed in a random direction with
+        // kinetic energy tap_energy sigma_0 <r>^2; the packing rearranges, and the inflation,
+        // which goes on, restores sigma_0 in whatever denser state it settles into
+        ++tap;
+        tapPacking(*system, kicks);
+        std::ostringstream detail;
+        detail << "tap " << tap << " of " << taps << ", porosity " << system->observe().porosity;
+        _progress.status(stage.str(), detail.str(), report.steps + steps, -1.0);
+        continue;
+      }
       const double multiplier = 1.0 + (s0 - mean) / s0 * growth;
       system->scaleRadii(multiplier);
       smallest_mass *= multiplier * multiplier;

@@ -63,6 +63,8 @@ TEST_CASE("Table I presets carry the paper's N, sigma_x, rate, porosity and pack
     CHECK(c.loading.until_strain == 0.1);
     CHECK(c.calibratesFriction());
     CHECK(c.preparation.friction_start == (row.packing == "dense" ? 0.0 : 0.6));
+    // dense samples are tapped after the frictionless inflation (docs/method-notes.md)
+    CHECK(c.preparation.taps == (row.packing == "dense" ? 10 : 0));
     // Everything else is the spec's default.
     Config expected = Config::defaults();
     expected.run.preset = row.name;
@@ -73,6 +75,7 @@ TEST_CASE("Table I presets carry the paper's N, sigma_x, rate, porosity and pack
     expected.loading.strain_rate = row.rate;
     expected.loading.until_strain = 0.1;
     expected.preparation.friction_start = row.packing == "dense" ? 0.0 : 0.6;
+    expected.preparation.taps = row.packing == "dense" ? 10 : 0;
     CHECK(gavel::host::test::fieldDifferences(c, expected).empty());
   }
 }

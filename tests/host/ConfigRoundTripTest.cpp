@@ -49,6 +49,8 @@ Config everyKeyChanged() {
   c.preparation.growth_interval = 20;
   c.preparation.growth_fast = 3.0;
   c.preparation.growth_slow = 0.3;
+  c.preparation.taps = 3;
+  c.preparation.tap_energy = 0.7;
   c.preparation.friction = 0.25;
   c.preparation.friction_start = 0.125;
   c.preparation.calibration_tolerance = 0.002;

@@ -62,6 +62,8 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
        a.preparation.growth_interval == b.preparation.growth_interval);
   real("preparation.growth_fast", a.preparation.growth_fast, b.preparation.growth_fast);
   real("preparation.growth_slow", a.preparation.growth_slow, b.preparation.growth_slow);
+  same("preparation.taps", a.preparation.taps == b.preparation.taps);
+  real("preparation.tap_energy", a.preparation.tap_energy, b.preparation.tap_energy);
   same("preparation.friction",
        a.preparation.friction.has_value() == b.preparation.friction.has_value() &&
            (!a.preparation.friction ||
@@ -104,7 +106,7 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
 }
 
 /// The number of members fieldDifferences() compares.
-inline constexpr std::size_t field_count = 54;
+inline constexpr std::size_t field_count = 56;
 
 /// The message of the gavel::Error that `action` throws, or "" when it throws none.
 inline std::string errorOf(const std::function<void()>& action) {

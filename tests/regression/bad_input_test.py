@@ -43,6 +43,8 @@ def main():
     expect_error([gavel, "run", "ci", "--out", out, "--set", "loading.strain_rat=1e-8"], "unknown key", "loading.strain_rate")
     expect_error([gavel, "run", "ci", "--out", out, "--set", "sample.particles=abc"], "sample.particles", "abc")
     expect_error([gavel, "run", "D5kSC5", "--out", out], "D5kSC5", "D5kSc5")
+    expect_error([gavel, "run", "ci", "--out", out, "--set", "preparation.taps=-1"], "preparation.taps", ">= 0", "-1")
+    expect_error([gavel, "run", "ci", "--out", out, "--set", "preparation.tap_energy=0"], "preparation.tap_energy", "> 0")
     global failures
     if os.path.exists(out):
         print("FAIL: a run file was written although the configuration was rejected")
