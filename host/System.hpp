@@ -404,7 +404,6 @@ public:
   /// Changes the local damping coefficients (e.g. from the preparation's to the loading's).
   void setDamping(kernels::DampingParameters const& damping) { _parameters.damping = damping; }
 
-  /// Sets all velocities and angular velocities to zero.
   /// Sets the translational velocities [m/s] (memory order, as hostParticles() lists them);
   /// positions, spins, lists and tangential history are kept.
   void setVelocities(std::vector<double> const& vx, std::vector<double> const& vy) {
@@ -421,6 +420,7 @@ public:
     _space.fence();
   }
 
+  /// Sets all velocities and angular velocities to zero.
   void zeroVelocities() {
     Kokkos::deep_copy(_space, _particles.velocity, 0.0);
     Kokkos::deep_copy(_space, _particles.angular_velocity, 0.0);
