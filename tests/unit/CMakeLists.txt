@@ -18,11 +18,11 @@ gavel_target_options(gavel_unit_tests)
 # and a 25 s test takes over 20 minutes. OMP_WAIT_POLICY=passive: a thread that reaches a
 # barrier first sleeps instead of spinning, so that any other load on the machine (CI's own, a
 # second test) costs a test its share of the cores and not a scheduler slice per kernel launch
-# (measured: 24 s alone; 308 s active and 43 s passive beside one busy thread; docs/benchmarks.md).
-# The Serial instances prepare their packings with one
-# thread and may run two at a time. `--warn NoTests` fails a CTest entry whose filter matches no
-# test case (a case name with ';' is split by CMake into names that match nothing, and would
-# otherwise pass without running).
+# (measured: 24 s active and 50 s passive alone, 308 s active and 43 s passive beside one busy
+# thread; docs/benchmarks.md).
+# The Serial instances prepare their packings with one thread and may run two at a time.
+# `--warn NoTests` fails a CTest entry whose filter matches no test case (a case name with ';'
+# is split by CMake into names that match nothing, and would otherwise pass without running).
 catch_discover_tests(gavel_unit_tests
   TEST_SPEC "*Backends - 1,Backend consistency*" EXTRA_ARGS --warn NoTests
   PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive" PROCESSORS 2)
