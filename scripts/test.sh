@@ -16,7 +16,7 @@ for arg in "$@"; do
 done
 jobs=${GAVEL_JOBS:-$(nproc)}
 "$here/install-system-deps.sh" --with-tests
-export OMP_PROC_BIND=false OMP_WAIT_POLICY=passive
+export OMP_PROC_BIND=false
 
 echo "== Release build, warnings as errors"
 "$here/build.sh" "$root/build-test" -DGAVEL_WERROR=ON -DGAVEL_BUILD_BENCH=ON

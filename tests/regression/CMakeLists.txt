@@ -29,14 +29,14 @@ file(MAKE_DIRECTORY ${_work})
 # `gavel run ci`: at least 20 avalanches, energy residual below 1e-3 of the input work and
 # sigma_x error below 1e-3 while driving; then the file read with h5py against format.md
 add_test(NAME run.ci COMMAND gavel run ci --out ${_work}/ci.h5 --overwrite --quiet)
-set_tests_properties(run.ci PROPERTIES FIXTURES_SETUP ci_run TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=passive")
+set_tests_properties(run.ci PROPERTIES FIXTURES_SETUP ci_run TIMEOUT 600)
 add_test(NAME run.ci.h5py
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_run_file.py ${_work}/ci.h5
                  --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3)
 set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)
 add_test(NAME run.resume_bitwise
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume)
-set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_WAIT_POLICY=passive")
+set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900)
 add_test(NAME run.bad_input
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py $<TARGET_FILE:gavel> ${_work}/bad_input)
 
