@@ -3,6 +3,10 @@ function(gavel_target_options target)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     # nvcc_wrapper passes host warnings through -Xcompiler.
     target_compile_options(${target} PRIVATE -Wall -Wextra)
+    # Value-safe: no errno from sqrt and no FP traps assumed (gavel never enables them), so the
+    # branch-free contact law vectorises (StepKernel.hpp, PairFunctor); no reassociation and no
+    # contraction, so results keep their bits (docs/benchmarks.md).
+    target_compile_options(${target} PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
     if(GAVEL_WERROR)
       target_compile_options(${target} PRIVATE -Werror)
     endif()

@@ -296,6 +296,7 @@ public:
       capacity = ((needed + 3) / 4) * 4 + 4; // grow with headroom, then build again
     }
     kernels::transferHistory(_space, _old_list, _old_index, _list);
+    buildPairs();
     kernels::resetReference(_space, _particles);
     control().rebuild_distance = 0.5 * _parameters.skin;
     control().max_displacement = 0.0;
@@ -314,15 +315,14 @@ public:
       c.kinematics.stop = 0;
       c.stop_reason = 0;
       pushControl();
-      kernels::StepFunctor<ExecSpace, memory_space> step = makeStepFunctor(c.batch_base);
+      const kernels::StepKernels<ExecSpace, memory_space> step = makeStepKernels(c.batch_base);
       kernels::ControlFunctor<ExecSpace, memory_space> controller{_control, _block_tally, _records,
                                                                   _errors, _blocks};
-      const Kokkos::TeamPolicy<ExecSpace> step_policy(_space, _blocks, Launch::team_size);
       const Kokkos::TeamPolicy<ExecSpace> control_policy(_space, 1, Launch::team_size);
       constexpr bool host_controller =
           Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
       for (std::int64_t s = 0; s < batch; ++s) {
-        Kokkos::parallel_for("gavel::StepKernel", step_policy, step);
+        step.launch(_space);
         if constexpr (host_controller) {
           _space.fence();
           controller.runOnHost();
@@ -334,6 +334,7 @@ public:
       _space.fence();
       const std::int64_t done = c.step - c.batch_base;
       if (done & 1) _particles.swapBuffers();
+      if (done > 0) kernels::syncSlotHistory(_space, _list); // the rows' F_t, for everything else
       if (sink && done > 0) {
         auto rows = Kokkos::subview(_records, std::pair<std::int64_t, std::int64_t>(0, done));
         auto rows_host =
@@ -394,6 +395,7 @@ public:
           inertia(i) *= mass_factor * factor * factor;
           for (int s = 0; s < cap; ++s) ft(i, s) *= factor;
         });
+    kernels::loadPairHistory(_space, _list);
     _space.fence();
     _mean_diameter *= factor;
     auto& k = control().kinematics;
@@ -462,6 +464,7 @@ public:
           }
         },
         "gavel::System::setFriction");
+    kernels::loadPairHistory(_space, _list);
     control().friction_dissipation.add(released);
     pushControl();
   }
@@ -602,6 +605,7 @@ public:
     Kokkos::deep_copy(_list.partner, partner);
     Kokkos::deep_copy(_list.partner_id, partner_id);
     Kokkos::deep_copy(_list.tangential_force, ft);
+    buildPairs();
     _old_list = kernels::NeighborList<memory_space>();
     _old_list.skin = _parameters.skin;
     _parameters.contact.friction = s.friction;
@@ -612,41 +616,56 @@ public:
     pushControl();
   }
 
-  /// The step kernel wired to this system's state (System::advance launches it; the benchmark
-  /// launches it alone with its own controller copy).
-  kernels::StepFunctor<ExecSpace, memory_space> makeStepFunctor(std::int64_t base) const {
-    kernels::StepFunctor<ExecSpace, memory_space> f;
-    f.position[0] = _particles.position;
-    f.position[1] = _particles.position_next;
-    f.velocity[0] = _particles.velocity;
-    f.velocity[1] = _particles.velocity_next;
-    f.angular_velocity[0] = _particles.angular_velocity;
-    f.angular_velocity[1] = _particles.angular_velocity_next;
-    f.radius = _particles.radius;
+  /// The two passes of a step wired to this system's state (System::advance launches them; the
+  /// benchmark launches them alone with its own controller copy).
+  kernels::StepKernels<ExecSpace, memory_space> makeStepKernels(std::int64_t base) const {
+    kernels::StepKernels<ExecSpace, memory_space> k;
+    kernels::PairFunctor<ExecSpace, memory_space>& p = k.pairs;
+    kernels::StepFunctor<ExecSpace, memory_space>& f = k.particles;
+    p.position[0] = f.position[0] = _particles.position;
+    p.position[1] = f.position[1] = _particles.position_next;
+    p.velocity[0] = f.velocity[0] = _particles.velocity;
+    p.velocity[1] = f.velocity[1] = _particles.velocity_next;
+    p.angular_velocity[0] = f.angular_velocity[0] = _particles.angular_velocity;
+    p.angular_velocity[1] = f.angular_velocity[1] = _particles.angular_velocity_next;
+    p.radius = f.radius = _particles.radius;
+    p.id = f.id = _particles.id;
+    p.pair = _list.pair;
+    p.tangential_force = _list.pair_tangential;
+    p.result = f.pair_result = _pair_result;
+    p.law = kernels::LinearSpringCoulomb{_parameters.contact};
+    p.pairs = _list.pairs;
+    p.batch_base = f.batch_base = base;
     f.mass = _particles.mass;
     f.inertia = _particles.inertia;
     f.reference_radius = _particles.reference_radius;
     f.force = _particles.force;
     f.reference_position = _particles.reference_position;
     f.torque = _particles.torque;
-    f.id = _particles.id;
     f.count = _list.count;
-    f.partner = _list.partner;
-    f.partner_id = _list.partner_id;
-    f.tangential_force = _list.tangential_force;
-    f.control = _control;
-    f.block_tally = _block_tally;
-    f.errors = _errors;
-    f.law = kernels::LinearSpringCoulomb{_parameters.contact};
+    f.split = _list.split;
+    f.row_start = _list.row_start;
+    f.slot_pair = _list.slot_pair;
     f.wall_stiffness = _parameters.contact.wall_stiffness;
     f.damping = _parameters.damping;
     f.n = size();
     f.block_size = Launch::block_size;
-    f.batch_base = base;
-    return f;
+    k.setControl(_control, _block_tally, _errors);
+    return k;
   }
 
 private:
+  /// The half list of the current rows, and a result buffer that holds it.
+  void buildPairs() {
+    const int missing = kernels::buildPairList(_space, _particles.id, _list);
+    if (missing != 0)
+      throw Error("gavel::System: " + std::to_string(missing) +
+                  " neighbour-list slots have no mirror slot in their partner's row (the rows "
+                  "must list every pair on both sides)");
+    if (_pair_result.capacity() < static_cast<int>(_list.pair.extent(0)))
+      _pair_result.allocate(static_cast<int>(_list.pair.extent(0)));
+  }
+
   void resizeRecords(int steps) {
     if (steps < 1)
       throw Error("gavel::System: batch_steps must be >= 1, got " + std::to_string(steps));
@@ -715,6 +734,7 @@ private:
   kernels::ParticleState<memory_space> _particles, _scratch;
   kernels::CellList<memory_space> _cells;
   kernels::NeighborList<memory_space> _list, _old_list;
+  kernels::PairResults<memory_space> _pair_result; ///< what the pair pass leaves for the particles
   Kokkos::View<int*, memory_space> _old_index;
   Kokkos::View<kernels::ControlState, memory_space> _control;
   typename Kokkos::View<kernels::ControlState, memory_space>::host_mirror_type _control_host;

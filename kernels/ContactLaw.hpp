@@ -47,16 +47,18 @@ struct PairContact {
 struct LinearSpringCoulomb {
   LinearContactParameters p;
 
+  /// Branch-free (a pair that does not touch is evaluated too and its results are selected
+  /// away), so that a loop over pairs vectorises; a touching pair gets the same IEEE operations,
+  /// and so the same bits, as with an early return.
   KOKKOS_INLINE_FUNCTION
   PairContact evaluate(double xa, double ya, double xb, double yb, double ra, double rb, double vax,
                        double vay, double vbx, double vby, double wa, double wb,
                        double tangential_force_old, double dt) const {
-    PairContact c;
     const double dx = xb - xa;
     const double dy = yb - ya;
     const double radius_sum = ra + rb;
     const double distance2 = dx * dx + dy * dy;
-    if (!(distance2 < radius_sum * radius_sum)) return c; // gap >= 0: inactive, history reset
+    const bool touching = distance2 < radius_sum * radius_sum; // gap >= 0: inactive, history reset
     // reciprocals of loop-invariant parameters (hoisted out of the caller's loop by the compiler)
     const double inverse_kn = 1.0 / p.normal_stiffness;
     const double inverse_kt = 1.0 / p.tangential_stiffness;
@@ -81,18 +83,21 @@ struct LinearSpringCoulomb {
     const double trial = tangential_force_old + p.tangential_stiffness * dxi;
     const double cap = p.friction * normal_force;
     const double tangential_force = trial > cap ? cap : (trial < -cap ? -cap : trial);
-    c.touching = true;
-    c.overlap = overlap;
-    c.tangential_force = tangential_force;
-    c.force_x = -normal_force * nx + tangential_force * tx;
-    c.force_y = -normal_force * ny + tangential_force * ty;
-    c.torque_a = lever_a * tangential_force;
-    c.torque_b = lever_b * tangential_force;
-    c.elastic_energy = 0.5 * (normal_force * normal_force * inverse_kn +
-                              tangential_force * tangential_force * inverse_kt);
     // slip increment: total tangential displacement minus its elastic part
     const double dxi_elastic = (tangential_force - tangential_force_old) * inverse_kt;
-    c.slip_dissipation = 0.5 * (tangential_force_old + tangential_force) * (dxi - dxi_elastic);
+    PairContact c;
+    c.touching = touching;
+    c.overlap = touching ? overlap : 0.0;
+    c.tangential_force = touching ? tangential_force : 0.0;
+    c.force_x = touching ? -normal_force * nx + tangential_force * tx : 0.0;
+    c.force_y = touching ? -normal_force * ny + tangential_force * ty : 0.0;
+    c.torque_a = touching ? lever_a * tangential_force : 0.0;
+    c.torque_b = touching ? lever_b * tangential_force : 0.0;
+    c.elastic_energy = touching ? 0.5 * (normal_force * normal_force * inverse_kn +
+                                         tangential_force * tangential_force * inverse_kt)
+                                : 0.0;
+    c.slip_dissipation =
+        touching ? 0.5 * (tangential_force_old + tangential_force) * (dxi - dxi_elastic) : 0.0;
     return c;
   }
 };

@@ -9,7 +9,11 @@
 ///   particle sums its contact forces does not depend on memory order or on the build.
 /// - Tangential history: one F_t per row slot, in the canonical frame of the pair (lower ID first),
 ///   so both copies of a contact hold bitwise the same value. At a rebuild the new row of a
-///   particle looks each partner up by ID in its old row (method spec 10.3).
+///   particle looks each partner up by ID in its old row (method spec 10.3). Between rebuilds
+///   the step keeps the history in the half list and writes it back to the slots after each
+///   batch (syncSlotHistory).
+/// - Half list: each pair once (lower ID first) with the slot of each row that holds it, so the
+///   step evaluates a contact once and both particles read the result (StepKernel.hpp).
 /// - Capacity: rows have a fixed number of slots; a row that needs more sets the returned count
 ///   above capacity and the host grows the arrays and builds again.
 #include "kernels/Math.hpp"
@@ -76,6 +80,20 @@ struct NeighborList {
   int capacity = 0;                                     ///< slots per row
   double skin = 0.0;                                    ///< s [m]
 
+  // The half list (buildPairList): every listed pair once, in its canonical frame (a = lower
+  // global ID), in the order of the rows of the a's. Rows are sorted by partner ID, so the slots
+  // of i whose partner has the higher ID form the tail of the row, from split(i) on. Between
+  // rebuilds the step keeps F_t in pair_tangential (compact, read in order); the slot copies in
+  // tangential_force are written from it by syncSlotHistory and read back by loadPairHistory.
+  Kokkos::View<int*, MemorySpace> split;      ///< first slot of row i with partner ID > id(i)
+  Kokkos::View<int*, MemorySpace> pair_start; ///< first pair of particle i as a (n + 1)
+  Kokkos::View<int* [2], MemorySpace> pair;   ///< a, b (local indices)
+  Kokkos::View<int*, MemorySpace> pair_slot;  ///< slot of b in a's row
+  Kokkos::View<double*, MemorySpace> pair_tangential; ///< F_t of each pair, on a along t [N]
+  Kokkos::View<int*, MemorySpace> row_start; ///< compact rows: slots of i from row_start(i)
+  Kokkos::View<int*, MemorySpace> slot_pair; ///< pair of every slot, compact rows
+  int pairs = 0;                             ///< pairs in the half list
+
   void allocate(int n, int slots) {
     capacity = slots;
     count = Kokkos::View<int*, MemorySpace>("gavel::NeighborList::count", n);
@@ -83,6 +101,10 @@ struct NeighborList {
     partner_id = Kokkos::View<int**, MemorySpace>("gavel::NeighborList::partner_id", n, slots);
     tangential_force =
         Kokkos::View<double**, MemorySpace>("gavel::NeighborList::tangential_force", n, slots);
+    split = Kokkos::View<int*, MemorySpace>("gavel::NeighborList::split", n);
+    pair_start = Kokkos::View<int*, MemorySpace>("gavel::NeighborList::pair_start", n + 1);
+    row_start = Kokkos::View<int*, MemorySpace>("gavel::NeighborList::row_start", n + 1);
+    pairs = 0;
   }
   int size() const { return static_cast<int>(count.extent(0)); }
 };
@@ -202,6 +224,125 @@ int buildVerletRows(ExecSpace const& space, ParticleState<MemorySpace> const& pa
       },
       Kokkos::Max<int>(needed));
   return needed;
+}
+
+/// Builds the half list from complete, symmetric rows (after buildVerletRows): split, pair_start,
+/// pair, pair_slot, row_start and slot_pair, and loads pair_tangential from the slots. Returns
+/// the number of slots whose partner does not list the particle (0 for rows built by
+/// buildVerletRows; the host treats anything else as a broken invariant). Deterministic: the
+/// pair order is fixed by the rows, and the offsets are integer scans.
+template <class ExecSpace, class MemorySpace>
+int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const& id,
+                  NeighborList<MemorySpace>& list) {
+  const int n = list.size();
+  auto count = list.count;
+  auto partner = list.partner;
+  auto partner_id = list.partner_id;
+  auto split = list.split;
+  auto pair_start = list.pair_start;
+  auto row_start = list.row_start;
+  Kokkos::parallel_for(
+      "gavel::NeighborList::split", Kokkos::RangePolicy<ExecSpace>(space, 0, n),
+      KOKKOS_LAMBDA(int i) {
+        const int idi = id(i);
+        int s = 0;
+        while (s < count(i) && partner_id(i, s) < idi) ++s;
+        split(i) = s;
+      });
+  int pairs = 0;
+  Kokkos::parallel_scan(
+      "gavel::NeighborList::pairStart", Kokkos::RangePolicy<ExecSpace>(space, 0, n),
+      KOKKOS_LAMBDA(int i, int& partial, bool final) {
+        if (final) pair_start(i) = partial;
+        partial += count(i) - split(i);
+        if (final && i == n - 1) pair_start(n) = partial;
+      },
+      pairs);
+  int slots = 0;
+  Kokkos::parallel_scan(
+      "gavel::NeighborList::rowStart", Kokkos::RangePolicy<ExecSpace>(space, 0, n),
+      KOKKOS_LAMBDA(int i, int& partial, bool final) {
+        if (final) row_start(i) = partial;
+        partial += count(i);
+        if (final && i == n - 1) row_start(n) = partial;
+      },
+      slots);
+  if (static_cast<int>(list.pair.extent(0)) < pairs) {
+    const int room = pairs + pairs / 4 + 64;
+    list.pair = Kokkos::View<int* [2], MemorySpace>("gavel::NeighborList::pair", room);
+    list.pair_slot = Kokkos::View<int*, MemorySpace>("gavel::NeighborList::pair_slot", room);
+    list.pair_tangential =
+        Kokkos::View<double*, MemorySpace>("gavel::NeighborList::pair_tangential", room);
+  }
+  if (static_cast<int>(list.slot_pair.extent(0)) < slots)
+    list.slot_pair =
+        Kokkos::View<int*, MemorySpace>("gavel::NeighborList::slot_pair", slots + slots / 4 + 64);
+  list.pairs = pairs;
+  auto pair = list.pair;
+  auto pair_slot = list.pair_slot;
+  auto pair_tangential = list.pair_tangential;
+  auto slot_pair = list.slot_pair;
+  auto tangential_force = list.tangential_force;
+  int missing = 0;
+  Kokkos::parallel_reduce(
+      "gavel::NeighborList::pairs", Kokkos::RangePolicy<ExecSpace>(space, 0, n),
+      KOKKOS_LAMBDA(int i, int& lost) {
+        const int idi = id(i);
+        const int first = split(i);
+        for (int s = first; s < count(i); ++s) { // i is a: the pair is i's own
+          const int p = pair_start(i) + (s - first);
+          pair(p, 0) = i;
+          pair(p, 1) = partner(i, s);
+          pair_slot(p) = s;
+          pair_tangential(p) = tangential_force(i, s);
+          slot_pair(row_start(i) + s) = p;
+        }
+        for (int s = 0; s < first; ++s) { // i is b: find i in the row of a = partner
+          const int j = partner(i, s);
+          int lo = split(j), hi = count(j); // i has the higher ID: in the tail of j's row
+          while (lo < hi) {
+            const int mid = (lo + hi) / 2;
+            if (partner_id(j, mid) < idi)
+              lo = mid + 1;
+            else
+              hi = mid;
+          }
+          const bool found = lo < count(j) && partner_id(j, lo) == idi;
+          slot_pair(row_start(i) + s) = found ? pair_start(j) + (lo - split(j)) : 0;
+          lost += found ? 0 : 1;
+        }
+      },
+      missing);
+  return missing;
+}
+
+/// Writes pair_tangential into both slots of every pair (for the code that reads the rows:
+/// observables, checkpoints, history transfer at a rebuild).
+template <class ExecSpace, class MemorySpace>
+void syncSlotHistory(ExecSpace const& space, NeighborList<MemorySpace> const& list) {
+  auto count = list.count;
+  auto row_start = list.row_start;
+  auto slot_pair = list.slot_pair;
+  auto pair_tangential = list.pair_tangential;
+  auto tangential_force = list.tangential_force;
+  Kokkos::parallel_for(
+      "gavel::NeighborList::syncSlotHistory", Kokkos::RangePolicy<ExecSpace>(space, 0, list.size()),
+      KOKKOS_LAMBDA(int i) {
+        for (int s = 0; s < count(i); ++s)
+          tangential_force(i, s) = pair_tangential(slot_pair(row_start(i) + s));
+      });
+}
+
+/// Reads pair_tangential back from a's slot of every pair (after the rows' F_t were changed).
+template <class ExecSpace, class MemorySpace>
+void loadPairHistory(ExecSpace const& space, NeighborList<MemorySpace> const& list) {
+  auto pair = list.pair;
+  auto pair_slot = list.pair_slot;
+  auto pair_tangential = list.pair_tangential;
+  auto tangential_force = list.tangential_force;
+  Kokkos::parallel_for(
+      "gavel::NeighborList::loadPairHistory", Kokkos::RangePolicy<ExecSpace>(space, 0, list.pairs),
+      KOKKOS_LAMBDA(int p) { pair_tangential(p) = tangential_force(pair(p, 0), pair_slot(p)); });
 }
 
 /// Copies the tangential history from the old rows into the new ones by partner ID; a pair not

@@ -4,14 +4,18 @@
 /// (2.1), ball-wall contacts (2.2), Cundall local damping (3.1), leapfrog kick and drift (3.2),
 /// and the step's tallies (7), then the controller (Control.hpp).
 ///
-/// Layout and determinism (method spec 10.4): full neighbour rows; every contact is evaluated in
-/// its canonical frame (lower global ID first) by both of its particles with identical
-/// arithmetic, so both copies of F_t stay bitwise equal and each particle accumulates only its
-/// own force and torque: no atomics. Particles are processed in fixed blocks (one team each);
-/// the block tallies are reduced in block order by the controller, so results do not depend on
-/// the thread count. Positions and velocities are double-buffered; the buffer read at a step is
-/// chosen from the parity of the device-side step count, so a step skipped because the batch
-/// was stopped leaves the buffers consistent.
+/// Layout and determinism (method spec 10.4): full neighbour rows plus a half list of the same
+/// pairs (NeighborList.hpp). A step is two passes. The pair pass evaluates every listed pair once,
+/// in its canonical frame (a = lower global ID), stores the new F_t in a's slot and the pair's
+/// results (forces, torques, energies) in a per-pair buffer. The particle pass walks each full
+/// row in slot order, reads the results of its pairs (f_b = -f_a), copies F_t into b's slot,
+/// and integrates. Each particle accumulates only its own force and torque, in the order of its
+/// row, with no atomics; the sums are the same IEEE operations, in the same order, as when each
+/// particle evaluated its contacts itself. Particles are processed in fixed blocks (one team
+/// each); the block tallies are reduced in block order by the controller, so results do not
+/// depend on the thread count. Positions and velocities are double-buffered; the buffer read at a
+/// step is chosen from the parity of the device-side step count, so a step skipped because the
+/// batch was stopped leaves the buffers consistent.
 #include "kernels/ContactLaw.hpp"
 #include "kernels/Control.hpp"
 #include "kernels/NeighborList.hpp"
@@ -27,13 +31,17 @@ namespace kernels {
 template <class ExecSpace>
 struct StepLaunch {
   static constexpr int team_size = 1;
-  static constexpr int block_size = 256; ///< particles per block (host)
+  static constexpr int block_size = 256;      ///< particles per block (host)
+  static constexpr int pair_block_size = 512; ///< pairs per block of the pair pass (host)
+  static constexpr int pair_chunk = 8;        ///< pairs evaluated together (one SIMD loop, host)
 };
 #ifdef KOKKOS_ENABLE_CUDA
 template <>
 struct StepLaunch<Kokkos::Cuda> {
   static constexpr int team_size = 128;
-  static constexpr int block_size = 128; ///< one particle per thread
+  static constexpr int block_size = 128;      ///< one particle per thread
+  static constexpr int pair_block_size = 128; ///< one pair per thread
+  static constexpr int pair_chunk = 1;
 };
 #endif
 
@@ -42,6 +50,124 @@ struct DampingParameters {
   double rotational = 0.05;    ///< alpha for theta [1]
 };
 
+/// What the pair pass leaves for the particle pass, per pair of the half list.
+template <class MemorySpace>
+struct PairResults {
+  Kokkos::View<double* [4], MemorySpace> force;       ///< f_a x, f_a y [N], tau_a, tau_b [N m]
+  Kokkos::View<double* [2], MemorySpace> energy;      ///< elastic energy, dD_f [J]
+  Kokkos::View<unsigned char*, MemorySpace> touching; ///< 1 if the disks touch, else 0
+
+  void allocate(int pairs) {
+    force = Kokkos::View<double* [4], MemorySpace>("gavel::PairResults::force", pairs);
+    energy = Kokkos::View<double* [2], MemorySpace>("gavel::PairResults::energy", pairs);
+    touching = Kokkos::View<unsigned char*, MemorySpace>("gavel::PairResults::touching", pairs);
+  }
+  int capacity() const { return static_cast<int>(touching.extent(0)); }
+};
+
+/// Pass 1 of a step: every pair of the half list once, in its canonical frame (a = lower ID).
+/// Reads x^n, v^{n-1/2}, w^{n-1/2} and the pair's F_t; writes F_t back and the pair's results
+/// into `result`; every array indexed by the pair is read or written in order. On the host, blocks
+/// of pairs are cut into chunks whose operands are gathered into local arrays, so the branch-free
+/// contact law runs as a SIMD loop.
+template <class ExecSpace, class MemorySpace>
+struct PairFunctor {
+  using Vector = typename ParticleState<MemorySpace>::Vector;
+  using Scalar = typename ParticleState<MemorySpace>::Scalar;
+  using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
+  using Launch = StepLaunch<ExecSpace>;
+  static constexpr int chunk = Launch::pair_chunk;
+
+  Vector position[2];
+  Vector velocity[2];
+  Scalar angular_velocity[2];
+  Scalar radius;
+  Kokkos::View<int*, MemorySpace> id;
+  Kokkos::View<int* [2], MemorySpace> pair;
+  Kokkos::View<double*, MemorySpace> tangential_force; ///< F_t per pair [N]
+  PairResults<MemorySpace> result;
+  Kokkos::View<ControlState, MemorySpace> control;
+  Kokkos::View<int*, MemorySpace> errors;
+  LinearSpringCoulomb law;
+  int pairs = 0;
+  std::int64_t batch_base = 0;
+  int forces_only = 0; ///< non-zero: F_t is stored back unchanged (StepFunctor::forces_only)
+
+  KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
+    const StepKinematics kin = control().kinematics;
+    if (kin.stop) return;
+    const int cur = static_cast<int>((control().step - batch_base) & 1);
+    const int begin = team.league_rank() * Launch::pair_block_size;
+    const int end =
+        (begin + Launch::pair_block_size < pairs) ? begin + Launch::pair_block_size : pairs;
+    const int chunks = (end - begin + chunk - 1) / chunk;
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, 0, chunks), [&](int k) {
+      const int first = begin + k * chunk;
+      evaluateChunk(first, (first + chunk < end ? first + chunk : end) - first, cur, kin.dt);
+    });
+  }
+
+  /// Pairs [first, first + width), width <= chunk.
+  KOKKOS_INLINE_FUNCTION void evaluateChunk(int first, int width, int cur, double dt) const {
+    const Vector& x = position[cur];
+    const Vector& v = velocity[cur];
+    const Scalar& w = angular_velocity[cur];
+    // gather: lanes past `width` repeat the last pair (their results are not stored)
+    double xa[chunk], ya[chunk], xb[chunk], yb[chunk], ra[chunk], rb[chunk];
+    double vax[chunk], vay[chunk], vbx[chunk], vby[chunk], wa[chunk], wb[chunk], ft[chunk];
+    for (int l = 0; l < chunk; ++l) {
+      const int p = first + (l < width ? l : width - 1);
+      const int a = pair(p, 0), b = pair(p, 1);
+      xa[l] = x(a, 0);
+      ya[l] = x(a, 1);
+      xb[l] = x(b, 0);
+      yb[l] = x(b, 1);
+      ra[l] = radius(a);
+      rb[l] = radius(b);
+      vax[l] = v(a, 0);
+      vay[l] = v(a, 1);
+      vbx[l] = v(b, 0);
+      vby[l] = v(b, 1);
+      wa[l] = w(a);
+      wb[l] = w(b);
+      ft[l] = tangential_force(p);
+    }
+    double fx[chunk], fy[chunk], ta[chunk], tb[chunk], ft_new[chunk], elastic[chunk], slip[chunk];
+    double overlap[chunk];
+    double touching[chunk];
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+    for (int l = 0; l < chunk; ++l) {
+      const PairContact c = law.evaluate(xa[l], ya[l], xb[l], yb[l], ra[l], rb[l], vax[l], vay[l],
+                                         vbx[l], vby[l], wa[l], wb[l], ft[l], dt);
+      fx[l] = c.force_x;
+      fy[l] = c.force_y;
+      ta[l] = c.torque_a;
+      tb[l] = c.torque_b;
+      ft_new[l] = forces_only ? ft[l] : c.tangential_force;
+      elastic[l] = c.elastic_energy;
+      slip[l] = c.slip_dissipation;
+      touching[l] = c.touching ? 1.0 : 0.0;
+      overlap[l] = c.overlap - (ra[l] < rb[l] ? ra[l] : rb[l]); // > 0: overlap beyond a radius
+    }
+    for (int l = 0; l < width; ++l) {
+      const int p = first + l;
+      result.force(p, 0) = fx[l];
+      result.force(p, 1) = fy[l];
+      result.force(p, 2) = ta[l];
+      result.force(p, 3) = tb[l];
+      result.energy(p, 0) = elastic[l];
+      result.energy(p, 1) = slip[l];
+      result.touching(p) = touching[l] != 0.0 ? 1 : 0;
+      tangential_force(p) = ft_new[l];
+      if (overlap[l] > 0.0) Kokkos::atomic_fetch_min(&errors(kErrorOverlap), id(pair(p, 0)));
+    }
+  }
+};
+
+/// Pass 2 of a step, per particle: contact results from the pair pass, walls, damping,
+/// integration and the step's tallies.
 template <class ExecSpace, class MemorySpace>
 struct StepFunctor {
   using Vector = typename ParticleState<MemorySpace>::Vector;
@@ -56,13 +182,11 @@ struct StepFunctor {
   Vector force, reference_position;
   Scalar torque;
   Kokkos::View<int*, MemorySpace> id;
-  Kokkos::View<int*, MemorySpace> count;
-  Kokkos::View<int**, MemorySpace> partner, partner_id;
-  Kokkos::View<double**, MemorySpace> tangential_force;
+  Kokkos::View<int*, MemorySpace> count, split, row_start, slot_pair;
+  PairResults<MemorySpace> pair_result; ///< written by PairFunctor
   Kokkos::View<ControlState, MemorySpace> control;
   Kokkos::View<StepTally*, MemorySpace> block_tally;
   Kokkos::View<int*, MemorySpace> errors; ///< smallest failing ID per StepErrorKind
-  LinearSpringCoulomb law;
   double wall_stiffness;
   DampingParameters damping;
   int n;
@@ -71,6 +195,7 @@ struct StepFunctor {
   /// Non-zero: contacts and walls only, for the benchmark's split of a step into forces and
   /// integration. Writes force and torque, stores every F_t back unchanged (the same memory
   /// traffic as a step, no change of state), skips damping, integration and the tallies' use.
+  /// The pair pass must run with the same flag.
   int forces_only = 0;
 
   KOKKOS_INLINE_FUNCTION void flag(int kind, int particle_id) const {
@@ -104,34 +229,23 @@ struct StepFunctor {
     double fx = 0.0, fy = 0.0, tau = 0.0;
     int contacts = 0; // ball-ball and ball-wall contacts of i at this step
 
-    // ball-ball contacts, canonical frame (a = lower ID)
+    // ball-ball contacts: the pair pass's results, in row order; i is a from split(i) on.
+    // Branch-free: a pair that does not touch has zero results, and adding +-0 leaves the
+    // sums' bits unchanged.
     const int m = count(i);
+    const int first_a = split(i);
+    const int row = row_start(i);
     for (int s = 0; s < m; ++s) {
-      const int j = partner(i, s);
-      const int idj = partner_id(i, s);
-      const double xj = x(j, 0), yj = x(j, 1), rj = radius(j);
-      const double vxj = v(j, 0), vyj = v(j, 1), wj = w(j);
-      const double ft_old = tangential_force(i, s);
-      // canonical operands by selects, one evaluation, no data-dependent branch
-      const bool i_is_a = idi < idj;
-      const PairContact c = law.evaluate(
-          i_is_a ? xi : xj, i_is_a ? yi : yj, i_is_a ? xj : xi, i_is_a ? yj : yi, i_is_a ? ri : rj,
-          i_is_a ? rj : ri, i_is_a ? vxi : vxj, i_is_a ? vyi : vyj, i_is_a ? vxj : vxi,
-          i_is_a ? vyj : vyi, i_is_a ? wi : wj, i_is_a ? wj : wi, ft_old, dt);
-      if (!c.touching) {
-        if (ft_old != 0.0 && !forces_only) tangential_force(i, s) = 0.0; // contact opened: reset
-        continue;
-      }
-      tangential_force(i, s) = forces_only ? ft_old : c.tangential_force;
-      ++contacts;
+      const int p = slot_pair(row + s);
+      const bool i_is_a = s >= first_a;
+      contacts += pair_result.touching(p);
       const double sign = i_is_a ? 1.0 : -1.0;
-      fx += sign * c.force_x;
-      fy += sign * c.force_y;
-      tau += i_is_a ? c.torque_a : c.torque_b;
+      fx += sign * pair_result.force(p, 0);
+      fy += sign * pair_result.force(p, 1);
+      tau += pair_result.force(p, i_is_a ? 2 : 3);
       // the pair's energies are booked once, by its lower-ID particle
-      tally.elastic_energy += i_is_a ? c.elastic_energy : 0.0;
-      tally.friction_increment += i_is_a ? c.slip_dissipation : 0.0;
-      if (i_is_a && c.overlap > mind(ri, rj)) flag(kErrorOverlap, idi);
+      tally.elastic_energy += i_is_a ? pair_result.energy(p, 0) : 0.0;
+      tally.friction_increment += i_is_a ? pair_result.energy(p, 1) : 0.0;
     }
 
     // frictionless walls, inward normals +x, -x, +y, -y
@@ -205,6 +319,39 @@ struct StepFunctor {
     const double ddy = y_new - reference_position(i, 1);
     const double moved = sqrtd(ddx * ddx + ddy * ddy) + (ri - reference_radius(i));
     if (moved > tally.max_displacement) tally.max_displacement = moved;
+  }
+};
+
+/// The two passes of a step, launched in order on one execution space instance.
+template <class ExecSpace, class MemorySpace>
+struct StepKernels {
+  using Launch = StepLaunch<ExecSpace>;
+  PairFunctor<ExecSpace, MemorySpace> pairs;
+  StepFunctor<ExecSpace, MemorySpace> particles;
+
+  int pairBlocks() const {
+    return (pairs.pairs + Launch::pair_block_size - 1) / Launch::pair_block_size;
+  }
+  int particleBlocks() const { return (particles.n + Launch::block_size - 1) / Launch::block_size; }
+  /// Contacts and walls only, no change of state (the benchmark's split of a step).
+  void setForcesOnly(bool on) { pairs.forces_only = particles.forces_only = on ? 1 : 0; }
+  void setControl(Kokkos::View<ControlState, MemorySpace> const& control,
+                  Kokkos::View<StepTally*, MemorySpace> const& block_tally,
+                  Kokkos::View<int*, MemorySpace> const& errors) {
+    pairs.control = particles.control = control;
+    pairs.errors = particles.errors = errors;
+    particles.block_tally = block_tally;
+  }
+
+  void launch(ExecSpace const& space) const {
+    const int pair_blocks = pairBlocks();
+    if (pair_blocks > 0)
+      Kokkos::parallel_for("gavel::PairKernel",
+                           Kokkos::TeamPolicy<ExecSpace>(space, pair_blocks, Launch::team_size),
+                           pairs);
+    Kokkos::parallel_for("gavel::StepKernel",
+                         Kokkos::TeamPolicy<ExecSpace>(space, particleBlocks(), Launch::team_size),
+                         particles);
   }
 };
 

@@ -6,7 +6,7 @@
 //     neighbour rebuilds at their natural rate), best of --repeats runs of --steps steps;
 //   - neighbour rebuilds (System::rebuildNeighbors: cell list, reordering, Verlet rows,
 //     history transfer), per rebuild;
-//   - a forces-only pass of the same kernel (StepFunctor::forces_only: contacts and walls);
+//   - a forces-only pass of the same kernels (StepKernels::setForcesOnly: contacts and walls);
 //   - the controller alone (block reduction + controlStep), and an empty launch of the step's
 //     TeamPolicy (the per-launch overhead of the backend).
 // integration = full step - amortised rebuilds - forces - controller. Prints a table and one
@@ -233,18 +233,16 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
   control_host().rebuild_distance = 1e300; // the controller copy never asks for a rebuild
   control_host().batch_base = control_host().step;
   Kokkos::deep_copy(control, control_host);
-  auto f = system.makeStepFunctor(control_host().batch_base);
-  f.control = control;
-  f.block_tally = block_tally;
-  f.errors = errors;
-  f.forces_only = 1;
+  auto f = system.makeStepKernels(control_host().batch_base);
+  f.setControl(control, block_tally, errors);
+  f.setForcesOnly(true);
   const Kokkos::TeamPolicy<Space> policy(space, blocks, Launch::team_size);
   r.best_forces = 1e300;
   for (int k = 0; k < opt.repeats; ++k) {
     space.fence();
     const double c0 = cpuSeconds();
     const auto t0 = clock_type::now();
-    for (long s = 0; s < r.steps; ++s) Kokkos::parallel_for("gavel::bench::forcesOnly", policy, f);
+    for (long s = 0; s < r.steps; ++s) f.launch(space);
     space.fence();
     const double t = seconds(t0, clock_type::now());
     if (t < r.best_forces) {

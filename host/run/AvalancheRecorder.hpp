@@ -28,7 +28,8 @@ struct AvalancheRecorderState {
   std::int64_t last_resume_step = -1000000000; ///< step of the previous resume
   int active = 0;                              ///< an avalanche is being measured
   int duration_found = 0, duration_stress_found = 0;
-  CatalogRow row; ///< the avalanche being measured
+  int reserved = 0; ///< the padding before `row`, named so that checkpoint bytes are deterministic
+  CatalogRow row;   ///< the avalanche being measured
   // onset reference values
   double friction0 = 0, damping0 = 0, work_x0 = 0, work_y0 = 0, residual0 = 0;
   // sampling every n_s steps
