@@ -12,6 +12,7 @@ option(GAVEL_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GAVEL_BUILD_BENCH "Build the benchmarks under bench/" ON)
 option(GAVEL_CUDA_FMA "Let nvcc contract a*b+c into FMA (faster, but device bits differ from the host's)" OFF)
 option(GAVEL_WERROR "Treat warnings in project code as errors (CI)" OFF)
+option(GAVEL_NATIVE "Compile project code for this machine's CPU (-march=native; host compilers only): faster, the same bits, binaries not portable" OFF)
 set(GAVEL_SANITIZE "" CACHE STRING "Sanitizers for project code, e.g. address,undefined")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)

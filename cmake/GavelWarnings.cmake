@@ -7,6 +7,11 @@ function(gavel_target_options target)
     # branch-free contact law vectorises (StepKernel.hpp, PairFunctor); no reassociation and no
     # contraction, so results keep their bits (docs/benchmarks.md).
     target_compile_options(${target} PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
+    if(GAVEL_NATIVE AND NOT "CUDA" IN_LIST GAVEL_BACKENDS)
+      # wider SIMD for the pair pass; with contraction off the results keep their bits
+      # (the determinism probe gives the same hash as a generic x86-64 build)
+      target_compile_options(${target} PRIVATE -march=native)
+    endif()
     if(GAVEL_WERROR)
       target_compile_options(${target} PRIVATE -Werror)
     endif()
