@@ -33,7 +33,7 @@ struct StepLaunch {
   static constexpr int team_size = 1;
   static constexpr int block_size = 256;      ///< particles per block (host)
   static constexpr int pair_block_size = 512; ///< pairs per block of the pair pass (host)
-  static constexpr int pair_chunk = 16;        ///< pairs evaluated together (one SIMD loop, host)
+  static constexpr int pair_chunk = 16;       ///< pairs evaluated together (one SIMD loop, host)
 };
 #ifdef KOKKOS_ENABLE_CUDA
 template <>
