@@ -6,16 +6,17 @@
 ///
 /// Layout and determinism (method spec 10.4): full neighbour rows plus a half list of the same
 /// pairs (NeighborList.hpp). A step is two passes. The pair pass evaluates every listed pair once,
-/// in its canonical frame (a = lower global ID), stores the new F_t in a's slot and the pair's
-/// results (forces, torques, energies) in a per-pair buffer. The particle pass walks each full
-/// row in slot order, reads the results of its pairs (f_b = -f_a), copies F_t into b's slot,
-/// and integrates. Each particle accumulates only its own force and torque, in the order of its
-/// row, with no atomics; the sums are the same IEEE operations, in the same order, as when each
-/// particle evaluated its contacts itself. Particles are processed in fixed blocks (one team
-/// each); the block tallies are reduced in block order by the controller, so results do not
-/// depend on the thread count. Positions and velocities are double-buffered; the buffer read at a
-/// step is chosen from the parity of the device-side step count, so a step skipped because the
-/// batch was stopped leaves the buffers consistent.
+/// in its canonical frame (a = lower global ID), and stores the new F_t (kept per pair between
+/// rebuilds) and the pair's results (forces, torques, energies) in per-pair arrays. The particle
+/// pass walks each full row in slot order, reads the results of its pairs (f_b = -f_a), and
+/// integrates; after each batch the host writes F_t back into both slots of the rows. Each particle
+/// accumulates only its own force and torque, in the order of its row, with no atomics; the sums
+/// are the same IEEE operations, in the same order, as when each particle evaluated its contacts
+/// itself. Particles are processed in fixed blocks (one team each); the block tallies are reduced
+/// in block order by the controller, so results do not depend on the thread count. Positions and
+/// velocities are double-buffered; the buffer read at a step is chosen from the parity of the
+/// device-side step count, so a step skipped because the batch was stopped leaves the buffers
+/// consistent.
 #include "kernels/ContactLaw.hpp"
 #include "kernels/Control.hpp"
 #include "kernels/NeighborList.hpp"
