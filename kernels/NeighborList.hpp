@@ -226,6 +226,20 @@ int buildVerletRows(ExecSpace const& space, ParticleState<MemorySpace> const& pa
   return needed;
 }
 
+/// The first slot in [lo, hi) of the (ID-sorted) row `row` whose partner ID is >= key.
+template <class IdView>
+KOKKOS_INLINE_FUNCTION int lowerBoundInRow(IdView const& partner_id, int row, int lo, int hi,
+                                           int key) {
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    if (partner_id(row, mid) < key)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
 /// Builds the half list from complete, symmetric rows (after buildVerletRows): split, pair_start,
 /// pair, pair_slot, row_start and slot_pair, and loads pair_tangential from the slots. Returns
 /// the number of slots whose partner does not list the particle (0 for rows built by
@@ -299,14 +313,8 @@ int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const&
         }
         for (int s = 0; s < first; ++s) { // i is b: find i in the row of a = partner
           const int j = partner(i, s);
-          int lo = split(j), hi = count(j); // i has the higher ID: in the tail of j's row
-          while (lo < hi) {
-            const int mid = (lo + hi) / 2;
-            if (partner_id(j, mid) < idi)
-              lo = mid + 1;
-            else
-              hi = mid;
-          }
+          // i has the higher ID: in the tail of j's row
+          const int lo = lowerBoundInRow(partner_id, j, split(j), count(j), idi);
           const bool found = lo < count(j) && partner_id(j, lo) == idi;
           slot_pair(row_start(i) + s) = found ? pair_start(j) + (lo - split(j)) : 0;
           lost += found ? 0 : 1;
@@ -367,14 +375,7 @@ void transferHistory(ExecSpace const& space, NeighborList<MemorySpace> const& ol
         const int old_m = have_old ? old_count(o) : 0;
         for (int s = 0; s < count(i); ++s) {
           const int key = partner_id(i, s);
-          int lo = 0, hi = old_m; // binary search in the sorted old row
-          while (lo < hi) {
-            const int mid = (lo + hi) / 2;
-            if (old_partner_id(o, mid) < key)
-              lo = mid + 1;
-            else
-              hi = mid;
-          }
+          const int lo = lowerBoundInRow(old_partner_id, o, 0, old_m, key);
           force(i, s) = (lo < old_m && old_partner_id(o, lo) == key) ? old_force(o, lo) : 0.0;
         }
       });
