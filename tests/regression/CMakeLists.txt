@@ -3,7 +3,7 @@
 add_executable(gavel_determinism_probe DeterminismProbe.cpp)
 target_include_directories(gavel_determinism_probe PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gavel_determinism_probe PRIVATE gavel::kernels)
-gavel_target_options(gavel_determinism_probe)
+gavel_target_options(gavel_determinism_probe KERNELS)
 add_test(NAME determinism.threads
          COMMAND ${CMAKE_COMMAND} -DPROBE=$<TARGET_FILE:gavel_determinism_probe>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/determinism.cmake)

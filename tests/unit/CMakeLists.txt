@@ -11,7 +11,7 @@ add_executable(gavel_unit_tests
 )
 target_include_directories(gavel_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gavel_unit_tests PRIVATE gavel::kernels Catch2::Catch2)
-gavel_target_options(gavel_unit_tests)
+gavel_target_options(gavel_unit_tests KERNELS)
 # The OpenMP instances (and the OpenMP-vs-Serial comparison) run two threads and claim both
 # of CI's cores (PROCESSORS 2), so that `ctest -j 2` never puts another test beside them: with
 # the cores oversubscribed, every OpenMP barrier of a small system waits on a descheduled thread
