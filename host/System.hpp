@@ -631,6 +631,7 @@ public:
     p.radius = f.radius = _particles.radius;
     p.id = f.id = _particles.id;
     p.pair = _list.pair;
+    p.target = _list.pair_target;
     p.tangential_force = _list.pair_tangential;
     p.result = f.pair_result = _pair_result;
     p.law = kernels::LinearSpringCoulomb{_parameters.contact};
@@ -642,10 +643,8 @@ public:
     f.force = _particles.force;
     f.reference_position = _particles.reference_position;
     f.torque = _particles.torque;
-    f.count = _list.count;
-    f.split = _list.split;
     f.row_start = _list.row_start;
-    f.slot_pair = _list.slot_pair;
+    f.pair_start = _list.pair_start;
     f.wall_stiffness = _parameters.contact.wall_stiffness;
     f.damping = _parameters.damping;
     f.n = size();
@@ -662,8 +661,8 @@ private:
       throw Error("gavel::System: " + std::to_string(missing) +
                   " neighbour-list slots have no mirror slot in their partner's row (the rows "
                   "must list every pair on both sides)");
-    if (_pair_result.capacity() < static_cast<int>(_list.pair.extent(0)))
-      _pair_result.allocate(static_cast<int>(_list.pair.extent(0)));
+    _pair_result.allocate(static_cast<int>(_list.pair.extent(0)),
+                          static_cast<int>(_list.slot_pair.extent(0)));
   }
 
   void resizeRecords(int steps) {

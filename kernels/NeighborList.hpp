@@ -85,10 +85,11 @@ struct NeighborList {
   // of i whose partner has the higher ID form the tail of the row, from split(i) on. Between
   // rebuilds the step keeps F_t in pair_tangential (compact, read in order); the slot copies in
   // tangential_force are written from it by syncSlotHistory and read back by loadPairHistory.
-  Kokkos::View<int*, MemorySpace> split;      ///< first slot of row i with partner ID > id(i)
-  Kokkos::View<int*, MemorySpace> pair_start; ///< first pair of particle i as a (n + 1)
-  Kokkos::View<int* [2], MemorySpace> pair;   ///< a, b (local indices)
-  Kokkos::View<int*, MemorySpace> pair_slot;  ///< slot of b in a's row
+  Kokkos::View<int*, MemorySpace> split;           ///< first slot of row i with partner ID > id(i)
+  Kokkos::View<int*, MemorySpace> pair_start;      ///< first pair of particle i as a (n + 1)
+  Kokkos::View<int* [2], MemorySpace> pair;        ///< a, b (local indices)
+  Kokkos::View<int*, MemorySpace> pair_slot;       ///< slot of b in a's row
+  Kokkos::View<int* [2], MemorySpace> pair_target; ///< compact slots of the pair in a's, b's row
   Kokkos::View<double*, MemorySpace> pair_tangential; ///< F_t of each pair, on a along t [N]
   Kokkos::View<int*, MemorySpace> row_start; ///< compact rows: slots of i from row_start(i)
   Kokkos::View<int*, MemorySpace> slot_pair; ///< pair of every slot, compact rows
@@ -241,8 +242,8 @@ KOKKOS_INLINE_FUNCTION int lowerBoundInRow(IdView const& partner_id, int row, in
 }
 
 /// Builds the half list from complete, symmetric rows (after buildVerletRows): split, pair_start,
-/// pair, pair_slot, row_start and slot_pair, and loads pair_tangential from the slots. Returns
-/// the number of slots whose partner does not list the particle (0 for rows built by
+/// pair, pair_slot, pair_target, row_start and slot_pair, and loads pair_tangential from the slots.
+/// Returns the number of slots whose partner does not list the particle (0 for rows built by
 /// buildVerletRows; the host treats anything else as a broken invariant). Deterministic: the
 /// pair order is fixed by the rows, and the offsets are integer scans.
 template <class ExecSpace, class MemorySpace>
@@ -285,6 +286,8 @@ int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const&
     const int room = pairs + pairs / 4 + 64;
     list.pair = Kokkos::View<int* [2], MemorySpace>("gavel::NeighborList::pair", room);
     list.pair_slot = Kokkos::View<int*, MemorySpace>("gavel::NeighborList::pair_slot", room);
+    list.pair_target =
+        Kokkos::View<int* [2], MemorySpace>("gavel::NeighborList::pair_target", room);
     list.pair_tangential =
         Kokkos::View<double*, MemorySpace>("gavel::NeighborList::pair_tangential", room);
   }
@@ -294,6 +297,7 @@ int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const&
   list.pairs = pairs;
   auto pair = list.pair;
   auto pair_slot = list.pair_slot;
+  auto pair_target = list.pair_target;
   auto pair_tangential = list.pair_tangential;
   auto slot_pair = list.slot_pair;
   auto tangential_force = list.tangential_force;
@@ -308,6 +312,7 @@ int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const&
           pair(p, 0) = i;
           pair(p, 1) = partner(i, s);
           pair_slot(p) = s;
+          pair_target(p, 0) = row_start(i) + s;
           pair_tangential(p) = tangential_force(i, s);
           slot_pair(row_start(i) + s) = p;
         }
@@ -316,7 +321,9 @@ int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const&
           // i has the higher ID: in the tail of j's row
           const int lo = lowerBoundInRow(partner_id, j, split(j), count(j), idi);
           const bool found = lo < count(j) && partner_id(j, lo) == idi;
-          slot_pair(row_start(i) + s) = found ? pair_start(j) + (lo - split(j)) : 0;
+          const int p = pair_start(j) + (lo - split(j));
+          slot_pair(row_start(i) + s) = found ? p : 0;
+          if (found) pair_target(p, 1) = row_start(i) + s; // one b-slot per pair: no race
           lost += found ? 0 : 1;
         }
       },

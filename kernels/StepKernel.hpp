@@ -6,10 +6,11 @@
 ///
 /// Layout and determinism (method spec 10.4): full neighbour rows plus a half list of the same
 /// pairs (NeighborList.hpp). A step is two passes. The pair pass evaluates every listed pair once,
-/// in its canonical frame (a = lower global ID), and stores the new F_t (kept per pair between
-/// rebuilds) and the pair's results (forces, torques, energies) in per-pair arrays. The particle
-/// pass walks each full row in slot order, reads the results of its pairs (f_b = -f_a), and
-/// integrates; after each batch the host writes F_t back into both slots of the rows. Each particle
+/// in its canonical frame (a = lower global ID), stores the new F_t (kept per pair between
+/// rebuilds) and the energies per pair, and writes the forces and torques into both slots of the
+/// pair in the compact rows (f_a to a's slot, f_b = -f_a to b's). The particle pass reads its own
+/// row in slot order, with no indirection, and integrates; after each batch the host writes F_t
+/// back into both slots of the rows. Each particle
 /// accumulates only its own force and torque, in the order of its row, with no atomics; the sums
 /// are the same IEEE operations, in the same order, as when each particle evaluated its contacts
 /// itself. Particles are processed in fixed blocks (one team each); the block tallies are reduced
@@ -51,24 +52,30 @@ struct DampingParameters {
   double rotational = 0.05;    ///< alpha for theta [1]
 };
 
-/// What the pair pass leaves for the particle pass, per pair of the half list.
+/// What the pair pass leaves for the particle pass. Forces go to both slots of the pair in the
+/// compact rows (NeighborList::pair_target), so that each particle then reads its own row in
+/// order, without indirection; the energies are kept per pair, booked by the a side.
 template <class MemorySpace>
 struct PairResults {
-  Kokkos::View<double* [4], MemorySpace> force;       ///< f_a x, f_a y [N], tau_a, tau_b [N m]
-  Kokkos::View<double* [2], MemorySpace> energy;      ///< elastic energy, dD_f [J]
-  Kokkos::View<unsigned char*, MemorySpace> touching; ///< 1 if the disks touch, else 0
+  /// per compact slot of particle i: the force on i from the partner, x and y [N], the torque
+  /// on i [N m], 1 if the disks touch (else 0) [1]
+  Kokkos::View<double* [4], MemorySpace> slot_force;
+  Kokkos::View<double* [2], MemorySpace> energy; ///< per pair: elastic energy, dD_f [J]
 
-  void allocate(int pairs) {
-    force = Kokkos::View<double* [4], MemorySpace>("gavel::PairResults::force", pairs);
-    energy = Kokkos::View<double* [2], MemorySpace>("gavel::PairResults::energy", pairs);
-    touching = Kokkos::View<unsigned char*, MemorySpace>("gavel::PairResults::touching", pairs);
+  void allocate(int pairs, int slots) {
+    if (pairCapacity() < pairs)
+      energy = Kokkos::View<double* [2], MemorySpace>("gavel::PairResults::energy", pairs);
+    if (slotCapacity() < slots)
+      slot_force = Kokkos::View<double* [4], MemorySpace>("gavel::PairResults::slot_force", slots);
   }
-  int capacity() const { return static_cast<int>(touching.extent(0)); }
+  int pairCapacity() const { return static_cast<int>(energy.extent(0)); }
+  int slotCapacity() const { return static_cast<int>(slot_force.extent(0)); }
 };
 
 /// Pass 1 of a step: every pair of the half list once, in its canonical frame (a = lower ID).
 /// Reads x^n, v^{n-1/2}, w^{n-1/2} and the pair's F_t; writes F_t back and the pair's results
-/// into `result`; every array indexed by the pair is read or written in order. On the host, blocks
+/// into `result`: the energies in pair order, f_a, tau_a into a's slot and f_b = -f_a, tau_b into
+/// b's slot of the compact rows. On the host, blocks
 /// of pairs are cut into chunks whose operands are gathered into local arrays, so the branch-free
 /// contact law runs as a SIMD loop.
 template <class ExecSpace, class MemorySpace>
@@ -85,6 +92,7 @@ struct PairFunctor {
   Scalar radius;
   Kokkos::View<int*, MemorySpace> id;
   Kokkos::View<int* [2], MemorySpace> pair;
+  Kokkos::View<int* [2], MemorySpace> target;          ///< compact slots of a and b
   Kokkos::View<double*, MemorySpace> tangential_force; ///< F_t per pair [N]
   PairResults<MemorySpace> result;
   Kokkos::View<ControlState, MemorySpace> control;
@@ -154,13 +162,17 @@ struct PairFunctor {
     }
     for (int l = 0; l < width; ++l) {
       const int p = first + l;
-      result.force(p, 0) = fx[l];
-      result.force(p, 1) = fy[l];
-      result.force(p, 2) = ta[l];
-      result.force(p, 3) = tb[l];
+      const int ka = target(p, 0), kb = target(p, 1);
+      result.slot_force(ka, 0) = fx[l];
+      result.slot_force(ka, 1) = fy[l];
+      result.slot_force(ka, 2) = ta[l];
+      result.slot_force(ka, 3) = touching[l];
+      result.slot_force(kb, 0) = -fx[l];
+      result.slot_force(kb, 1) = -fy[l];
+      result.slot_force(kb, 2) = tb[l];
+      result.slot_force(kb, 3) = touching[l];
       result.energy(p, 0) = elastic[l];
       result.energy(p, 1) = slip[l];
-      result.touching(p) = touching[l] != 0.0 ? 1 : 0;
       tangential_force(p) = ft_new[l];
       if (overlap[l] > 0.0) Kokkos::atomic_fetch_min(&errors(kErrorOverlap), id(pair(p, 0)));
     }
@@ -183,8 +195,8 @@ struct StepFunctor {
   Vector force, reference_position;
   Scalar torque;
   Kokkos::View<int*, MemorySpace> id;
-  Kokkos::View<int*, MemorySpace> count, split, row_start, slot_pair;
-  PairResults<MemorySpace> pair_result; ///< written by PairFunctor
+  Kokkos::View<int*, MemorySpace> row_start, pair_start; ///< compact rows, i's pairs as a (n + 1)
+  PairResults<MemorySpace> pair_result;                  ///< written by PairFunctor
   Kokkos::View<ControlState, MemorySpace> control;
   Kokkos::View<StepTally*, MemorySpace> block_tally;
   Kokkos::View<int*, MemorySpace> errors; ///< smallest failing ID per StepErrorKind
@@ -228,32 +240,36 @@ struct StepFunctor {
     const double ri = radius(i);
     const int idi = id(i);
     double fx = 0.0, fy = 0.0, tau = 0.0;
-    int contacts = 0; // ball-ball and ball-wall contacts of i at this step
 
-    // ball-ball contacts: the pair pass's results, in row order; i is a from split(i) on.
+    // ball-ball contacts: the pair pass's results, in row order (i's compact slots).
     // Branch-free: a pair that does not touch has zero results, and adding +-0 leaves the
     // sums' bits unchanged.
-    const int m = count(i);
-    const int first_a = split(i);
-    const int row = row_start(i);
-    for (int s = 0; s < m; ++s) {
-      const int p = slot_pair(row + s);
-      const bool i_is_a = s >= first_a;
-      contacts += pair_result.touching(p);
-      const double sign = i_is_a ? 1.0 : -1.0;
-      fx += sign * pair_result.force(p, 0);
-      fy += sign * pair_result.force(p, 1);
-      tau += pair_result.force(p, i_is_a ? 2 : 3);
-      // the pair's energies are booked once, by its lower-ID particle
-      tally.elastic_energy += i_is_a ? pair_result.energy(p, 0) : 0.0;
-      tally.friction_increment += i_is_a ? pair_result.energy(p, 1) : 0.0;
+    double touching = 0.0;
+    const int row_end = row_start(i + 1);
+    for (int k = row_start(i); k < row_end; ++k) {
+      fx += pair_result.slot_force(k, 0);
+      fy += pair_result.slot_force(k, 1);
+      tau += pair_result.slot_force(k, 2);
+      touching += pair_result.slot_force(k, 3);
+    }
+    int contacts = static_cast<int>(touching); // ball-ball and ball-wall contacts of i
+    // the pair's energies are booked once, by its lower-ID particle (i's own pairs, in order)
+    const int pair_end = pair_start(i + 1);
+    for (int p = pair_start(i); p < pair_end; ++p) {
+      tally.elastic_energy += pair_result.energy(p, 0);
+      tally.friction_increment += pair_result.energy(p, 1);
     }
 
-    // frictionless walls, inward normals +x, -x, +y, -y
-    {
-      const double distance[kWallCount] = {
-          xi - kin.wall_position[kLeft], kin.wall_position[kRight] - xi,
-          yi - kin.wall_position[kBottom], kin.wall_position[kTop] - yi};
+    // frictionless walls, inward normals +x, -x, +y, -y. Most disks touch none: one test on the
+    // nearest wall skips the loop (exact: r - d > 0 iff r > d in IEEE arithmetic).
+    const double distance[kWallCount] = {
+        xi - kin.wall_position[kLeft], kin.wall_position[kRight] - xi,
+        yi - kin.wall_position[kBottom], kin.wall_position[kTop] - yi};
+    const double nearest_x =
+        distance[kLeft] < distance[kRight] ? distance[kLeft] : distance[kRight];
+    const double nearest_y =
+        distance[kBottom] < distance[kTop] ? distance[kBottom] : distance[kTop];
+    if ((nearest_x < nearest_y ? nearest_x : nearest_y) < ri) {
       for (int k = 0; k < kWallCount; ++k) {
         const double fn = wallNormalForce(distance[k], ri, wall_stiffness);
         if (fn > 0.0) {
@@ -318,8 +334,15 @@ struct StepFunctor {
 
     const double ddx = x_new - reference_position(i, 0);
     const double ddy = y_new - reference_position(i, 1);
-    const double moved = sqrtd(ddx * ddx + ddy * ddy) + (ri - reference_radius(i));
-    if (moved > tally.max_displacement) tally.max_displacement = moved;
+    const double d2 = ddx * ddx + ddy * ddy;
+    const double grown = ri - reference_radius(i);
+    const double largest = tally.max_displacement;
+    // Exact shortcut: with the radius unchanged, sqrt(d2) > largest needs d2 > largest^2, and the
+    // margin 1e-6 covers the roundings of the product and of sqrt; otherwise the full test.
+    if (grown != 0.0 || !(d2 < largest * largest * 0.999999)) {
+      const double moved = sqrtd(d2) + grown;
+      if (moved > largest) tally.max_displacement = moved;
+    }
   }
 };
 
