@@ -36,6 +36,7 @@ struct StepLaunch {
   static constexpr int block_size = 256;      ///< particles per block (host)
   static constexpr int pair_block_size = 512; ///< pairs per block of the pair pass (host)
   static constexpr int pair_chunk = 16;       ///< pairs evaluated together (one SIMD loop, host)
+  static constexpr int particle_chunk = 16;   ///< particles integrated together (host)
 };
 #ifdef KOKKOS_ENABLE_CUDA
 template <>
@@ -44,6 +45,7 @@ struct StepLaunch<Kokkos::Cuda> {
   static constexpr int block_size = 128;      ///< one particle per thread
   static constexpr int pair_block_size = 128; ///< one pair per thread
   static constexpr int pair_chunk = 1;
+  static constexpr int particle_chunk = 1;
 };
 #endif
 
@@ -186,6 +188,7 @@ struct StepFunctor {
   using Vector = typename ParticleState<MemorySpace>::Vector;
   using Scalar = typename ParticleState<MemorySpace>::Scalar;
   using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
+  static constexpr int chunk = StepLaunch<ExecSpace>::particle_chunk;
 
   // buffer 0 holds the state at the batch start
   Vector position[2];
@@ -222,126 +225,153 @@ struct StepFunctor {
     const int nxt = 1 - cur;
     const int begin = team.league_rank() * block_size;
     const int end = (begin + block_size < n) ? begin + block_size : n;
+    const int chunks = (end - begin + chunk - 1) / chunk;
     StepTally block;
     Kokkos::parallel_reduce(
-        Kokkos::TeamThreadRange(team, begin, end),
-        [&](int i, StepTally& tally) { advance(i, cur, nxt, kin, tally); }, block);
+        Kokkos::TeamThreadRange(team, 0, chunks),
+        [&](int c, StepTally& tally) {
+          const int first = begin + c * chunk;
+          advance(first, (first + chunk < end ? first + chunk : end) - first, cur, nxt, kin, tally);
+        },
+        block);
     Kokkos::single(Kokkos::PerTeam(team), [&]() { block_tally(team.league_rank()) = block; });
   }
 
-  KOKKOS_INLINE_FUNCTION void advance(int i, int cur, int nxt, StepKinematics const& kin,
-                                      StepTally& tally) const {
+  /// Particles [first, first + width), width <= chunk, in three loops: contacts and walls
+  /// (scalar, in particle order), damping and integration (one SIMD loop), then the tallies,
+  /// added in particle order. Every particle gets the same IEEE operations, and every tally the
+  /// same additions in the same order, as with one particle at a time.
+  KOKKOS_INLINE_FUNCTION void advance(int first, int width, int cur, int nxt,
+                                      StepKinematics const& kin, StepTally& tally) const {
     const double dt = kin.dt;
     const Vector& x = position[cur];
     const Vector& v = velocity[cur];
     const Scalar& w = angular_velocity[cur];
-    const double xi = x(i, 0), yi = x(i, 1);
-    const double vxi = v(i, 0), vyi = v(i, 1), wi = w(i);
-    const double ri = radius(i);
-    const int idi = id(i);
-    double fx = 0.0, fy = 0.0, tau = 0.0;
+    double fx[chunk], fy[chunk], tau[chunk];
+    double network[chunk]; // 1 if the disk has a ball-ball or ball-wall contact, else 0
 
-    // ball-ball contacts: the pair pass's results, in row order (i's compact slots).
-    // Branch-free: a pair that does not touch has zero results, and adding +-0 leaves the
-    // sums' bits unchanged.
-    double touching = 0.0;
-    const int row_end = row_start(i + 1);
-    for (int k = row_start(i); k < row_end; ++k) {
-      fx += pair_result.slot_force(k, 0);
-      fy += pair_result.slot_force(k, 1);
-      tau += pair_result.slot_force(k, 2);
-      touching += pair_result.slot_force(k, 3);
-    }
-    int contacts = static_cast<int>(touching); // ball-ball and ball-wall contacts of i
-    // the pair's energies are booked once, by its lower-ID particle (i's own pairs, in order)
-    const int pair_end = pair_start(i + 1);
-    for (int p = pair_start(i); p < pair_end; ++p) {
-      tally.elastic_energy += pair_result.energy(p, 0);
-      tally.friction_increment += pair_result.energy(p, 1);
-    }
+    for (int l = 0; l < width; ++l) {
+      const int i = first + l;
+      double fxi = 0.0, fyi = 0.0, taui = 0.0;
+      // ball-ball contacts: the pair pass's results, in row order (i's compact slots).
+      // Branch-free: a pair that does not touch has zero results, and adding +-0 leaves the
+      // sums' bits unchanged.
+      double touching = 0.0;
+      const int row_end = row_start(i + 1);
+      for (int k = row_start(i); k < row_end; ++k) {
+        fxi += pair_result.slot_force(k, 0);
+        fyi += pair_result.slot_force(k, 1);
+        taui += pair_result.slot_force(k, 2);
+        touching += pair_result.slot_force(k, 3);
+      }
+      // the pair's energies are booked once, by its lower-ID particle (i's own pairs, in order)
+      const int pair_end = pair_start(i + 1);
+      for (int p = pair_start(i); p < pair_end; ++p) {
+        tally.elastic_energy += pair_result.energy(p, 0);
+        tally.friction_increment += pair_result.energy(p, 1);
+      }
 
-    // frictionless walls, inward normals +x, -x, +y, -y. Most disks touch none: one test on the
-    // nearest wall skips the loop (exact: r - d > 0 iff r > d in IEEE arithmetic).
-    const double distance[kWallCount] = {
-        xi - kin.wall_position[kLeft], kin.wall_position[kRight] - xi,
-        yi - kin.wall_position[kBottom], kin.wall_position[kTop] - yi};
-    const double nearest_x =
-        distance[kLeft] < distance[kRight] ? distance[kLeft] : distance[kRight];
-    const double nearest_y =
-        distance[kBottom] < distance[kTop] ? distance[kBottom] : distance[kTop];
-    if ((nearest_x < nearest_y ? nearest_x : nearest_y) < ri) {
-      for (int k = 0; k < kWallCount; ++k) {
-        const double fn = wallNormalForce(distance[k], ri, wall_stiffness);
-        if (fn > 0.0) {
-          if (k == kLeft)
-            fx += fn;
-          else if (k == kRight)
-            fx -= fn;
-          else if (k == kBottom)
-            fy += fn;
-          else
-            fy -= fn;
-          tally.addWallForce(k, fn);
-          tally.wall_contacts[k] += 1;
-          ++contacts;
-          tally.elastic_energy += 0.5 * fn * fn / wall_stiffness;
-          if (distance[k] < 0.0) flag(kErrorEscaped, idi);
+      // frictionless walls, inward normals +x, -x, +y, -y. Most disks touch none: one test on
+      // the nearest wall skips the loop (exact: r - d > 0 iff r > d in IEEE arithmetic).
+      const double xi = x(i, 0), yi = x(i, 1), ri = radius(i);
+      const double distance[kWallCount] = {
+          xi - kin.wall_position[kLeft], kin.wall_position[kRight] - xi,
+          yi - kin.wall_position[kBottom], kin.wall_position[kTop] - yi};
+      const double nearest_x =
+          distance[kLeft] < distance[kRight] ? distance[kLeft] : distance[kRight];
+      const double nearest_y =
+          distance[kBottom] < distance[kTop] ? distance[kBottom] : distance[kTop];
+      if ((nearest_x < nearest_y ? nearest_x : nearest_y) < ri) {
+        for (int k = 0; k < kWallCount; ++k) {
+          const double fn = wallNormalForce(distance[k], ri, wall_stiffness);
+          if (fn > 0.0) {
+            if (k == kLeft)
+              fxi += fn;
+            else if (k == kRight)
+              fxi -= fn;
+            else if (k == kBottom)
+              fyi += fn;
+            else
+              fyi -= fn;
+            tally.addWallForce(k, fn);
+            tally.wall_contacts[k] += 1;
+            touching += 1.0;
+            tally.elastic_energy += 0.5 * fn * fn / wall_stiffness;
+            if (distance[k] < 0.0) flag(kErrorEscaped, id(i));
+          }
         }
       }
+      fx[l] = fxi;
+      fy[l] = fyi;
+      tau[l] = taui;
+      network[l] = touching > 0.0 ? 1.0 : 0.0;
     }
 
     if (forces_only) {
-      force(i, 0) = fx;
-      force(i, 1) = fy;
-      torque(i) = tau;
+      for (int l = 0; l < width; ++l) {
+        force(first + l, 0) = fx[l];
+        force(first + l, 1) = fy[l];
+        torque(first + l) = tau[l];
+      }
       return;
     }
 
-    // Cundall local damping with the sign of the predicted on-step velocity (3.1, O5)
-    const double mi = mass(i), inertia_i = inertia(i);
-    const double dt_over_m = dt / mi, dt_over_inertia = dt / inertia_i;
-    const double dfx = -damping.translational * fabsd(fx) * signOrZero(vxi + 0.5 * dt_over_m * fx);
-    const double dfy = -damping.translational * fabsd(fy) * signOrZero(vyi + 0.5 * dt_over_m * fy);
-    const double dtau =
-        -damping.rotational * fabsd(tau) * signOrZero(wi + 0.5 * dt_over_inertia * tau);
-    // leapfrog kick and drift (3.2)
-    const double vx_new = vxi + dt_over_m * (fx + dfx);
-    const double vy_new = vyi + dt_over_m * (fy + dfy);
-    const double w_new = wi + dt_over_inertia * (tau + dtau);
-    const double x_new = xi + dt * vx_new;
-    const double y_new = yi + dt * vy_new;
-    // damping dissipation, exact for the discrete kinetic-energy theorem (7.3)
-    tally.damping_increment -=
-        dt * (dfx * 0.5 * (vxi + vx_new) + dfy * 0.5 * (vyi + vy_new) + dtau * 0.5 * (wi + w_new));
-    const double kinetic =
-        0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;
-    tally.kinetic_energy += kinetic;
-    // disks in free flight (rattlers) feel no local damping: the gate may leave them out
-    tally.kinetic_energy_network += contacts > 0 ? kinetic : 0.0;
-    tally.power += fx * vx_new + fy * vy_new + tau * w_new;
+    double damping_term[chunk], kinetic[chunk], power[chunk], moved[chunk], finite[chunk];
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+    for (int l = 0; l < width; ++l) {
+      const int i = first + l;
+      const double xi = x(i, 0), yi = x(i, 1);
+      const double vxi = v(i, 0), vyi = v(i, 1), wi = w(i);
+      const double fxi = fx[l], fyi = fy[l], taui = tau[l];
+      // Cundall local damping with the sign of the predicted on-step velocity (3.1, O5)
+      const double mi = mass(i), inertia_i = inertia(i);
+      const double dt_over_m = dt / mi, dt_over_inertia = dt / inertia_i;
+      const double dfx =
+          -damping.translational * fabsd(fxi) * signOrZero(vxi + 0.5 * dt_over_m * fxi);
+      const double dfy =
+          -damping.translational * fabsd(fyi) * signOrZero(vyi + 0.5 * dt_over_m * fyi);
+      const double dtau =
+          -damping.rotational * fabsd(taui) * signOrZero(wi + 0.5 * dt_over_inertia * taui);
+      // leapfrog kick and drift (3.2)
+      const double vx_new = vxi + dt_over_m * (fxi + dfx);
+      const double vy_new = vyi + dt_over_m * (fyi + dfy);
+      const double w_new = wi + dt_over_inertia * (taui + dtau);
+      const double x_new = xi + dt * vx_new;
+      const double y_new = yi + dt * vy_new;
+      // damping dissipation, exact for the discrete kinetic-energy theorem (7.3)
+      damping_term[l] = dt * (dfx * 0.5 * (vxi + vx_new) + dfy * 0.5 * (vyi + vy_new) +
+                              dtau * 0.5 * (wi + w_new));
+      kinetic[l] = 0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;
+      power[l] = fxi * vx_new + fyi * vy_new + taui * w_new;
+      finite[l] =
+          (isFinite(x_new) && isFinite(y_new) && isFinite(w_new) && isFinite(fxi) && isFinite(fyi))
+              ? 1.0
+              : 0.0;
 
-    if (!(isFinite(x_new) && isFinite(y_new) && isFinite(w_new) && isFinite(fx) && isFinite(fy)))
-      flag(kErrorNotFinite, idi);
+      position[nxt](i, 0) = x_new;
+      position[nxt](i, 1) = y_new;
+      velocity[nxt](i, 0) = vx_new;
+      velocity[nxt](i, 1) = vy_new;
+      angular_velocity[nxt](i) = w_new;
+      force(i, 0) = fxi;
+      force(i, 1) = fyi;
+      torque(i) = taui;
 
-    position[nxt](i, 0) = x_new;
-    position[nxt](i, 1) = y_new;
-    velocity[nxt](i, 0) = vx_new;
-    velocity[nxt](i, 1) = vy_new;
-    angular_velocity[nxt](i) = w_new;
-    force(i, 0) = fx;
-    force(i, 1) = fy;
-    torque(i) = tau;
+      const double ddx = x_new - reference_position(i, 0);
+      const double ddy = y_new - reference_position(i, 1);
+      moved[l] = sqrtd(ddx * ddx + ddy * ddy) + (radius(i) - reference_radius(i));
+    }
 
-    const double ddx = x_new - reference_position(i, 0);
-    const double ddy = y_new - reference_position(i, 1);
-    const double d2 = ddx * ddx + ddy * ddy;
-    const double grown = ri - reference_radius(i);
-    const double largest = tally.max_displacement;
-    // Exact shortcut: with the radius unchanged, sqrt(d2) > largest needs d2 > largest^2, and the
-    // margin 1e-6 covers the roundings of the product and of sqrt; otherwise the full test.
-    if (grown != 0.0 || !(d2 < largest * largest * 0.999999)) {
-      const double moved = sqrtd(d2) + grown;
-      if (moved > largest) tally.max_displacement = moved;
+    for (int l = 0; l < width; ++l) {
+      tally.damping_increment -= damping_term[l];
+      tally.kinetic_energy += kinetic[l];
+      // disks in free flight (rattlers) feel no local damping: the gate may leave them out
+      tally.kinetic_energy_network += network[l] != 0.0 ? kinetic[l] : 0.0;
+      tally.power += power[l];
+      if (finite[l] == 0.0) flag(kErrorNotFinite, id(first + l));
+      if (moved[l] > tally.max_displacement) tally.max_displacement = moved[l];
     }
   }
 };
