@@ -26,6 +26,19 @@
 #include <Kokkos_Core.hpp>
 #include <climits>
 
+/// GAVEL_SIMD_CLONES: the two SIMD loops of a step (the contact law over a chunk of pairs, the
+/// integration over a chunk of disks) are compiled for AVX-512, AVX2 and the x86-64 baseline,
+/// and the loader picks the widest the CPU has (GCC function multiversioning), so a portable
+/// build runs as wide as a -march=native one. The clones give the same bits: the operations
+/// are the same IEEE ones lane by lane, with no contraction and no reassociation (GavelWarnings
+/// .cmake). Not for CUDA builds, nor when the target already has AVX2 (GAVEL_NATIVE).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__) &&       \
+    !defined(KOKKOS_ENABLE_CUDA) && !defined(GAVEL_NO_SIMD_CLONES)
+#define GAVEL_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define GAVEL_SIMD_CLONES
+#endif
+
 namespace gavel {
 namespace kernels {
 
@@ -119,7 +132,8 @@ struct PairFunctor {
   }
 
   /// Pairs [first, first + width), width <= chunk.
-  KOKKOS_INLINE_FUNCTION void evaluateChunk(int first, int width, int cur, double dt) const {
+  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void evaluateChunk(int first, int width, int cur,
+                                                              double dt) const {
     const Vector& x = position[cur];
     const Vector& v = velocity[cur];
     const Scalar& w = angular_velocity[cur];
@@ -241,9 +255,14 @@ struct StepFunctor {
   /// (scalar, in particle order), damping and integration (one SIMD loop), then the tallies,
   /// added in particle order. Every particle gets the same IEEE operations, and every tally the
   /// same additions in the same order, as with one particle at a time.
-  KOKKOS_INLINE_FUNCTION void advance(int first, int width, int cur, int nxt,
-                                      StepKinematics const& kin, StepTally& tally) const {
+  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void advance(int first, int width, int cur, int nxt,
+                                                        StepKinematics const& kin,
+                                                        StepTally& block_sum) const {
     const double dt = kin.dt;
+    // locals, so that the compiler keeps them in registers (the sums keep their order)
+    StepTally tally = block_sum;
+    const double wall_left = kin.wall_position[kLeft], wall_right = kin.wall_position[kRight];
+    const double wall_bottom = kin.wall_position[kBottom], wall_top = kin.wall_position[kTop];
     const Vector& x = position[cur];
     const Vector& v = velocity[cur];
     const Scalar& w = angular_velocity[cur];
@@ -274,9 +293,8 @@ struct StepFunctor {
       // frictionless walls, inward normals +x, -x, +y, -y. Most disks touch none: one test on
       // the nearest wall skips the loop (exact: r - d > 0 iff r > d in IEEE arithmetic).
       const double xi = x(i, 0), yi = x(i, 1), ri = radius(i);
-      const double distance[kWallCount] = {
-          xi - kin.wall_position[kLeft], kin.wall_position[kRight] - xi,
-          yi - kin.wall_position[kBottom], kin.wall_position[kTop] - yi};
+      const double distance[kWallCount] = {xi - wall_left, wall_right - xi, yi - wall_bottom,
+                                           wall_top - yi};
       const double nearest_x =
           distance[kLeft] < distance[kRight] ? distance[kLeft] : distance[kRight];
       const double nearest_y =
@@ -313,6 +331,7 @@ struct StepFunctor {
         force(first + l, 1) = fy[l];
         torque(first + l) = tau[l];
       }
+      block_sum = tally;
       return;
     }
 
@@ -373,6 +392,7 @@ struct StepFunctor {
       if (finite[l] == 0.0) flag(kErrorNotFinite, id(first + l));
       if (moved[l] > tally.max_displacement) tally.max_displacement = moved[l];
     }
+    block_sum = tally;
   }
 };
 
