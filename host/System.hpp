@@ -315,7 +315,7 @@ public:
       c.kinematics.stop = 0;
       c.stop_reason = 0;
       pushControl();
-      const kernels::StepKernels<ExecSpace, memory_space> step = makeStepKernels(c.batch_base);
+      const kernels::StepKernels<ExecSpace, memory_space> step = makeStepKernels();
       kernels::ControlFunctor<ExecSpace, memory_space> controller{_control, _block_tally, _records,
                                                                   _errors, _blocks};
       const Kokkos::TeamPolicy<ExecSpace> control_policy(_space, 1, Launch::team_size);
@@ -333,7 +333,6 @@ public:
       Kokkos::deep_copy(_space, _control_host, _control);
       _space.fence();
       const std::int64_t done = c.step - c.batch_base;
-      if (done & 1) _particles.swapBuffers();
       if (done > 0) kernels::syncSlotHistory(_space, _list); // the rows' F_t, for everything else
       if (sink && done > 0) {
         auto rows = Kokkos::subview(_records, std::pair<std::int64_t, std::int64_t>(0, done));
@@ -618,16 +617,13 @@ public:
 
   /// The two passes of a step wired to this system's state (System::advance launches them; the
   /// benchmark launches them alone with its own controller copy).
-  kernels::StepKernels<ExecSpace, memory_space> makeStepKernels(std::int64_t base) const {
+  kernels::StepKernels<ExecSpace, memory_space> makeStepKernels() const {
     kernels::StepKernels<ExecSpace, memory_space> k;
     kernels::PairFunctor<ExecSpace, memory_space>& p = k.pairs;
     kernels::StepFunctor<ExecSpace, memory_space>& f = k.particles;
-    p.position[0] = f.position[0] = _particles.position;
-    p.position[1] = f.position[1] = _particles.position_next;
-    p.velocity[0] = f.velocity[0] = _particles.velocity;
-    p.velocity[1] = f.velocity[1] = _particles.velocity_next;
-    p.angular_velocity[0] = f.angular_velocity[0] = _particles.angular_velocity;
-    p.angular_velocity[1] = f.angular_velocity[1] = _particles.angular_velocity_next;
+    p.position = f.position = _particles.position;
+    p.velocity = f.velocity = _particles.velocity;
+    p.angular_velocity = f.angular_velocity = _particles.angular_velocity;
     p.radius = f.radius = _particles.radius;
     p.id = f.id = _particles.id;
     p.pair = _list.pair;
@@ -636,7 +632,6 @@ public:
     p.result = f.pair_result = _pair_result;
     p.law = kernels::LinearSpringCoulomb{_parameters.contact};
     p.pairs = _list.pairs;
-    p.batch_base = f.batch_base = base;
     f.mass = _particles.mass;
     f.inertia = _particles.inertia;
     f.reference_radius = _particles.reference_radius;

@@ -1,9 +1,9 @@
 #pragma once
 /// \file ParticleState.hpp
 /// Per-particle state in Kokkos Views, templated on the memory space.
-/// Positions, velocities and angular velocities are double-buffered: a step reads the current
-/// buffers (x^n, v^{n-1/2}, w^{n-1/2}) of every particle and writes the next ones, so one fused
-/// kernel can compute contacts and integrate without races; the host swaps the handles.
+/// A step updates positions, velocities and angular velocities in place: its pair pass reads
+/// x^n, v^{n-1/2}, w^{n-1/2} of every particle, and only after it has finished does the particle
+/// pass write each particle's own x^{n+1}, v^{n+1/2}, w^{n+1/2} (kernels/StepKernel.hpp).
 #include <Kokkos_Core.hpp>
 #include <cstdint>
 #include <string>
@@ -18,20 +18,17 @@ struct ParticleState {
   using Scalar = Kokkos::View<double*, MemorySpace>;
   using Index = Kokkos::View<int*, MemorySpace>;
 
-  Vector position;              ///< x^n, relative to the box centre [m]
-  Vector velocity;              ///< v^{n-1/2} [m/s]
-  Scalar angular_velocity;      ///< w^{n-1/2} [rad/s]
-  Vector position_next;         ///< x^{n+1} (write buffer) [m]
-  Vector velocity_next;         ///< v^{n+1/2} (write buffer) [m/s]
-  Scalar angular_velocity_next; ///< w^{n+1/2} (write buffer) [rad/s]
-  Scalar radius;                ///< r [m]
-  Scalar mass;                  ///< m = rho pi r^2 (unit thickness) [kg]
-  Scalar inertia;               ///< I = m r^2 / 2 [kg m^2]
-  Vector force;                 ///< contact + wall force at x^n, before damping [N]
-  Scalar torque;                ///< contact torque at x^n, before damping [N m]
-  Index id;                     ///< global particle ID, 0..N-1, invariant under reordering
-  Vector reference_position;    ///< x at the last neighbour-list build [m]
-  Scalar reference_radius;      ///< r at the last neighbour-list build [m]
+  Vector position;           ///< x^n, relative to the box centre [m]
+  Vector velocity;           ///< v^{n-1/2} [m/s]
+  Scalar angular_velocity;   ///< w^{n-1/2} [rad/s]
+  Scalar radius;             ///< r [m]
+  Scalar mass;               ///< m = rho pi r^2 (unit thickness) [kg]
+  Scalar inertia;            ///< I = m r^2 / 2 [kg m^2]
+  Vector force;              ///< contact + wall force at x^n, before damping [N]
+  Scalar torque;             ///< contact torque at x^n, before damping [N m]
+  Index id;                  ///< global particle ID, 0..N-1, invariant under reordering
+  Vector reference_position; ///< x at the last neighbour-list build [m]
+  Scalar reference_radius;   ///< r at the last neighbour-list build [m]
 
   ParticleState() = default;
   explicit ParticleState(int n) { allocate(n); }
@@ -42,9 +39,6 @@ struct ParticleState {
     position = Vector("gavel::ParticleState::position", n);
     velocity = Vector("gavel::ParticleState::velocity", n);
     angular_velocity = Scalar("gavel::ParticleState::angular_velocity", n);
-    position_next = Vector("gavel::ParticleState::position_next", n);
-    velocity_next = Vector("gavel::ParticleState::velocity_next", n);
-    angular_velocity_next = Scalar("gavel::ParticleState::angular_velocity_next", n);
     radius = Scalar("gavel::ParticleState::radius", n);
     mass = Scalar("gavel::ParticleState::mass", n);
     inertia = Scalar("gavel::ParticleState::inertia", n);
@@ -53,13 +47,6 @@ struct ParticleState {
     id = Index("gavel::ParticleState::id", n);
     reference_position = Vector("gavel::ParticleState::reference_position", n);
     reference_radius = Scalar("gavel::ParticleState::reference_radius", n);
-  }
-
-  /// After a step: the written buffers become the current ones.
-  void swapBuffers() {
-    std::swap(position, position_next);
-    std::swap(velocity, velocity_next);
-    std::swap(angular_velocity, angular_velocity_next);
   }
 };
 

@@ -15,9 +15,9 @@
 /// are the same IEEE operations, in the same order, as when each particle evaluated its contacts
 /// itself. Particles are processed in fixed blocks (one team each); the block tallies are reduced
 /// in block order by the controller, so results do not depend on the thread count. Positions and
-/// velocities are double-buffered; the buffer read at a step is chosen from the parity of the
-/// device-side step count, so a step skipped because the batch was stopped leaves the buffers
-/// consistent.
+/// velocities are updated in place by the particle pass (the pair pass that read them has
+/// finished, and each particle writes only its own); a step skipped because the batch was
+/// stopped writes nothing.
 #include "kernels/ContactLaw.hpp"
 #include "kernels/Control.hpp"
 #include "kernels/NeighborList.hpp"
@@ -101,9 +101,9 @@ struct PairFunctor {
   using Launch = StepLaunch<ExecSpace>;
   static constexpr int chunk = Launch::pair_chunk;
 
-  Vector position[2];
-  Vector velocity[2];
-  Scalar angular_velocity[2];
+  Vector position;         ///< x^n [m]
+  Vector velocity;         ///< v^{n-1/2} [m/s]
+  Scalar angular_velocity; ///< w^{n-1/2} [rad/s]
   Scalar radius;
   Kokkos::View<int*, MemorySpace> id;
   Kokkos::View<int* [2], MemorySpace> pair;
@@ -114,29 +114,27 @@ struct PairFunctor {
   Kokkos::View<int*, MemorySpace> errors;
   LinearSpringCoulomb law;
   int pairs = 0;
-  std::int64_t batch_base = 0;
   int forces_only = 0; ///< non-zero: F_t is stored back unchanged (StepFunctor::forces_only)
 
   KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
     const StepKinematics kin = control().kinematics;
     if (kin.stop) return;
-    const int cur = static_cast<int>((control().step - batch_base) & 1);
     const int begin = team.league_rank() * Launch::pair_block_size;
     const int end =
         (begin + Launch::pair_block_size < pairs) ? begin + Launch::pair_block_size : pairs;
     const int chunks = (end - begin + chunk - 1) / chunk;
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, 0, chunks), [&](int k) {
       const int first = begin + k * chunk;
-      evaluateChunk(first, (first + chunk < end ? first + chunk : end) - first, cur, kin.dt);
+      evaluateChunk(first, (first + chunk < end ? first + chunk : end) - first, kin.dt);
     });
   }
 
   /// Pairs [first, first + width), width <= chunk.
-  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void evaluateChunk(int first, int width, int cur,
+  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void evaluateChunk(int first, int width,
                                                               double dt) const {
-    const Vector& x = position[cur];
-    const Vector& v = velocity[cur];
-    const Scalar& w = angular_velocity[cur];
+    const Vector& x = position;
+    const Vector& v = velocity;
+    const Scalar& w = angular_velocity;
     // gather: lanes past `width` repeat the last pair (their results are not stored)
     double xa[chunk], ya[chunk], xb[chunk], yb[chunk], ra[chunk], rb[chunk];
     double vax[chunk], vay[chunk], vbx[chunk], vby[chunk], wa[chunk], wb[chunk], ft[chunk];
@@ -204,10 +202,11 @@ struct StepFunctor {
   using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
   static constexpr int chunk = StepLaunch<ExecSpace>::particle_chunk;
 
-  // buffer 0 holds the state at the batch start
-  Vector position[2];
-  Vector velocity[2];
-  Scalar angular_velocity[2];
+  // x^n, v^{n-1/2}, w^{n-1/2}, updated in place to x^{n+1}, v^{n+1/2}, w^{n+1/2} (the pair pass
+  // that read them has finished; each particle writes only its own)
+  Vector position;
+  Vector velocity;
+  Scalar angular_velocity;
   Scalar radius, mass, inertia, reference_radius;
   Vector force, reference_position;
   Scalar torque;
@@ -221,7 +220,6 @@ struct StepFunctor {
   DampingParameters damping;
   int n;
   int block_size;
-  std::int64_t batch_base;
   /// Non-zero: contacts and walls only, for the benchmark's split of a step into forces and
   /// integration. Writes force and torque, stores every F_t back unchanged (the same memory
   /// traffic as a step, no change of state), skips damping, integration and the tallies' use.
@@ -235,8 +233,6 @@ struct StepFunctor {
   KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
     const StepKinematics kin = control().kinematics;
     if (kin.stop) return;
-    const int cur = static_cast<int>((control().step - batch_base) & 1);
-    const int nxt = 1 - cur;
     const int begin = team.league_rank() * block_size;
     const int end = (begin + block_size < n) ? begin + block_size : n;
     const int chunks = (end - begin + chunk - 1) / chunk;
@@ -245,7 +241,7 @@ struct StepFunctor {
         Kokkos::TeamThreadRange(team, 0, chunks),
         [&](int c, StepTally& tally) {
           const int first = begin + c * chunk;
-          advance(first, (first + chunk < end ? first + chunk : end) - first, cur, nxt, kin, tally);
+          advance(first, (first + chunk < end ? first + chunk : end) - first, kin, tally);
         },
         block);
     Kokkos::single(Kokkos::PerTeam(team), [&]() { block_tally(team.league_rank()) = block; });
@@ -255,17 +251,16 @@ struct StepFunctor {
   /// (scalar, in particle order), damping and integration (one SIMD loop), then the tallies,
   /// added in particle order. Every particle gets the same IEEE operations, and every tally the
   /// same additions in the same order, as with one particle at a time.
-  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void advance(int first, int width, int cur, int nxt,
-                                                        StepKinematics const& kin,
-                                                        StepTally& block_sum) const {
+  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void
+  advance(int first, int width, StepKinematics const& kin, StepTally& block_sum) const {
     const double dt = kin.dt;
     // locals, so that the compiler keeps them in registers (the sums keep their order)
     StepTally tally = block_sum;
     const double wall_left = kin.wall_position[kLeft], wall_right = kin.wall_position[kRight];
     const double wall_bottom = kin.wall_position[kBottom], wall_top = kin.wall_position[kTop];
-    const Vector& x = position[cur];
-    const Vector& v = velocity[cur];
-    const Scalar& w = angular_velocity[cur];
+    const Vector& x = position;
+    const Vector& v = velocity;
+    const Scalar& w = angular_velocity;
     double fx[chunk], fy[chunk], tau[chunk];
     double network[chunk]; // 1 if the disk has a ball-ball or ball-wall contact, else 0
 
@@ -369,11 +364,11 @@ struct StepFunctor {
               ? 1.0
               : 0.0;
 
-      position[nxt](i, 0) = x_new;
-      position[nxt](i, 1) = y_new;
-      velocity[nxt](i, 0) = vx_new;
-      velocity[nxt](i, 1) = vy_new;
-      angular_velocity[nxt](i) = w_new;
+      position(i, 0) = x_new;
+      position(i, 1) = y_new;
+      velocity(i, 0) = vx_new;
+      velocity(i, 1) = vy_new;
+      angular_velocity(i) = w_new;
       force(i, 0) = fxi;
       force(i, 1) = fyi;
       torque(i) = taui;

@@ -233,7 +233,7 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
   control_host().rebuild_distance = 1e300; // the controller copy never asks for a rebuild
   control_host().batch_base = control_host().step;
   Kokkos::deep_copy(control, control_host);
-  auto f = system.makeStepKernels(control_host().batch_base);
+  auto f = system.makeStepKernels();
   f.setControl(control, block_tally, errors);
   f.setForcesOnly(true);
   const Kokkos::TeamPolicy<Space> policy(space, blocks, Launch::team_size);
