@@ -30,6 +30,10 @@ struct SystemParameters {
   int neighbor_capacity = 16;               ///< initial slots per row [1]
   bool reorder = true;                      ///< sort particles into cell order at rebuilds
   int batch_steps = 1000;                   ///< steps between host synchronisations [1]
+  /// Host backends: segments of the fused step (kernels/Wavefront.hpp). 0: one per thread
+  /// (two passes when a thread would get fewer than 8 blocks); -1: always two passes. The
+  /// trajectory has the same bits for every choice. Ignored on CUDA (two passes).
+  int wavefront_segments = 0;
 };
 
 /// Particle data on the host, in any order; `id` is the global ID.
@@ -127,6 +131,8 @@ public:
   SystemParameters const& parameters() const { return _parameters; }
   kernels::ParticleState<memory_space> const& particles() const { return _particles; }
   kernels::NeighborList<memory_space> const& neighbors() const { return _list; }
+  /// The fused step's plan (segments == 0: two passes), rebuilt with the half list.
+  kernels::WavefrontPlan<memory_space> const& wavefront() const { return _plan; }
   std::int64_t rebuilds() const { return _rebuilds; }
 
   /// The controller state as last synchronised; modify it, then call pushControl().
@@ -627,7 +633,8 @@ public:
     p.radius = f.radius = _particles.radius;
     p.id = f.id = _particles.id;
     p.pair = _list.pair;
-    p.target = _list.pair_target;
+    k.plan = _plan;
+    p.target = _plan.segments > 0 ? _plan.target : _list.pair_target;
     p.tangential_force = _list.pair_tangential;
     p.result = f.pair_result = _pair_result;
     p.law = kernels::LinearSpringCoulomb{_parameters.contact};
@@ -656,8 +663,23 @@ private:
       throw Error("gavel::System: " + std::to_string(missing) +
                   " neighbour-list slots have no mirror slot in their partner's row (the rows "
                   "must list every pair on both sides)");
-    _pair_result.allocate(static_cast<int>(_list.pair.extent(0)),
-                          static_cast<int>(_list.slot_pair.extent(0)));
+    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible)
+      kernels::planWavefront(_space, _list, Launch::block_size, wavefrontSegments(), _plan);
+    if (_plan.segments > 0)
+      _pair_result.allocate(_plan.energies, _plan.slots);
+    else
+      _pair_result.allocate(static_cast<int>(_list.pair.extent(0)),
+                            static_cast<int>(_list.slot_pair.extent(0)));
+  }
+
+  /// Segments of the fused step for this backend and size (0: two passes).
+  int wavefrontSegments() const {
+    const int requested = _parameters.wavefront_segments;
+    if (requested != 0) return requested < 0 ? 0 : requested;
+    const int threads = static_cast<int>(_space.concurrency());
+    if (threads <= 1) return 1;
+    const int segments = std::min(threads, _blocks / 8);
+    return segments >= 2 ? segments : 0;
   }
 
   void resizeRecords(int steps) {
@@ -729,6 +751,7 @@ private:
   kernels::CellList<memory_space> _cells;
   kernels::NeighborList<memory_space> _list, _old_list;
   kernels::PairResults<memory_space> _pair_result; ///< what the pair pass leaves for the particles
+  kernels::WavefrontPlan<memory_space> _plan;      ///< the fused step's layout (host backends)
   Kokkos::View<int*, memory_space> _old_index;
   Kokkos::View<kernels::ControlState, memory_space> _control;
   typename Kokkos::View<kernels::ControlState, memory_space>::host_mirror_type _control_host;

@@ -23,6 +23,7 @@
 #include "kernels/NeighborList.hpp"
 #include "kernels/ParticleState.hpp"
 #include "kernels/StepTally.hpp"
+#include "kernels/Wavefront.hpp"
 #include <Kokkos_Core.hpp>
 #include <climits>
 
@@ -122,16 +123,22 @@ struct PairFunctor {
     const int begin = team.league_rank() * Launch::pair_block_size;
     const int end =
         (begin + Launch::pair_block_size < pairs) ? begin + Launch::pair_block_size : pairs;
+    evaluate(team, begin, end, kin.dt, 0);
+  }
+
+  /// Pairs [begin, end) by the team, in chunks; their energies go to entries p - energy_shift.
+  KOKKOS_INLINE_FUNCTION void evaluate(member_type const& team, int begin, int end, double dt,
+                                       int energy_shift) const {
     const int chunks = (end - begin + chunk - 1) / chunk;
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, 0, chunks), [&](int k) {
       const int first = begin + k * chunk;
-      evaluateChunk(first, (first + chunk < end ? first + chunk : end) - first, kin.dt);
+      evaluateChunk(first, (first + chunk < end ? first + chunk : end) - first, dt, energy_shift);
     });
   }
 
   /// Pairs [first, first + width), width <= chunk.
-  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void evaluateChunk(int first, int width,
-                                                              double dt) const {
+  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void evaluateChunk(int first, int width, double dt,
+                                                              int energy_shift) const {
     const Vector& x = position;
     const Vector& v = velocity;
     const Scalar& w = angular_velocity;
@@ -185,8 +192,8 @@ struct PairFunctor {
       result.slot_force(kb, 1) = -fy[l];
       result.slot_force(kb, 2) = tb[l];
       result.slot_force(kb, 3) = touching[l];
-      result.energy(p, 0) = elastic[l];
-      result.energy(p, 1) = slip[l];
+      result.energy(p - energy_shift, 0) = elastic[l];
+      result.energy(p - energy_shift, 1) = slip[l];
       tangential_force(p) = ft_new[l];
       if (overlap[l] > 0.0) Kokkos::atomic_fetch_min(&errors(kErrorOverlap), id(pair(p, 0)));
     }
@@ -233,7 +240,14 @@ struct StepFunctor {
   KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
     const StepKinematics kin = control().kinematics;
     if (kin.stop) return;
-    const int begin = team.league_rank() * block_size;
+    integrate(team, team.league_rank(), kin, 0, 0);
+  }
+
+  /// Block m by the team; its results are read from slot k - slot_shift and energy entry
+  /// p - energy_shift (WavefrontPlan; 0 for the compact layout).
+  KOKKOS_INLINE_FUNCTION void integrate(member_type const& team, int m, StepKinematics const& kin,
+                                        int slot_shift, int energy_shift) const {
+    const int begin = m * block_size;
     const int end = (begin + block_size < n) ? begin + block_size : n;
     const int chunks = (end - begin + chunk - 1) / chunk;
     StepTally block;
@@ -241,18 +255,21 @@ struct StepFunctor {
         Kokkos::TeamThreadRange(team, 0, chunks),
         [&](int c, StepTally& tally) {
           const int first = begin + c * chunk;
-          advance(first, (first + chunk < end ? first + chunk : end) - first, kin, tally);
+          advance(first, (first + chunk < end ? first + chunk : end) - first, kin, tally,
+                  slot_shift, energy_shift);
         },
         block);
-    Kokkos::single(Kokkos::PerTeam(team), [&]() { block_tally(team.league_rank()) = block; });
+    Kokkos::single(Kokkos::PerTeam(team), [&]() { block_tally(m) = block; });
   }
 
   /// Particles [first, first + width), width <= chunk, in three loops: contacts and walls
   /// (scalar, in particle order), damping and integration (one SIMD loop), then the tallies,
   /// added in particle order. Every particle gets the same IEEE operations, and every tally the
   /// same additions in the same order, as with one particle at a time.
-  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void
-  advance(int first, int width, StepKinematics const& kin, StepTally& block_sum) const {
+  GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void advance(int first, int width,
+                                                        StepKinematics const& kin,
+                                                        StepTally& block_sum, int slot_shift,
+                                                        int energy_shift) const {
     const double dt = kin.dt;
     // locals, so that the compiler keeps them in registers (the sums keep their order)
     StepTally tally = block_sum;
@@ -271,16 +288,16 @@ struct StepFunctor {
       // Branch-free: a pair that does not touch has zero results, and adding +-0 leaves the
       // sums' bits unchanged.
       double touching = 0.0;
-      const int row_end = row_start(i + 1);
-      for (int k = row_start(i); k < row_end; ++k) {
+      const int row_end = row_start(i + 1) - slot_shift;
+      for (int k = row_start(i) - slot_shift; k < row_end; ++k) {
         fxi += pair_result.slot_force(k, 0);
         fyi += pair_result.slot_force(k, 1);
         taui += pair_result.slot_force(k, 2);
         touching += pair_result.slot_force(k, 3);
       }
       // the pair's energies are booked once, by its lower-ID particle (i's own pairs, in order)
-      const int pair_end = pair_start(i + 1);
-      for (int p = pair_start(i); p < pair_end; ++p) {
+      const int pair_end = pair_start(i + 1) - energy_shift;
+      for (int p = pair_start(i) - energy_shift; p < pair_end; ++p) {
         tally.elastic_energy += pair_result.energy(p, 0);
         tally.friction_increment += pair_result.energy(p, 1);
       }
@@ -391,12 +408,51 @@ struct StepFunctor {
   }
 };
 
-/// The two passes of a step, launched in order on one execution space instance.
+/// The fused step of the host backends (Wavefront.hpp): one team per segment walks its pair
+/// blocks in order and integrates each block as soon as its last pair block is done; a second
+/// launch integrates the deferred blocks. The pair and particle code is PairFunctor's and
+/// StepFunctor's, with the plan's result layout.
+template <class ExecSpace, class MemorySpace>
+struct WavefrontStep {
+  using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
+  struct Segments {};
+  struct Deferred {};
+  PairFunctor<ExecSpace, MemorySpace> pairs;
+  StepFunctor<ExecSpace, MemorySpace> particles;
+  WavefrontPlan<MemorySpace> plan;
+
+  KOKKOS_INLINE_FUNCTION void operator()(Segments, member_type const& team) const {
+    const StepKinematics kin = particles.control().kinematics;
+    if (kin.stop) return;
+    const int t = team.league_rank();
+    const int block_size = particles.block_size, n = particles.n;
+    for (int j = plan.segment_start(t); j < plan.segment_start(t + 1); ++j) {
+      const int end = (j + 1) * block_size < n ? (j + 1) * block_size : n;
+      pairs.evaluate(team, particles.pair_start(j * block_size), particles.pair_start(end), kin.dt,
+                     plan.energy_shift(j));
+      for (int q = plan.after_start(j); q < plan.after_start(j + 1); ++q) {
+        const int m = plan.after(q);
+        particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m));
+      }
+    }
+  }
+
+  KOKKOS_INLINE_FUNCTION void operator()(Deferred, member_type const& team) const {
+    const StepKinematics kin = particles.control().kinematics;
+    if (kin.stop) return;
+    const int m = plan.deferred(team.league_rank());
+    particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m));
+  }
+};
+
+/// The passes of a step, launched in order on one execution space instance: the fused step
+/// when a plan is set (host backends), else the pair pass and then the particle pass.
 template <class ExecSpace, class MemorySpace>
 struct StepKernels {
   using Launch = StepLaunch<ExecSpace>;
   PairFunctor<ExecSpace, MemorySpace> pairs;
   StepFunctor<ExecSpace, MemorySpace> particles;
+  WavefrontPlan<MemorySpace> plan; ///< segments == 0: two passes
 
   int pairBlocks() const {
     return (pairs.pairs + Launch::pair_block_size - 1) / Launch::pair_block_size;
@@ -413,6 +469,22 @@ struct StepKernels {
   }
 
   void launch(ExecSpace const& space) const {
+    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemorySpace>::accessible) {
+      if (plan.segments > 0) {
+        using Fused = WavefrontStep<ExecSpace, MemorySpace>;
+        const Fused fused{pairs, particles, plan};
+        Kokkos::parallel_for("gavel::StepKernel(fused)",
+                             Kokkos::TeamPolicy<ExecSpace, typename Fused::Segments>(
+                                 space, plan.segments, Launch::team_size),
+                             fused);
+        if (plan.deferred_blocks > 0)
+          Kokkos::parallel_for("gavel::StepKernel(deferred)",
+                               Kokkos::TeamPolicy<ExecSpace, typename Fused::Deferred>(
+                                   space, plan.deferred_blocks, Launch::team_size),
+                               fused);
+        return;
+      }
+    }
     const int pair_blocks = pairBlocks();
     if (pair_blocks > 0)
       Kokkos::parallel_for("gavel::PairKernel",

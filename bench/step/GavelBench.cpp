@@ -77,6 +77,7 @@ struct Options {
   int repeats = 3;
   int warmup = 200;
   int rebuild_repeats = 5;
+  int segments = 0; ///< SystemParameters::wavefront_segments (0: automatic, -1: two passes)
   std::string cache;
   std::string lammps_dir;
   std::string json_path;
@@ -101,6 +102,7 @@ struct CaseResult {
   double full_all[16] = {};
   int capacity = 0;
   double mean_listed = 0;
+  int segments = 0, deferred_blocks = 0, ring_blocks = 0, blocks = 0; ///< the fused step's plan
 };
 
 struct EmptyTeamFunctor {
@@ -131,6 +133,7 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
   host::SystemParameters params;
   params.contact.friction = opt.friction;
   params.batch_steps = static_cast<int>(std::min<long>(r.steps, 1000));
+  params.wavefront_segments = opt.segments;
   const Space space;
   System system(space, params, packing.particles);
   system.setWalls(packing.walls[0], packing.walls[1], packing.walls[2], packing.walls[3]);
@@ -163,6 +166,11 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
     r.mean_radius = radius_sum / n;
     r.mean_listed = static_cast<double>(listed) / n;
     r.capacity = system.neighborCapacity();
+    const auto& plan = system.wavefront();
+    r.segments = plan.segments;
+    r.deferred_blocks = plan.deferred_blocks;
+    r.ring_blocks = plan.ring_blocks;
+    r.blocks = plan.blocks;
   }
 
   // a quiet warm-up: the kinetic energy must stay far below the elastic energy
@@ -343,6 +351,8 @@ std::string caseJson(CaseResult const& r, int threads, Options const& opt) {
     << ",\"warmup_steps\":" << opt.warmup
     << ",\"warmup_kinetic_over_elastic\":" << r.warm_kinetic / r.warm_elastic
     << ",\"warmup_max_displacement\":" << r.warm_max_displacement
+    << "},\"fused_step\":{\"segments\":" << r.segments << ",\"blocks\":" << r.blocks
+    << ",\"deferred_blocks\":" << r.deferred_blocks << ",\"ring_blocks\":" << r.ring_blocks
     << "},\"kinetic_energy_end\":" << r.end_kinetic << ",\"elastic_energy_end\":" << r.end_elastic
     << ",\"max_displacement_end\":" << r.end_max_displacement << ",\"load\":\"" << loadAverage()
     << "\"}";
@@ -377,6 +387,9 @@ int main(int argc, char** argv) {
                  "tile cache directory (default $GAVEL_CACHE/bench or ~/.cache/gavel/bench)");
   app.add_option("--lammps", opt.lammps_dir,
                  "write packing-<N>.data (+ .vars) for LAMMPS into this directory");
+  app.add_option("--segments", opt.segments,
+                 "segments of the fused step on host backends (0: one per thread, -1: two passes)")
+      ->capture_default_str();
   app.add_option("--json", opt.json_path, "append the JSON lines to this file");
   app.add_flag("--stream", opt.stream, "measure copy and triad bandwidth first");
   app.add_option("--stream-elements", opt.stream_elements, "doubles per stream array")
