@@ -427,6 +427,7 @@ struct WavefrontStep {
     const int t = team.league_rank();
     const int block_size = particles.block_size, n = particles.n;
     for (int j = plan.segment_start(t); j < plan.segment_start(t + 1); ++j) {
+      prefetchBlock(j + plan.lookahead);
       const int end = (j + 1) * block_size < n ? (j + 1) * block_size : n;
       pairs.evaluate(team, particles.pair_start(j * block_size), particles.pair_start(end), kin.dt,
                      plan.energy_shift(j));
@@ -435,6 +436,29 @@ struct WavefrontStep {
         particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m));
       }
     }
+  }
+
+  /// Asks for the particles of block m that the pair pass gathers (x, v, w, r): the first pair
+  /// block that touches them comes `lookahead` blocks later, and in cell order they are not read
+  /// in a pattern the hardware prefetcher follows.
+  KOKKOS_INLINE_FUNCTION void prefetchBlock(int m) const {
+#if defined(__GNUC__) && !defined(__CUDA_ARCH__)
+    const int n = particles.n;
+    const int begin = m * particles.block_size;
+    if (begin >= n) return;
+    const int end = begin + particles.block_size < n ? begin + particles.block_size : n;
+    constexpr int line = 64 / sizeof(double); // doubles per cache line
+    for (int i = begin; i < end; i += line / 2) {
+      __builtin_prefetch(&pairs.position(i, 0));
+      __builtin_prefetch(&pairs.velocity(i, 0));
+    }
+    for (int i = begin; i < end; i += line) {
+      __builtin_prefetch(&pairs.angular_velocity(i));
+      __builtin_prefetch(&pairs.radius(i));
+    }
+#else
+    (void)m;
+#endif
   }
 
   KOKKOS_INLINE_FUNCTION void operator()(Deferred, member_type const& team) const {

@@ -42,8 +42,11 @@ struct WavefrontPlan {
   int block_size = 0;      ///< particles per block [1]
   int deferred_blocks = 0; ///< blocks integrated by the second launch [1]
   int ring_blocks = 0;     ///< the largest ring, in blocks [1]
-  int slots = 0;           ///< result slots: the segments' rings, then the deferred rows [1]
-  int energies = 0;        ///< pair-energy entries, laid out the same way [1]
+  /// blocks between a pair block and the farthest block whose particles it may touch first:
+  /// max(m - lo(m)) + 1; the fused step prefetches that block's particles [1]
+  int lookahead = 1;
+  int slots = 0;    ///< result slots: the segments' rings, then the deferred rows [1]
+  int energies = 0; ///< pair-energy entries, laid out the same way [1]
   Kokkos::View<int*, MemorySpace> segment_start; ///< first block of each segment (segments + 1)
   /// the blocks integrated after pair block j: after(after_start(j)) .. after(after_start(j+1))
   Kokkos::View<int*, MemorySpace> after_start; ///< (blocks + 1)
@@ -113,6 +116,8 @@ void planWavefront(ExecSpace const& space, NeighborList<MemorySpace> const& list
   for (int t = 0; t < segments; ++t)
     for (int m = plan.segment_start(t); m < plan.segment_start(t + 1); ++m) segment_of[m] = t;
   std::vector<char> is_deferred(blocks);
+  plan.lookahead = 1;
+  for (int m = 0; m < blocks; ++m) plan.lookahead = std::max(plan.lookahead, m - reach(m, 0) + 1);
   for (int m = 0; m < blocks; ++m) {
     const int t = segment_of[m];
     is_deferred[m] =

@@ -102,7 +102,7 @@ struct CaseResult {
   double full_all[16] = {};
   int capacity = 0;
   double mean_listed = 0;
-  int segments = 0, deferred_blocks = 0, ring_blocks = 0, blocks = 0; ///< the fused step's plan
+  int segments = 0, deferred_blocks = 0, ring_blocks = 0, blocks = 0, lookahead = 0; ///< plan
 };
 
 struct EmptyTeamFunctor {
@@ -171,6 +171,7 @@ CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
     r.deferred_blocks = plan.deferred_blocks;
     r.ring_blocks = plan.ring_blocks;
     r.blocks = plan.blocks;
+    r.lookahead = plan.lookahead;
   }
 
   // a quiet warm-up: the kinetic energy must stay far below the elastic energy
@@ -353,7 +354,8 @@ std::string caseJson(CaseResult const& r, int threads, Options const& opt) {
     << ",\"warmup_max_displacement\":" << r.warm_max_displacement
     << "},\"fused_step\":{\"segments\":" << r.segments << ",\"blocks\":" << r.blocks
     << ",\"deferred_blocks\":" << r.deferred_blocks << ",\"ring_blocks\":" << r.ring_blocks
-    << "},\"kinetic_energy_end\":" << r.end_kinetic << ",\"elastic_energy_end\":" << r.end_elastic
+    << ",\"lookahead\":" << r.lookahead << "},\"kinetic_energy_end\":" << r.end_kinetic
+    << ",\"elastic_energy_end\":" << r.end_elastic
     << ",\"max_displacement_end\":" << r.end_max_displacement << ",\"load\":\"" << loadAverage()
     << "\"}";
   return o.str();
