@@ -7,10 +7,12 @@
 #                           [--repeats 3] [--threads 2] [--out DIR]
 #
 # gavel: gavel-bench with OMP_NUM_THREADS=--threads (OMP_PROC_BIND and OMP_PLACES as in the
-# caller's environment; default false), best of --repeats timed runs; it also writes the
+# caller's environment; default false), one timed run per round; it also writes the
 # packing as a LAMMPS data file. LAMMPS: bench/lammps/in.compare on that file, 1 rank and
-# 2 MPI ranks (mpirun, one OpenMP thread each), best of --repeats runs each, "Loop time" of
-# the run. The ratio is gavel / best LAMMPS. Steps per case: max(20, particle-steps / N).
+# 2 MPI ranks (mpirun, one OpenMP thread each), "Loop time" of the run. --repeats rounds of
+# (gavel, LAMMPS 1 rank, LAMMPS 2 ranks), interleaved so that the machine's drift hits both
+# codes alike; best of the rounds for each. The ratio is gavel / best LAMMPS. Steps per case:
+# max(20, particle-steps / N).
 # Results: a table on stdout, JSON lines in DIR/compare.jsonl, logs in DIR.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -54,15 +56,18 @@ printf '%9s %6s | %14s | %14s %14s | %7s | %10s %10s\n' N steps "gavel p-st/s" "
 for n in $sizes; do
   steps=$(( particle_steps / n ))
   [ "$steps" -ge 20 ] || steps=20
-  gavel_line=$(OMP_NUM_THREADS=$threads "$bench" --sizes "$n" --steps "$steps" --repeats "$repeats" \
-                 --lammps "$out" 2>&1 | tee "$out/gavel-$n.log" | grep '^{"bench":"gavel-step"' | tail -n1)
-  [ -n "$gavel_line" ] || { echo "compare_lammps.sh: gavel-bench failed for N=$n (see $out/gavel-$n.log)" >&2; exit 1; }
-  gavel_rate=$(json_number particle_steps_per_second "$gavel_line")
-  gavel_ke=$(json_number kinetic_energy_end "$gavel_line")
-  declare -A best=([1]=0 [2]=0)
+  # rounds of (gavel, LAMMPS 1 rank, LAMMPS 2 ranks), best of each: interleaved, so that a slow
+  # spell of the machine (it drifts by up to 30 % within minutes) hits both codes alike
+  declare -A best=([g]=0 [1]=0 [2]=0)
+  gavel_line=""
   lammps_ke=""
-  for np in 1 2; do
-    for r in $(seq 1 "$repeats"); do
+  for r in $(seq 1 "$repeats"); do
+    line=$(OMP_NUM_THREADS=$threads "$bench" --sizes "$n" --steps "$steps" --repeats 1 \
+             --lammps "$out" 2>&1 | tee "$out/gavel-$n-$r.log" | grep '^{"bench":"gavel-step"' | tail -n1)
+    [ -n "$line" ] || { echo "compare_lammps.sh: gavel-bench failed for N=$n (see $out/gavel-$n-$r.log)" >&2; exit 1; }
+    rate=$(json_number particle_steps_per_second "$line")
+    if awk -v a="$rate" -v b="${best[g]}" 'BEGIN { exit !(a > b) }'; then best[g]=$rate; gavel_line=$line; fi
+    for np in 1 2; do
       log="$out/lammps-$n-np$np-$r.log"
       (cd "$out" && OMP_NUM_THREADS=1 mpirun "${mpi_root[@]}" -np "$np" lmp -in "$deck" \
          -var data "packing-$n.data" -var steps "$steps" -var thermo_every "$steps" \
@@ -74,6 +79,8 @@ for n in $sizes; do
       lammps_ke=$(awk -v s="$steps" '$1 == s && NF >= 3 { printf "%.3e", $2 + $3 }' "$log" | tail -n1)
     done
   done
+  gavel_rate=${best[g]}
+  gavel_ke=$(json_number kinetic_energy_end "$gavel_line")
   lammps_best=$(awk -v a="${best[1]}" -v b="${best[2]}" 'BEGIN { print (a > b) ? a : b }')
   ratio=$(awk -v g="$gavel_rate" -v l="$lammps_best" 'BEGIN { printf "%.2f", g / l }')
   printf '%9d %6d | %14.4e | %14.4e %14.4e | %7s | %10.3e %10s\n' "$n" "$steps" "$gavel_rate" \

@@ -143,21 +143,22 @@ struct PairFunctor {
     const Vector& v = velocity;
     const Scalar& w = angular_velocity;
     // gather: lanes past `width` repeat the last pair (their results are not stored)
-    double xa[chunk], ya[chunk], xb[chunk], yb[chunk], ra[chunk], rb[chunk];
-    double vax[chunk], vay[chunk], vbx[chunk], vby[chunk], wa[chunk], wb[chunk], ft[chunk];
+    // x and y (vx and vy) of a lane side by side, as in the Views: one 16-byte load and store
+    double xa[chunk][2], xb[chunk][2], va[chunk][2], vb[chunk][2];
+    double ra[chunk], rb[chunk], wa[chunk], wb[chunk], ft[chunk];
     for (int l = 0; l < chunk; ++l) {
       const int p = first + (l < width ? l : width - 1);
       const int a = pair(p, 0), b = pair(p, 1);
-      xa[l] = x(a, 0);
-      ya[l] = x(a, 1);
-      xb[l] = x(b, 0);
-      yb[l] = x(b, 1);
+      xa[l][0] = x(a, 0);
+      xa[l][1] = x(a, 1);
+      xb[l][0] = x(b, 0);
+      xb[l][1] = x(b, 1);
       ra[l] = radius(a);
       rb[l] = radius(b);
-      vax[l] = v(a, 0);
-      vay[l] = v(a, 1);
-      vbx[l] = v(b, 0);
-      vby[l] = v(b, 1);
+      va[l][0] = v(a, 0);
+      va[l][1] = v(a, 1);
+      vb[l][0] = v(b, 0);
+      vb[l][1] = v(b, 1);
       wa[l] = w(a);
       wb[l] = w(b);
       ft[l] = tangential_force(p);
@@ -169,8 +170,9 @@ struct PairFunctor {
 #pragma omp simd
 #endif
     for (int l = 0; l < chunk; ++l) {
-      const PairContact c = law.evaluate(xa[l], ya[l], xb[l], yb[l], ra[l], rb[l], vax[l], vay[l],
-                                         vbx[l], vby[l], wa[l], wb[l], ft[l], dt);
+      const PairContact c =
+          law.evaluate(xa[l][0], xa[l][1], xb[l][0], xb[l][1], ra[l], rb[l], va[l][0], va[l][1],
+                       vb[l][0], vb[l][1], wa[l], wb[l], ft[l], dt);
       fx[l] = c.force_x;
       fy[l] = c.force_y;
       ta[l] = c.torque_a;
