@@ -15,9 +15,15 @@
 /// are the same IEEE operations, in the same order, as when each particle evaluated its contacts
 /// itself. Particles are processed in fixed blocks (one team each); the block tallies are reduced
 /// in block order by the controller, so results do not depend on the thread count. Positions and
-/// velocities are updated in place by the particle pass (the pair pass that read them has
-/// finished, and each particle writes only its own); a step skipped because the batch was
-/// stopped writes nothing.
+/// velocities are updated in place by the particle pass (no pair still to be evaluated reads
+/// them, and each particle writes only its own); a step skipped because the batch was stopped
+/// writes nothing.
+///
+/// On CUDA the two passes are two launches over all pairs and all particles. On the host
+/// backends they are fused (WavefrontStep, plan in Wavefront.hpp): each thread walks its
+/// segment of blocks, evaluates the pairs of a block and integrates every block whose last
+/// pair is done, so the pair results are read back from cache; blocks shared by two segments
+/// are integrated by a second launch. The arithmetic and its order are the same either way.
 #include "kernels/ContactLaw.hpp"
 #include "kernels/Control.hpp"
 #include "kernels/NeighborList.hpp"

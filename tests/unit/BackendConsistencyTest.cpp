@@ -22,24 +22,6 @@ struct Trajectory {
   std::vector<double> elastic, kinetic, friction, damping, work; ///< per step [J]
 };
 
-host::HostParticles byId(host::HostParticles const& p) {
-  host::HostParticles q;
-  q.resize(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const std::size_t k = static_cast<std::size_t>(p.id[i]);
-    q.x[k] = p.x[i];
-    q.y[k] = p.y[i];
-    q.vx[k] = p.vx[i];
-    q.vy[k] = p.vy[i];
-    q.omega[k] = p.omega[i];
-    q.radius[k] = p.radius[i];
-    q.fx[k] = p.fx[i];
-    q.fy[k] = p.fy[i];
-    q.id[k] = static_cast<int>(k);
-  }
-  return q;
-}
-
 template <class Space>
 Trajectory run(int steps) {
   static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 4, 4); // 5008 disks
@@ -75,7 +57,7 @@ Trajectory run(int steps) {
       t.work.push_back(rows[i].work[0] + rows[i].work[1] + rows[i].work[2] + rows[i].work[3]);
     }
   });
-  t.particles = byId(s.hostParticles());
+  t.particles = test::byId(s.hostParticles());
   return t;
 }
 

@@ -168,6 +168,31 @@ inline PreparedPacking tiledPacking(PreparedPacking const& tile, int nx, int ny)
   return out;
 }
 
+/// The particles in another memory order: particle i of the result is particle order[i] of p.
+inline host::HostParticles gathered(host::HostParticles const& p,
+                                    std::vector<std::size_t> const& order) {
+  host::HostParticles q;
+  q.resize(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const std::size_t k = order[i];
+    for (auto m :
+         {&host::HostParticles::x, &host::HostParticles::y, &host::HostParticles::vx,
+          &host::HostParticles::vy, &host::HostParticles::omega, &host::HostParticles::radius,
+          &host::HostParticles::mass, &host::HostParticles::inertia, &host::HostParticles::fx,
+          &host::HostParticles::fy, &host::HostParticles::torque})
+      (q.*m)[i] = (p.*m)[k];
+    q.id[i] = p.id[k];
+  }
+  return q;
+}
+
+/// The particles ordered by global ID (IDs 0 .. n-1).
+inline host::HostParticles byId(host::HostParticles const& p) {
+  std::vector<std::size_t> order(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) order[static_cast<std::size_t>(p.id[i])] = i;
+  return gathered(p, order);
+}
+
 /// Bitwise equality of doubles (distinguishes nothing finer than the bit pattern).
 inline bool sameBits(double a, double b) {
   return std::memcmp(&a, &b, sizeof(double)) == 0;

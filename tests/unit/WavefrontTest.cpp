@@ -33,17 +33,7 @@ Outcome run(int segments, bool reorder) {
     std::vector<std::size_t> order(p.size());
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), std::mt19937_64(7));
-    host::HostParticles q = p;
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      const std::size_t k = order[i];
-      q.x[i] = p.x[k];
-      q.y[i] = p.y[k];
-      q.radius[i] = p.radius[k];
-      q.mass[i] = p.mass[k];
-      q.inertia[i] = p.inertia[k];
-      q.id[i] = p.id[k];
-    }
-    p = q;
+    p = test::gathered(p, order);
   }
   host::SystemParameters params;
   params.contact.friction = 0.5;
@@ -102,13 +92,8 @@ long countDifferences(Outcome const& a, Outcome const& b) {
   return differ;
 }
 
-} // namespace
-
-TEMPLATE_LIST_TEST_CASE("The fused step gives the two-pass step's bits for any segmentation",
-                        "[wavefront]", gavel::test::Backends) {
-  using Space = TestType;
-  if (!Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible)
-    return; // the fused step is for host backends; a device runs the two passes
+template <class Space>
+void checkSegmentations() {
   for (bool reorder : {true, false}) {
     const Outcome reference = run<Space>(-1, reorder);
     CHECK(reference.plan.segments == 0);
@@ -132,5 +117,18 @@ TEMPLATE_LIST_TEST_CASE("The fused step gives the two-pass step's bits for any s
       }
       CHECK(countDifferences(reference, fused) == 0);
     }
+  }
+}
+
+} // namespace
+
+TEMPLATE_LIST_TEST_CASE("The fused step gives the two-pass step's bits for any segmentation",
+                        "[wavefront]", gavel::test::Backends) {
+  using Space = TestType;
+  if constexpr (!Kokkos::SpaceAccessibility<Kokkos::HostSpace,
+                                            typename Space::memory_space>::accessible) {
+    SUCCEED("the fused step is for host backends; a device runs the two passes");
+  } else {
+    checkSegmentations<Space>();
   }
 }
