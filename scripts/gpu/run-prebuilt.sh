@@ -17,6 +17,8 @@
 #   consistency the backend consistency test alone
 #   quickbench  copy bandwidth and gavel-bench at N = 1e6 and 1e7 only
 #   wait        waits for background stages (fig1)
+# The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
+# "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
 # Usage: bash scripts/gpu/run-prebuilt.sh STAGE [STAGE ...]
 set -uo pipefail
 call_start=$(date +%s)
@@ -69,8 +71,8 @@ for stage in "$@"; do
       (cd "$root" && timed analysis-tests "$bin/gavel_analysis_tests"); tail -n 2 "$out/analysis-tests.log" | tee -a "$summary"
       ;;
     ci)
-      timed ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite --quiet &
-      timed ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite --quiet
+      timed ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
+      timed ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite
       wait
       grep -h "^gavel: finished\|steps/s" "$out/ci-serial.log" "$out/ci-cuda.log" | tee -a "$summary"
       if [ -n "$python" ]; then "$python" tests/regression/compare_catalogs.py "$out/ci-serial.h5" "$out/ci-cuda.h5" | tee -a "$summary"; fi
@@ -85,7 +87,7 @@ for stage in "$@"; do
       ;;
     protocol)
       for preset in ${GAVEL_PROTOCOL_PRESETS:-D5kSc5 D20kSc5}; do
-        timed "protocol-$preset" "$bin/gavel" run "$preset" --out "$runs/protocol-$preset.h5" --overwrite --quiet \
+        timed "protocol-$preset" "$bin/gavel" run "$preset" --out "$runs/protocol-$preset.h5" --overwrite \
           --set preparation.friction=0 --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
         grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/protocol-$preset.log" | tee -a "$summary"
       done
@@ -103,16 +105,16 @@ for stage in "$@"; do
       file="$runs/D2kSc5.h5"
       [ -f "$file" ] || { [ -f "$bin/runs/D2kSc5.h5" ] && cp "$bin/runs/D2kSc5.h5" "$file"; }
       if [ -f "$file" ]; then
-        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run --resume "$file" --quiet
+        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run --resume "$file"
       else
-        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run D2kSc5 --out "$file" --until-strain 0.02 --quiet
+        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run D2kSc5 --out "$file" --until-strain 0.02
       fi
       grep -E "^gavel: " "$out/production.log" | tail -n 8 | tee -a "$summary"
       "$bin/gavel" info "$file" > "$out/production-info.txt" 2>&1
       cp "$file" "$out/D2kSc5.h5"
       ;;
     lprep)
-      timed lprep "$bin/gavel" run L5kSc5 --out "$runs/L5kSc5-prep.h5" --overwrite --quiet --until-strain 1e-6
+      timed lprep "$bin/gavel" run L5kSc5 --out "$runs/L5kSc5-prep.h5" --overwrite --until-strain 1e-6
       grep -E "^gavel: " "$out/lprep.log" | tee -a "$summary"
       ;;
     consistency)
