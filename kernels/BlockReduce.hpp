@@ -18,8 +18,10 @@ Value blockReduce(ExecSpace const& space, int n, Body const& body, char const* l
   using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
   const int block_size = Launch::block_size;
   const int blocks = (n + block_size - 1) / block_size;
-  Kokkos::View<Value*, typename ExecSpace::memory_space> partial(std::string(label),
-                                                                 blocks > 0 ? blocks : 1);
+  // initialised on `space`: a View of host memory would otherwise be zeroed by the default host
+  // space (OpenMP), whose idle threads then spin beside a Serial run
+  Kokkos::View<Value*, typename ExecSpace::memory_space> partial(
+      Kokkos::view_alloc(std::string(label), space), blocks > 0 ? blocks : 1);
   if (blocks > 0) {
     Kokkos::parallel_for(
         label, Kokkos::TeamPolicy<ExecSpace>(space, blocks, Launch::team_size),

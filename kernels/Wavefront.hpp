@@ -58,9 +58,11 @@ struct WavefrontPlan {
 };
 
 namespace detail {
-template <class View>
-void ensureExtent(View& v, std::size_t extent, char const* label) {
-  if (v.extent(0) < extent) v = View(std::string("gavel::WavefrontPlan::") + label, extent);
+/// Grows v to `extent`, initialised on `space` (not on the default host space: see blockReduce).
+template <class ExecSpace, class View>
+void ensureExtent(ExecSpace const& space, View& v, std::size_t extent, char const* label) {
+  if (v.extent(0) < extent)
+    v = View(Kokkos::view_alloc(std::string("gavel::WavefrontPlan::") + label, space), extent);
 }
 } // namespace detail
 
@@ -83,7 +85,8 @@ void planWavefront(ExecSpace const& space, NeighborList<MemorySpace> const& list
   plan.segments = segments;
 
   // reach of each block: the lowest and highest block holding a partner of one of its particles
-  Kokkos::View<int* [2], MemorySpace> reach("gavel::WavefrontPlan::reach", blocks);
+  Kokkos::View<int* [2], MemorySpace> reach(
+      Kokkos::view_alloc(std::string("gavel::WavefrontPlan::reach"), space), blocks);
   auto count = list.count;
   auto partner = list.partner;
   Kokkos::parallel_for(
@@ -102,13 +105,13 @@ void planWavefront(ExecSpace const& space, NeighborList<MemorySpace> const& list
       });
   space.fence();
 
-  detail::ensureExtent(plan.segment_start, segments + 1, "segment_start");
-  detail::ensureExtent(plan.after_start, blocks + 1, "after_start");
-  detail::ensureExtent(plan.after, blocks, "after");
-  detail::ensureExtent(plan.deferred, blocks, "deferred");
-  detail::ensureExtent(plan.slot_shift, blocks, "slot_shift");
-  detail::ensureExtent(plan.energy_shift, blocks, "energy_shift");
-  detail::ensureExtent(plan.target, list.pair.extent(0), "target");
+  detail::ensureExtent(space, plan.segment_start, segments + 1, "segment_start");
+  detail::ensureExtent(space, plan.after_start, blocks + 1, "after_start");
+  detail::ensureExtent(space, plan.after, blocks, "after");
+  detail::ensureExtent(space, plan.deferred, blocks, "deferred");
+  detail::ensureExtent(space, plan.slot_shift, blocks, "slot_shift");
+  detail::ensureExtent(space, plan.energy_shift, blocks, "energy_shift");
+  detail::ensureExtent(space, plan.target, list.pair.extent(0), "target");
 
   std::vector<int> segment_of(blocks);
   for (int t = 0; t <= segments; ++t)
