@@ -17,6 +17,10 @@ done
 jobs=${GAVEL_JOBS:-$(nproc)}
 "$here/install-system-deps.sh" --with-tests
 export OMP_PROC_BIND=false
+# what CI's machine is, for reading a failure: CPU model and SIMD flags, cores, load, OpenMP env
+echo "== machine: $(nproc) cores; $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
+echo "   SIMD: $(grep -m1 '^flags' /proc/cpuinfo | tr ' ' '\n' | grep -E '^(sse4_2|avx|avx2|fma|avx512f|avx512vl)$' | tr '\n' ' ')"
+echo "   load: $(cut -d' ' -f1-3 /proc/loadavg); OpenMP env: $(env | grep -E '^(OMP|GOMP|KOKKOS)_' | tr '\n' ' ')"
 
 echo "== Release build, warnings as errors"
 "$here/build.sh" "$root/build-test" -DGAVEL_WERROR=ON -DGAVEL_BUILD_BENCH=ON
@@ -29,6 +33,8 @@ if [ "$sanitizers" -eq 1 ]; then
   "$here/build.sh" "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGAVEL_WERROR=OFF \
     -DGAVEL_SANITIZE=address,undefined -DGAVEL_BUILD_BENCH=OFF
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  # instrumented tests run longer: the unit tests' watchdog (tests/TestMain.cpp) below CTest's limit
+  export GAVEL_TEST_WATCHDOG_S=2200
   # Every test binary and every kernel path runs instrumented; left out are only the repeats that
   # cost most and add no code path: the OpenMP instances of the templated kernel tests (the
   # Serial instances run the same kernels), the 5000-disk backend comparison, the three ci runs
