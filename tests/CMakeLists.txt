@@ -22,3 +22,8 @@ if(GAVEL_CLANG_FORMAT)
 else()
   message(STATUS "gavel: no clang-format; style.clang_format not registered (apt-get install clang-format)")
 endif()
+
+# The unit tests' CTest properties (threads, processors) are what tests/unit/CMakeLists.txt says.
+add_test(NAME tests.environment
+         COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_environment.cmake)

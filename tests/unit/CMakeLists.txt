@@ -16,17 +16,19 @@ gavel_target_options(gavel_unit_tests KERNELS)
 # The OpenMP instances (and the OpenMP-vs-Serial comparison) run two threads and claim both
 # of CI's cores (PROCESSORS 2), so that `ctest -j 2` never puts another test beside them: with
 # the cores oversubscribed, every OpenMP barrier of a small system waits on a descheduled thread
-# and a 25 s test takes over 20 minutes. OMP_WAIT_POLICY=passive: a thread that reaches a
-# barrier first sleeps instead of spinning, so that any other load on the machine (CI's own, a
-# second test) costs a test its share of the cores and not a scheduler slice per kernel launch
-# (measured: 24 s active and 50 s passive alone, 308 s active and 43 s passive beside one busy
-# thread; docs/benchmarks.md).
-# The Serial instances prepare their packings with one thread and may run two at a time.
+# and a 25 s test takes over 20 minutes (docs/benchmarks.md, "OpenMP under oversubscription").
+# The Serial instances run the OpenMP parts of their fixtures (the packings are prepared on the
+# default host space) with one thread, so that two of them side by side have no OpenMP thread
+# to wait on, and may run two at a time.
+# One variable per ENVIRONMENT: catch_discover_tests splits a list of several at its ';' into
+# separate arguments of set_tests_properties, where all but the first became property names
+# (until this was found, the Serial instances ran with two spinning threads each, and two of
+# them side by side timed out on CI). tests.environment checks what CTest hands the tests.
 # `--warn NoTests` fails a CTest entry whose filter matches no test case (a case name with ';'
 # is split by CMake into names that match nothing, and would otherwise pass without running).
 catch_discover_tests(gavel_unit_tests
   TEST_SPEC "*Backends - 1,Backend consistency*" EXTRA_ARGS --warn NoTests
-  PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive" PROCESSORS 2)
+  PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" PROCESSORS 2)
 catch_discover_tests(gavel_unit_tests
   TEST_SPEC "~*Backends - 1" "~Backend consistency*" EXTRA_ARGS --warn NoTests
-  PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive" PROCESSORS 1)
+  PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" PROCESSORS 1)
