@@ -18,6 +18,7 @@
 #include <thread>
 #if defined(__linux__)
 #include <sys/prctl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #endif
 
@@ -58,12 +59,15 @@ bool startWatchdog(int argc, char* argv[]) {
 #if defined(__linux__)
     std::fprintf(stderr, "gavel tests: the stacks of all threads (gdb):\n");
     std::fflush(stderr);
-    const std::string command = "command -v gdb >/dev/null 2>&1 && gdb -nx -batch -p " +
+    const std::string command = "command -v gdb >/dev/null 2>&1 || exit 3; gdb -nx -batch -p " +
                                 std::to_string(static_cast<long>(getpid())) +
-                                " -ex 'thread apply all bt 40' 1>&2 2>/dev/null || echo "
-                                "'gavel tests: no gdb to print the stacks' 1>&2";
-    if (std::system(command.c_str()) != 0)
-      std::fprintf(stderr, "gavel tests: printing the stacks failed\n");
+                                " -ex 'thread apply all bt 40' 1>&2 2>/dev/null";
+    const int status = std::system(command.c_str());
+    if (status != 0)
+      std::fprintf(stderr, "gavel tests: %s\n",
+                   WIFEXITED(status) && WEXITSTATUS(status) == 3
+                       ? "no gdb to print the stacks"
+                       : "gdb could not print the stacks");
 #endif
     std::fprintf(stderr, "gavel tests: aborting\n");
     std::fflush(stderr);
