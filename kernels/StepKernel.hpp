@@ -270,6 +270,14 @@ struct StepFunctor {
     Kokkos::single(Kokkos::PerTeam(team), [&]() { block_tally(m) = block; });
   }
 
+  /// Adds the energies of the pairs [next, end) to the tally, in order; next becomes end.
+  KOKKOS_INLINE_FUNCTION void addPairEnergies(int& next, int end, StepTally& tally) const {
+    for (; next < end; ++next) {
+      tally.elastic_energy += pair_result.energy(next, 0);
+      tally.friction_increment += pair_result.energy(next, 1);
+    }
+  }
+
   /// Particles [first, first + width), width <= chunk, in three loops: contacts and walls
   /// (scalar, in particle order), damping and integration (one SIMD loop), then the tallies,
   /// added in particle order. Every particle gets the same IEEE operations, and every tally the
@@ -288,6 +296,11 @@ struct StepFunctor {
     const Scalar& w = angular_velocity;
     double fx[chunk], fy[chunk], tau[chunk];
     double network[chunk]; // 1 if the disk has a ball-ball or ball-wall contact, else 0
+    // Each pair's energies are booked once, by its lower-ID particle, after the energies of the
+    // pairs of the particles before it and before its own wall energies: the pairs of the chunk
+    // are contiguous, so they are added in one loop, cut only at a disk that touches a wall
+    // (one loop exit per chunk, not one per disk; the sums keep their order and their bits).
+    int next_pair = pair_start(first) - energy_shift;
 
     for (int l = 0; l < width; ++l) {
       const int i = first + l;
@@ -303,12 +316,6 @@ struct StepFunctor {
         taui += pair_result.slot_force(k, 2);
         touching += pair_result.slot_force(k, 3);
       }
-      // the pair's energies are booked once, by its lower-ID particle (i's own pairs, in order)
-      const int pair_end = pair_start(i + 1) - energy_shift;
-      for (int p = pair_start(i) - energy_shift; p < pair_end; ++p) {
-        tally.elastic_energy += pair_result.energy(p, 0);
-        tally.friction_increment += pair_result.energy(p, 1);
-      }
 
       // frictionless walls, inward normals +x, -x, +y, -y. Most disks touch none: one test on
       // the nearest wall skips the loop (exact: r - d > 0 iff r > d in IEEE arithmetic).
@@ -320,6 +327,8 @@ struct StepFunctor {
       const double nearest_y =
           distance[kBottom] < distance[kTop] ? distance[kBottom] : distance[kTop];
       if ((nearest_x < nearest_y ? nearest_x : nearest_y) < ri) {
+        addPairEnergies(next_pair, pair_start(i + 1) - energy_shift,
+                        tally); // i's, before its walls
         for (int k = 0; k < kWallCount; ++k) {
           const double fn = wallNormalForce(distance[k], ri, wall_stiffness);
           if (fn > 0.0) {
@@ -344,6 +353,7 @@ struct StepFunctor {
       tau[l] = taui;
       network[l] = touching > 0.0 ? 1.0 : 0.0;
     }
+    addPairEnergies(next_pair, pair_start(first + width) - energy_shift, tally);
 
     if (forces_only) {
       for (int l = 0; l < width; ++l) {
