@@ -32,6 +32,7 @@
 #include "kernels/Wavefront.hpp"
 #include <Kokkos_Core.hpp>
 #include <climits>
+#include <type_traits>
 
 /// GAVEL_SIMD_CLONES: the two SIMD loops of a step (the contact law over a chunk of pairs, the
 /// integration over a chunk of disks) are compiled for AVX-512, AVX2 and the x86-64 baseline,
@@ -189,6 +190,29 @@ struct PairFunctor {
       touching[l] = c.touching ? 1.0 : 0.0;
       overlap[l] = c.overlap - (ra[l] < rb[l] ? ra[l] : rb[l]); // > 0: overlap beyond a radius
     }
+    // what is kept per pair (F_t, the energies) is contiguous in p: a full chunk stores it as
+    // vectors (host layouts)
+    using EnergyView = decltype(result.energy);
+    if constexpr (chunk > 1 &&
+                  std::is_same<typename EnergyView::array_layout, Kokkos::LayoutRight>::value) {
+      if (width == chunk) {
+        double* const kept_ft = &tangential_force(first);
+        double* const kept_energy = &result.energy(first - energy_shift, 0);
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__)
+#pragma omp simd
+#endif
+        for (int l = 0; l < chunk; ++l) {
+          kept_ft[l] = ft_new[l];
+          kept_energy[2 * l] = elastic[l];
+          kept_energy[2 * l + 1] = slip[l];
+        }
+      } else {
+        storeKept(first, width, energy_shift, ft_new, elastic, slip);
+      }
+    } else {
+      storeKept(first, width, energy_shift, ft_new, elastic, slip);
+    }
+    double worst_overlap = 0.0; // one test per chunk for the rare overlap beyond a radius
     for (int l = 0; l < width; ++l) {
       const int p = first + l;
       const int ka = target(p, 0), kb = target(p, 1);
@@ -200,10 +224,23 @@ struct PairFunctor {
       result.slot_force(kb, 1) = -fy[l];
       result.slot_force(kb, 2) = tb[l];
       result.slot_force(kb, 3) = touching[l];
+      worst_overlap = overlap[l] > worst_overlap ? overlap[l] : worst_overlap;
+    }
+    if (worst_overlap > 0.0)
+      for (int l = 0; l < width; ++l)
+        if (overlap[l] > 0.0)
+          Kokkos::atomic_fetch_min(&errors(kErrorOverlap), id(pair(first + l, 0)));
+  }
+
+  /// F_t and the energies of pairs [first, first + width), one at a time.
+  KOKKOS_INLINE_FUNCTION void storeKept(int first, int width, int energy_shift,
+                                        double const* ft_new, double const* elastic,
+                                        double const* slip) const {
+    for (int l = 0; l < width; ++l) {
+      const int p = first + l;
       result.energy(p - energy_shift, 0) = elastic[l];
       result.energy(p - energy_shift, 1) = slip[l];
       tangential_force(p) = ft_new[l];
-      if (overlap[l] > 0.0) Kokkos::atomic_fetch_min(&errors(kErrorOverlap), id(pair(p, 0)));
     }
   }
 };
