@@ -9,6 +9,7 @@ add_executable(gavel_unit_tests
   ConservationTest.cpp
   BackendConsistencyTest.cpp
   WavefrontTest.cpp
+  InvariantTest.cpp
 )
 target_include_directories(gavel_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gavel_unit_tests PRIVATE gavel::kernels Catch2::Catch2)
