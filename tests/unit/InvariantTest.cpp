@@ -1,6 +1,7 @@
-// Kernel invariants (method spec 10): an overlap beyond a radius, a non-finite state and a disk
-// beyond a wall are caught in the step and reported with the global ID of the particle, and the
-// run stops with an error instead of going on with the bad state.
+// Kernel invariants (issue 2; kernels/StepKernel.hpp, System::throwKernelError): an overlap
+// beyond a radius, a non-finite state and a disk beyond a wall are caught in the step and reported
+// with the global ID of the particle, and the run stops with an error instead of going on with the
+// bad state.
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
 #include <catch2/catch.hpp>
