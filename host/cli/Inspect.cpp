@@ -2,7 +2,9 @@
 #include "host/Error.hpp"
 #include "host/io/Hdf5.hpp"
 #include "host/run/RunFile.hpp"
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -84,10 +86,61 @@ void printRunInfo(std::string const& path) {
   if (f.isGroup("analysis")) std::cout << "  analysis: stored (/analysis)\n";
 }
 
+void exportReducedRun(std::string const& path, std::string const& out,
+                      std::int64_t timeseries_rows) {
+  if (timeseries_rows < 2)
+    throw Error("gavel export: --timeseries-rows = " + std::to_string(timeseries_rows) +
+                " is too small (expected at least 2)");
+  const auto f = openRun(path);
+  std::filesystem::path const source = std::filesystem::weakly_canonical(path);
+  std::filesystem::path const target = std::filesystem::weakly_canonical(out);
+  if (source == target)
+    throw Error("gavel export: --out " + out + " is the run file itself (give another name)");
+  // written under a temporary name and renamed at the end: a cut-off export leaves no file
+  // that reads as a complete reduced run
+  const std::string partial = out + ".partial";
+  {
+    auto o = hdf5::File::create(partial, true);
+    o.copyAttributesFrom(f);
+    for (char const* group : {"config", "sample"})
+      if (f.exists(group)) o.copyMember(f, group);
+    // the columns of /catalog and /timeseries as fixed datasets of exactly their rows (the run
+    // file's are extendible, in chunks of thousands of rows); /timeseries every stride-th row
+    const auto columns = [&](char const* group, std::int64_t stride) {
+      const auto from = f.openGroup(group);
+      auto to = o.createGroup(group);
+      to.copyAttributesFrom(from);
+      for (auto const& name : from.members())
+        if (from.isDataset(name) && from.openDataset(name).shape().size() == 1)
+          to.writeEveryNth(from.openDataset(name), name, static_cast<hsize_t>(stride));
+    };
+    if (f.isGroup("catalog")) columns("catalog", 1);
+    std::int64_t stride = 0;
+    if (f.isGroup("timeseries")) {
+      const auto from = f.openGroup("timeseries");
+      std::int64_t longest = 0;
+      for (auto const& name : from.members())
+        if (from.isDataset(name))
+          longest = std::max<std::int64_t>(longest, from.openDataset(name).rows());
+      stride = std::max<std::int64_t>(1, (longest + timeseries_rows - 1) / timeseries_rows);
+      columns("timeseries", stride);
+    }
+    o.writeAttribute("reduced_from", source.filename().string());
+    o.writeAttribute("reduced_timeseries_stride", stride);
+    o.writeAttribute(
+        "reduced_content",
+        "root attributes, /config, /sample and /catalog as in the run file (columns as "
+        "fixed datasets); every reduced_timeseries_stride-th row of /timeseries; no "
+        "checkpoint, traces or snapshots");
+    o.flush();
+  }
+  std::filesystem::rename(partial, out);
+}
+
 void exportRun(std::string const& path, std::string const& format, std::string const& from,
                std::string const& out) {
   if (format != "lammps-data" && format != "xyz")
-    throw Error("gavel export: --format must be lammps-data or xyz, got '" + format + "'");
+    throw Error("gavel export: --format must be lammps-data, xyz or catalog, got '" + format + "'");
   auto f = openRun(path);
   std::vector<double> x, y, vx, vy, omega, radius, mass;
   std::vector<std::int64_t> id;

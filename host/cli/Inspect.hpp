@@ -1,6 +1,7 @@
 #pragma once
 /// \file Inspect.hpp
 /// `gavel info` and `gavel export`: read run files, never write them.
+#include <cstdint>
 #include <string>
 
 namespace gavel {
@@ -14,6 +15,14 @@ void printRunInfo(std::string const& path);
 /// preparation) or "snapshot:K".
 void exportRun(std::string const& path, std::string const& format, std::string const& from,
                std::string const& out);
+
+/// `gavel export --format catalog`: a reduced run file that `gavel analyze` and `gavel plot`
+/// read like the run itself: the root attributes, /config, /sample and /catalog copied whole,
+/// and /timeseries thinned to at most `timeseries_rows` rows (every k-th row, k stored as the
+/// root attribute reduced_timeseries_stride); no checkpoint, traces or snapshots. Written to
+/// `out`.partial and renamed when complete.
+void exportReducedRun(std::string const& path, std::string const& out,
+                      std::int64_t timeseries_rows);
 
 } // namespace host
 } // namespace gavel

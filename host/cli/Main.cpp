@@ -47,6 +47,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--resume", run.resume, "continue the run in this file from its checkpoint");
   run_cmd->add_option("--stop-at-step", run.stop_at_step,
                       "checkpoint and stop once this loading step is done (chained runs, tests)");
+  run_cmd->add_option("--max-wall-time", run.max_wall_time,
+                      "seconds of wall time for this command: loading checkpoints and stops before "
+                      "they run out (exit status 75; continue with --resume); preparation is not "
+                      "checkpointed and fails if they run out during it");
   run_cmd->add_flag("--overwrite", run.overwrite, "replace an existing run file");
   run_cmd->add_flag("--quiet,-q", run.quiet, "no progress output (for scripts)");
   run_cmd->callback([&]() {
@@ -80,26 +84,40 @@ int main(int argc, char** argv) {
   });
 
   std::string export_file, export_format = "lammps-data", export_from = "checkpoint", export_out;
-  auto* export_cmd =
-      app.add_subcommand("export", "write the packing of a run file for LAMMPS or OVITO");
+  std::int64_t export_timeseries_rows = 20000;
+  auto* export_cmd = app.add_subcommand(
+      "export", "write the packing of a run file for LAMMPS or OVITO, or its reduced catalog file");
   export_cmd->add_option("file", export_file, "run file")->required();
   export_cmd
       ->add_option("--format", export_format,
-                   "lammps-data (atom_style sphere, 2D) or xyz (extended XYZ)")
+                   "lammps-data (atom_style sphere, 2D), xyz (extended XYZ), or catalog (a reduced "
+                   "run file for gavel analyze/plot: attributes, /config, /sample, /catalog, a "
+                   "thinned /timeseries)")
+      ->capture_default_str();
+  export_cmd
+      ->add_option("--timeseries-rows", export_timeseries_rows,
+                   "catalog format: keep every k-th /timeseries row, k chosen so that at most this "
+                   "many remain")
       ->capture_default_str();
   export_cmd
       ->add_option("--from", export_from,
                    "checkpoint (latest state), sample (after preparation) or snapshot:K")
       ->capture_default_str();
-  export_cmd->add_option("--out,-o", export_out, "output file (default: <file stem>.data or .xyz)");
+  export_cmd->add_option("--out,-o", export_out,
+                         "output file (default: <file stem>.data, .xyz or -catalog.h5)");
   export_cmd->callback([&]() {
     guarded([&]() {
       std::string out = export_out;
       if (out.empty()) {
         auto stem = export_file.substr(0, export_file.find_last_of('.'));
-        out = stem + (export_format == "xyz" ? ".xyz" : ".data");
+        out = stem + (export_format == "xyz"       ? ".xyz"
+                      : export_format == "catalog" ? "-catalog.h5"
+                                                   : ".data");
       }
-      gavel::host::exportRun(export_file, export_format, export_from, out);
+      if (export_format == "catalog")
+        gavel::host::exportReducedRun(export_file, out, export_timeseries_rows);
+      else
+        gavel::host::exportRun(export_file, export_format, export_from, out);
       std::cout << "gavel export: wrote " << out << "\n";
       return 0;
     });

@@ -1,6 +1,7 @@
 /// \file Presets.cpp
-/// Built-in presets: the nine samples of the paper's Table I (method.md section 0), `demo` and
-/// `ci`. Every preset is defaults() with the values of one row below; change a preset here.
+/// Built-in presets: the nine samples of the paper's Table I, three of our own at N = 1593 for the
+/// pressure series (D2kFc5, D2kFc6, D2kFc7: not in the paper), `demo` and `ci`. Every preset is
+/// defaults() with the values of one row below; change a preset here.
 #include "host/Error.hpp"
 #include "host/config/Config.hpp"
 #include "host/config/ConfigDetail.hpp"
@@ -65,6 +66,16 @@ const PresetRow preset_rows[] = {
    "Table I: dense, ~6k disks, sigma_x = 1e6 N/m, fast driving"},
   {"D5kFc7",  6374,  1.0e7, 7.0e-9, 0.120, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "Table I: dense, ~6k disks, sigma_x = 1e7 N/m, fast driving"},
+  // Not in the paper: D2kSc5's sample (N, packing, preparation) driven at the Fc rate under the
+  // three confining stresses of the D5kFc series, so that the pressure trend of the exponents
+  // can be measured at N = 1593 as well. The target porosities follow the D5kFc series' fall
+  // with sigma_x (0.159 -> 0.154 -> 0.120), shifted to D2kSc5's 0.165.
+  {"D2kFc5",  1593,  1.0e5, 7.0e-9, 0.165, "dense", 0.1, calibrate, 0.0, kDenseTaps,
+   "not in the paper: D2kSc5's sample at the fast rate, sigma_x = 1e5 N/m"},
+  {"D2kFc6",  1593,  1.0e6, 7.0e-9, 0.160, "dense", 0.1, calibrate, 0.0, kDenseTaps,
+   "not in the paper: D2kSc5's sample at the fast rate, sigma_x = 1e6 N/m"},
+  {"D2kFc7",  1593,  1.0e7, 7.0e-9, 0.126, "dense", 0.1, calibrate, 0.0, kDenseTaps,
+   "not in the paper: D2kSc5's sample at the fast rate, sigma_x = 1e7 N/m"},
   {"demo",    400,   1.0e5, 2.0e-8, 0.165, "dense", 0.03,  0.0,     0.0, 0,
    "small dense sample: hundreds of avalanches in a few minutes on a laptop"},
   {"ci",      200,   1.0e5, 8.0e-9, 0.17,  "dense", 0.005, 0.0,     0.0, 0,

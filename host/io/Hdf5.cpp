@@ -593,6 +593,74 @@ void File::flush() {
   check(H5Fflush(id(), H5F_SCOPE_GLOBAL), "cannot flush " + _file);
 }
 
+void Object::copyAttributesFrom(const Object& source) {
+  for (const std::string& name : source.attributeNames()) {
+    const std::string what =
+        "cannot copy attribute '" + name + "' of " + source.where() + " to " + where();
+    Handle from(check(H5Aopen(source.id(), name.c_str(), H5P_DEFAULT), what), H5Aclose);
+    Handle type(check(H5Aget_type(from.get()), what), H5Tclose);
+    Handle memory_type(check(H5Tget_native_type(type.get(), H5T_DIR_DEFAULT), what), H5Tclose);
+    Handle space(check(H5Aget_space(from.get()), what), H5Sclose);
+    const hssize_t points = check(H5Sget_simple_extent_npoints(space.get()), what);
+    const std::size_t size = check(H5Tget_size(memory_type.get()), what);
+    std::vector<unsigned char> buffer(static_cast<std::size_t>(points) * size);
+    check(H5Aread(from.get(), memory_type.get(), buffer.data()), what);
+    const htri_t exists = H5Aexists(id(), name.c_str());
+    if (exists < 0) fail(what);
+    if (exists > 0) check(H5Adelete(id(), name.c_str()), what);
+    Handle to(
+        check(H5Acreate2(id(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              what),
+        H5Aclose);
+    const herr_t written = H5Awrite(to.get(), memory_type.get(), buffer.data());
+    // variable-length data (strings) were allocated by HDF5 in the read
+    if (H5Tdetect_class(memory_type.get(), H5T_VLEN) > 0 ||
+        H5Tis_variable_str(memory_type.get()) > 0)
+      H5Dvlen_reclaim(memory_type.get(), space.get(), H5P_DEFAULT, buffer.data());
+    check(written, what);
+  }
+}
+
+void Group::copyMember(const Group& source, const std::string& path) {
+  check(H5Ocopy(source.id(), path.c_str(), id(), path.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+        "cannot copy " + source.where(path) + " to " + where(path));
+}
+
+Dataset Group::writeEveryNth(const Dataset& source, const std::string& name, hsize_t stride) {
+  const std::string what = "cannot copy every " + std::to_string(stride) + "th row of '" +
+                           source.objectPath() + "' in " + source.fileName() + " to " + where(name);
+  if (stride == 0) throw Error("gavel::hdf5: " + what + ": the stride must be positive");
+  if (source.shape().size() != 1) throw Error("gavel::hdf5: " + what + ": it is not 1-D");
+  const hsize_t rows = source.rows();
+  const hsize_t count = rows == 0 ? 0 : (rows - 1) / stride + 1;
+  Handle type(check(H5Dget_type(source.id()), what), H5Tclose);
+  Handle memory_type(check(H5Tget_native_type(type.get(), H5T_DIR_DEFAULT), what), H5Tclose);
+  const std::size_t size = check(H5Tget_size(memory_type.get()), what);
+  if (H5Tdetect_class(memory_type.get(), H5T_VLEN) > 0 || H5Tis_variable_str(memory_type.get()) > 0)
+    throw Error("gavel::hdf5: " + what + ": variable-length elements are not supported");
+  std::vector<unsigned char> buffer(static_cast<std::size_t>(count) * size);
+  Handle file_space(check(H5Dget_space(source.id()), what), H5Sclose);
+  const hsize_t start = 0;
+  Handle memory_space(check(H5Screate_simple(1, &count, nullptr), what), H5Sclose);
+  if (count > 0) {
+    check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, &stride, &count, nullptr),
+          what);
+    check(H5Dread(source.id(), memory_type.get(), memory_space.get(), file_space.get(), H5P_DEFAULT,
+                  buffer.data()),
+          what);
+  }
+  Handle target(check(H5Dcreate2(id(), name.c_str(), type.get(), memory_space.get(), H5P_DEFAULT,
+                                 H5P_DEFAULT, H5P_DEFAULT),
+                      what),
+                H5Dclose);
+  if (count > 0)
+    check(H5Dwrite(target.get(), memory_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()),
+          what);
+  Dataset result(std::move(target), _file, childPath(name));
+  result.copyAttributesFrom(source);
+  return result;
+}
+
 // ---------------------------------------------------------------------------------------------
 #define GAVEL_HDF5_INSTANTIATE(T)                                                                  \
   template std::vector<T> Dataset::read<T>() const;                                                \

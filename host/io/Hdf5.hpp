@@ -80,6 +80,9 @@ public:
   /// T = std::string, std::int64_t or double; numeric attributes convert between each other.
   template <class T>
   T readAttribute(const std::string& name) const;
+  /// Copies every attribute of `source` (any type and shape) onto this object, replacing those
+  /// of the same name.
+  void copyAttributesFrom(const Object& source);
 
 protected:
   Object(detail::Handle handle, std::string file, std::string path)
@@ -155,6 +158,12 @@ public:
   Group requireGroup(const std::string& path);
   /// Unlinks a member (its space is not reclaimed by HDF5).
   void remove(const std::string& path);
+  /// Copies the member `path` of `source` (a group with everything below it, or a dataset, with
+  /// their attributes; H5Ocopy) to the same path here; its parent groups must exist here.
+  void copyMember(const Group& source, const std::string& path);
+  /// Writes every `stride`-th row (0, stride, 2 stride, ...) of the 1-D dataset `source` as a new
+  /// fixed 1-D dataset `name`, of the source's element type and with its attributes.
+  Dataset writeEveryNth(const Dataset& source, const std::string& name, hsize_t stride);
 
   Dataset openDataset(const std::string& path) const;
   /// Fixed 1-D dataset with `unit` and `description` attributes.

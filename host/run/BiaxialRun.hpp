@@ -22,11 +22,15 @@ namespace host {
 
 struct RunLimits {
   std::int64_t stop_at_step = -1; ///< checkpoint and stop once this step is done (-1: none)
+  /// checkpoint and stop before this time (steady clock), leaving room for the longest chunk
+  /// and checkpoint seen so far
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 struct RunOutcome {
   bool finished = false;    ///< reached until_strain or max_avalanches
-  bool interrupted = false; ///< stopped by a signal or stop_at_step, checkpoint written
+  bool interrupted = false; ///< stopped by a signal, stop_at_step or deadline, checkpoint written
+  bool out_of_time = false; ///< stopped because the deadline (--max-wall-time) came near
   std::int64_t steps = 0, avalanches = 0; ///< step count at the end (all stages), catalog size
   std::int64_t steps_run = 0;             ///< loading steps taken by this invocation
   double strain_y = 0, energy_residual_relative = 0, servo_error_max = 0, servo_error_rms = 0;
@@ -97,7 +101,8 @@ public:
     _d = checkpoint.driver;
     _d.finished = 0;
     _trace_buffer.assign(checkpoint.trace_buffer.begin(), checkpoint.trace_buffer.end());
-    _reference_pending = false;
+    // a checkpoint from the start of loading precedes the first step, which sets U_0 and E_K0
+    _reference_pending = checkpoint.driver.seen_any == 0;
   }
 
   RunOutcome run(RunLimits const& limits) {
@@ -109,6 +114,14 @@ public:
     auto sink = [this](kernels::StepRecord const* rows, std::size_t count) {
       for (std::size_t i = 0; i < count; ++i) consume(rows[i]);
     };
+    // the longest chunk and checkpoint so far: what must still fit before the deadline
+    double chunk_seconds_max = 0, checkpoint_seconds_max = 0;
+    // the prepared sample is resumable from the first step of loading on
+    if (!_d.seen_any) {
+      checkpoint();
+      checkpoint_seconds_max =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
     for (;;) {
       if (finishedCondition()) {
         _d.finished = 1;
@@ -120,6 +133,13 @@ public:
         out.interrupted = true;
         break;
       }
+      const auto chunk_start = std::chrono::steady_clock::now();
+      if (limits.deadline != std::chrono::steady_clock::time_point::max() &&
+          chunk_start + seconds(2.0 * (chunk_seconds_max + checkpoint_seconds_max) + 1.0) >=
+              limits.deadline) {
+        out.interrupted = out.out_of_time = true;
+        break;
+      }
       // the next chunk ends on a time-series row step (n % ts == 0) or at a gate transition
       const std::int64_t next = _system.control().step;
       std::int64_t row_step = ((next + ts - 1) / ts) * ts;
@@ -128,6 +148,8 @@ public:
       const auto result = _system.advance(chunk, sink);
       afterChunk(result);
       const auto now = std::chrono::steady_clock::now();
+      chunk_seconds_max =
+          std::max(chunk_seconds_max, std::chrono::duration<double>(now - chunk_start).count());
       if (std::chrono::duration<double>(now - last_flush).count() > _config.output.flush_interval) {
         _file.flush();
         last_flush = now;
@@ -135,7 +157,9 @@ public:
       if (std::chrono::duration<double>(now - last_checkpoint).count() >
           _config.output.checkpoint_interval) {
         checkpoint();
-        last_checkpoint = now;
+        last_checkpoint = std::chrono::steady_clock::now();
+        checkpoint_seconds_max = std::max(
+            checkpoint_seconds_max, std::chrono::duration<double>(last_checkpoint - now).count());
       }
       showProgress();
     }
@@ -158,6 +182,11 @@ public:
   DriverState const& driverState() const { return _d; }
 
 private:
+  static std::chrono::steady_clock::duration seconds(double s) {
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(s));
+  }
+
   bool finishedCondition() const {
     if (_d.seen_any && _d.last.driving && _d.last.strain_y >= _config.loading.until_strain)
       return true;

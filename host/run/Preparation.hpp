@@ -9,6 +9,7 @@
 #include "host/config/Config.hpp"
 #include "host/run/Progress.hpp"
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
@@ -24,10 +25,18 @@ namespace host {
 /// checkpoints at the next safe point.
 inline volatile std::sig_atomic_t g_stop_requested = 0;
 
+/// The end of --max-wall-time (steady clock); time_point::max() when there is none. Preparation
+/// has no checkpoint, so it fails when the time runs out; loading checkpoints before it.
+inline std::chrono::steady_clock::time_point g_wall_deadline =
+    std::chrono::steady_clock::time_point::max();
+
 inline void stopIfRequested(char const* stage) {
   if (g_stop_requested)
     throw Error(std::string("gavel: interrupted during ") + stage +
                 "; the preparation is not checkpointed, run the command again to start over");
+  if (std::chrono::steady_clock::now() >= g_wall_deadline)
+    throw Error(std::string("gavel: --max-wall-time ran out during ") + stage +
+                "; the preparation is not checkpointed: give the run more wall time");
 }
 
 /// Uniform double in [0, 1) from the top 53 bits of a 64-bit Mersenne twister: the same

@@ -6,6 +6,7 @@
 #include "host/run/Progress.hpp"
 #include "host/run/RunFile.hpp"
 #include <Kokkos_Core.hpp>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <ctime>
@@ -93,6 +94,7 @@ RunOutcome loadAndRun(Config const& config, System<ExecSpace>& system, RunFile& 
   }
   RunLimits limits;
   limits.stop_at_step = options.stop_at_step;
+  limits.deadline = g_wall_deadline;
   return run.run(limits);
 }
 
@@ -100,10 +102,13 @@ void report(Progress& progress, Config const& config, RunOutcome const& o,
             std::string const& path) {
   std::ostringstream line;
   line.precision(4);
-  line << "gavel: " << (o.finished ? "finished" : "stopped") << " at step " << o.steps << ", eps_y "
-       << o.strain_y << ", " << o.avalanches << " avalanches in " << o.seconds << " s of loading ("
-       << o.steps_run << " steps, " << (o.seconds > 0 ? o.steps_run / o.seconds : 0.0)
-       << " steps/s)\n"
+  line << "gavel: "
+       << (o.finished      ? "finished"
+           : o.out_of_time ? "stopped at the wall-time limit"
+                           : "stopped")
+       << " at step " << o.steps << ", eps_y " << o.strain_y << ", " << o.avalanches
+       << " avalanches in " << o.seconds << " s of loading (" << o.steps_run << " steps, "
+       << (o.seconds > 0 ? o.steps_run / o.seconds : 0.0) << " steps/s)\n"
        << "gavel: S = strain_rate sqrt(<m>/k_n) = " << config.scaledStrainRate()
        << "; energy residual " << o.energy_residual_relative
        << " of the input work; servo error |sigma_x - target|/target while driving: max "
@@ -131,6 +136,20 @@ std::string availableBackends() {
 }
 
 int runCommand(RunOptions const& options) {
+  const auto command_start = std::chrono::steady_clock::now();
+  if (!(options.max_wall_time > 0)) {
+    std::ostringstream value;
+    value << options.max_wall_time;
+    throw Error("gavel run: --max-wall-time = " + value.str() +
+                " is not a positive number of seconds");
+  }
+  if (std::isfinite(options.max_wall_time)) {
+    g_wall_deadline =
+        command_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(options.max_wall_time));
+  } else {
+    g_wall_deadline = std::chrono::steady_clock::time_point::max();
+  }
   Progress progress(options.quiet);
   std::signal(SIGINT, requestStop);
   std::signal(SIGTERM, requestStop);
@@ -248,7 +267,8 @@ int runCommand(RunOptions const& options) {
     });
     if (status != 0) return status;
   }
-  return (outcome.interrupted && g_stop_requested) ? 130 : 0;
+  if (outcome.interrupted && g_stop_requested) return 130;
+  return outcome.out_of_time ? kExitOutOfWallTime : 0;
 }
 
 } // namespace host

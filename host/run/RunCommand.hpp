@@ -2,6 +2,7 @@
 /// \file RunCommand.hpp
 /// `gavel run`: configuration, backend dispatch, preparation, loading, run file, resume.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,10 +18,17 @@ struct RunOptions {
   bool overwrite = false;
   bool quiet = false;
   std::int64_t stop_at_step = -1; ///< --stop-at-step: checkpoint and stop there
+  /// --max-wall-time [s] from the start of the command; infinity: none
+  double max_wall_time = std::numeric_limits<double>::infinity();
 };
 
-/// Returns the process exit status: 0 done (or stopped at --stop-at-step), 130 interrupted by a
-/// signal after a checkpoint. Errors throw gavel::Error.
+/// Exit status of a run stopped with a checkpoint because --max-wall-time ran out (sysexits.h's
+/// EX_TEMPFAIL: not finished, resumable; a job chain resumes on it and stops on anything else).
+constexpr int kExitOutOfWallTime = 75;
+
+/// Returns the process exit status: 0 done (or stopped at --stop-at-step), kExitOutOfWallTime
+/// stopped at --max-wall-time after a checkpoint, 130 interrupted by a signal after a
+/// checkpoint. Errors throw gavel::Error.
 int runCommand(RunOptions const& options);
 
 /// The Kokkos execution spaces compiled in, e.g. "serial openmp".

@@ -35,10 +35,11 @@ const std::vector<TableRow> table_one = {
 
 } // namespace
 
-TEST_CASE("the presets are Table I in order, then demo and ci") {
+TEST_CASE("the presets are Table I in order, then the N = 1593 pressure series, demo and ci") {
   CHECK(gavel::host::presetNames() ==
         std::vector<std::string>{"D20kSc5", "L20kSc5", "D5kSc5", "L5kSc5", "D2kSc5", "D5kSc6",
-                                 "D5kFc5", "D5kFc6", "D5kFc7", "demo", "ci"});
+                                 "D5kFc5", "D5kFc6", "D5kFc7", "D2kFc5", "D2kFc6", "D2kFc7", "demo",
+                                 "ci"});
   for (const auto& p : gavel::host::presets()) {
     INFO(p.name);
     CHECK(gavel::host::isPreset(p.name));
@@ -78,6 +79,31 @@ TEST_CASE("Table I presets carry the paper's N, sigma_x, rate, porosity and pack
     expected.preparation.taps = row.packing == "dense" ? 10 : 0;
     CHECK(gavel::host::test::fieldDifferences(c, expected).empty());
   }
+}
+
+TEST_CASE("the N = 1593 pressure series: D2kSc5's sample at D5kFc5/6/7's rate and stresses") {
+  const Config base = gavel::host::preset("D2kSc5");
+  for (const char* suffix : {"5", "6", "7"}) {
+    const Config ours = gavel::host::preset(std::string("D2kFc") + suffix);
+    const Config paper = gavel::host::preset(std::string("D5kFc") + suffix);
+    INFO(suffix);
+    CHECK(ours.sample.particles == base.sample.particles);
+    CHECK(ours.sample.packing == base.sample.packing);
+    CHECK(ours.preparation.taps == base.preparation.taps);
+    CHECK(ours.calibratesFriction());
+    CHECK(ours.run.seed == base.run.seed);
+    CHECK(ours.loading.strain_rate == paper.loading.strain_rate);
+    CHECK(ours.loading.confining_stress == paper.loading.confining_stress);
+    CHECK(ours.loading.until_strain == paper.loading.until_strain);
+    // D2kSc5's target shifted by the D5kFc series' fall of porosity with sigma_x
+    CHECK(ours.sample.porosity ==
+          Approx(base.sample.porosity + paper.sample.porosity - 0.159).margin(1e-12));
+    // labelled as ours wherever the presets are listed
+    CHECK(gavel::host::preset(std::string("D2kFc") + suffix).run.preset ==
+          std::string("D2kFc") + suffix);
+  }
+  for (const auto& p : gavel::host::presets())
+    if (p.name.rfind("D2kFc", 0) == 0) CHECK(p.description.rfind("not in the paper", 0) == 0);
 }
 
 TEST_CASE("demo and ci presets: valid, no calibration, slow enough for the servo") {

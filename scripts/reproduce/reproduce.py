@@ -1,0 +1,448 @@
+#!/usr/bin/env python3
+"""Reproduce the paper's Tables I and II with gavel: run, reduce, report.
+
+    reproduce.py run    --presets D2kFc5,D2kFc6 --seeds 1 [--budget S] [--chunk S] [--jobs J]
+    reproduce.py reduce [--runs DIR] [--into docs/reproduction]
+    reproduce.py report [--into docs/reproduction]
+    reproduce.py all    (run, then reduce, then report)
+
+`run` starts each (preset, seed) that has no run file and resumes each that is not finished,
+every gavel invocation bounded by `--chunk` seconds of wall time (`gavel run --max-wall-time`,
+which checkpoints and exits with status 75 before the time is up), until the run is finished or
+`--budget` seconds have passed. Cut off at any point (a kill, the end of a batch job), it is
+started again with the same arguments and goes on from the run files' checkpoints; a run file
+cut off during its preparation (no checkpoint yet) is started again from scratch. Every
+invocation is appended to `<run>.ledger.jsonl` beside the run file (start, wall time, exit
+status, steps, host, card, commit), which is where the wall times of Table I come from.
+
+`reduce` writes, for every run file, `gavel export --format catalog` (the reduced file that
+`gavel analyze` reads like the run) and its analysis JSON into `--into`, and a manifest
+(preset, seed, commit, card, steps, wall time, sha256 of the full run file and of the reduced
+one). `report` reads only what `reduce` wrote, so anyone can redo the tables and figures from the
+committed files: `tables.md` (Table I and II side by side with the paper), `exponents.txt`,
+figures by `gavel plot`.
+
+Run files stay outside the repository (default `~/gavel-runs`); the outputs of reduce/report are
+what gets committed. Every output is written to a temporary name and renamed when complete.
+"""
+import argparse
+import concurrent.futures
+import datetime
+import hashlib
+import json
+import math
+import os
+import platform
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+EXIT_OUT_OF_WALL_TIME = 75  # gavel run: stopped at --max-wall-time with a checkpoint
+
+# The paper's Table I (N, sigma_x [N/m], strain rate [1e-9 /s], phi_0) and Table II (events,
+# kappa, epsilon, gamma, each (value, error)); Baro, Pouragha, Wan, Davidsen, Phys. Rev. E 97,
+# 012903 (2018). Rows of our own (not in the paper) have None.
+PAPER = {
+    "D20kSc5": ((19520, 1e5, 2.3, 0.156), (236, (1.49, 0.11), (1.36, 0.04), (1.69, 0.06))),
+    "L20kSc5": ((19353, 1e5, 2.3, 0.190), (130, (1.77, 0.17), (1.45, 0.06), (1.85, 0.15))),
+    "D5kSc5": ((6374, 1e5, 2.4, 0.159), (788, (1.71, 0.08), (1.33, 0.06), (1.83, 0.04))),
+    "L5kSc5": ((5504, 1e5, 2.4, 0.192), (979, (1.60, 0.07), (1.34, 0.05), (1.85, 0.10))),
+    "D2kSc5": ((1593, 1e5, 1.3, 0.165), (1684, (1.62, 0.10), (1.32, 0.10), (1.95, 0.05))),
+    "D5kSc6": ((6374, 1e6, 2.4, 0.154), (396, (1.41, 0.08), (1.14, 0.11), (1.65, 0.08))),
+    "D5kFc5": ((6374, 1e5, 7.0, 0.159), (1215, (1.46, 0.06), (1.36, 0.04), (1.71, 0.05))),
+    "D5kFc6": ((6374, 1e6, 7.0, 0.154), (851, (1.32, 0.05), (1.14, 0.06), (1.71, 0.04))),
+    "D5kFc7": ((6374, 1e7, 7.0, 0.120), (633, (1.08, 0.03), (1.02, 0.08), (1.48, 0.07))),
+}
+# The paper's first-quartile fraction of the rescaled interevent times, by size (its Fig. S6).
+PAPER_FIRST_QUARTILE = {"~2k": 0.20, "~5k": 0.13, "~20k": 0.08}
+
+
+def log(message):
+    print(f"reproduce: {message}", flush=True)
+
+
+def now_iso():
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def sha256(path):
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def write_atomically(path, text):
+    path = Path(path)
+    tmp = path.with_name(path.name + ".partial")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def card_name(backend):
+    """The device a run used: the GPU's name for cuda, else the CPU model and thread count."""
+    if backend == "cuda" and shutil.which("nvidia-smi"):
+        out = subprocess.run(["nvidia-smi", "--query-gpu=name", "--format=csv,noheader"],
+                             capture_output=True, text=True)
+        if out.returncode == 0 and out.stdout.strip():
+            return out.stdout.strip().splitlines()[0]
+    model = platform.processor() or "cpu"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model} (CPU)"
+
+
+def run_name(preset, seed):
+    return f"{preset}-seed{seed:04d}"
+
+
+def h5_attributes(path):
+    """Root and /sample attributes of a run file, and whether it holds a checkpoint."""
+    import h5py
+    with h5py.File(path, "r") as f:
+        root = {k: _plain(v) for k, v in f.attrs.items()}
+        sample = {k: _plain(v) for k, v in f["sample"].attrs.items()} if "sample" in f else {}
+        checkpoint = "checkpoint" in f and "current" in f["checkpoint"].attrs
+        events = int(f["catalog/index"].shape[0]) if "catalog/index" in f else 0
+    return root, sample, checkpoint, events
+
+
+def _plain(value):
+    if isinstance(value, bytes):
+        return value.decode()
+    if hasattr(value, "item"):
+        return value.item()
+    return value
+
+
+def file_state(path):
+    """'absent', 'unprepared' (no checkpoint: cut off in preparation), 'running' or 'finished'."""
+    if not path.exists():
+        return "absent"
+    try:
+        root, _, checkpoint, _ = h5_attributes(path)
+    except Exception:  # unreadable: a file cut off before its first flush
+        return "unprepared"
+    if not checkpoint:
+        return "unprepared"
+    return "finished" if int(root.get("finished", 0)) == 1 else "running"
+
+
+def gavel_version(gavel):
+    out = subprocess.run([gavel, "--version"], capture_output=True, text=True)
+    return out.stdout.strip()
+
+
+def run_one(args, preset, seed, deadline):
+    """Runs or resumes one (preset, seed) until it is finished, fails, or the deadline comes."""
+    runs = Path(args.runs)
+    path = runs / f"{run_name(preset, seed)}.h5"
+    ledger = runs / f"{run_name(preset, seed)}.ledger.jsonl"
+    card = card_name(args.backend)
+    while True:
+        state = file_state(path)
+        if state == "finished":
+            log(f"{path.name}: finished")
+            return "finished"
+        left = deadline - time.time()
+        if left < args.min_chunk:
+            log(f"{path.name}: budget spent ({state})")
+            return state
+        chunk = min(args.chunk, left)
+        if state in ("absent", "unprepared"):
+            cmd = [args.gavel, "run", preset, "--out", str(path), "--overwrite",
+                   "--set", f"run.seed={seed}", "--set", f"run.backend={args.backend}"]
+            if args.until_strain:
+                cmd += ["--until-strain", str(args.until_strain)]
+            for s in args.set:
+                cmd += ["--set", s]
+        else:
+            cmd = [args.gavel, "run", "--resume", str(path)]
+            if args.until_strain:
+                cmd += ["--until-strain", str(args.until_strain)]
+        cmd += ["--max-wall-time", f"{chunk:.0f}", "--quiet"]
+        start = time.time()
+        before = _steps(path) if state == "running" else 0
+        log(f"{path.name}: {' '.join(cmd[1:])}")
+        logfile = runs / f"{run_name(preset, seed)}.log"
+        with open(logfile, "a") as out:
+            out.write(f"== {now_iso()} {' '.join(cmd)}\n")
+            out.flush()
+            rc = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT).returncode
+        wall = time.time() - start
+        entry = {"start": datetime.datetime.fromtimestamp(start, datetime.timezone.utc)
+                 .strftime("%Y-%m-%dT%H:%M:%SZ"), "wall_s": round(wall, 1), "exit": rc,
+                 "command": cmd[1:3], "steps_before": before, "steps_after": _steps(path),
+                 "host": socket.gethostname(), "card": card, "gavel": gavel_version(args.gavel)}
+        with open(ledger, "a") as f:
+            f.write(json.dumps(entry) + "\n")
+        if rc not in (0, EXIT_OUT_OF_WALL_TIME):
+            log(f"{path.name}: gavel exited {rc} (see {logfile}); not retried")
+            return "failed"
+
+
+def _steps(path):
+    try:
+        root, _, _, _ = h5_attributes(path)
+        return int(root.get("steps", 0))
+    except Exception:
+        return 0
+
+
+def command_run(args):
+    Path(args.runs).mkdir(parents=True, exist_ok=True)
+    deadline = time.time() + args.budget
+    jobs = [(p, s) for p in args.presets for s in args.seeds]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = {pool.submit(run_one, args, p, s, deadline): (p, s) for p, s in jobs}
+        states = {futures[f]: f.result() for f in concurrent.futures.as_completed(futures)}
+    for (p, s), state in sorted(states.items()):
+        log(f"{run_name(p, s)}: {state}")
+    return 0 if all(v != "failed" for v in states.values()) else 1
+
+
+def ledger_totals(ledger):
+    wall, cards, hosts, invocations = 0.0, [], [], 0
+    if ledger.exists():
+        for line in ledger.read_text().splitlines():
+            e = json.loads(line)
+            wall += e["wall_s"]
+            invocations += 1
+            if e["card"] not in cards:
+                cards.append(e["card"])
+            if e.get("gavel") and e["gavel"] not in hosts:
+                hosts.append(e["gavel"])
+    return wall, cards, hosts, invocations
+
+
+def command_reduce(args):
+    runs, into = Path(args.runs), Path(args.into)
+    into.mkdir(parents=True, exist_ok=True)
+    manifest_path = into / "manifest.json"
+    manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
+    for path in sorted(runs.glob("*-seed[0-9][0-9][0-9][0-9].h5")):
+        name = path.stem
+        if file_state(path) in ("absent", "unprepared"):
+            log(f"{path.name}: not prepared yet, skipped")
+            continue
+        reduced = into / f"{name}.h5"
+        tmp = into / f"{name}.h5.tmp"
+        subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out", str(tmp)],
+                       check=True, stdout=subprocess.DEVNULL)
+        os.replace(tmp, reduced)
+        analyse(args.gavel, reduced, into / f"{name}.json", [])
+        root, sample, _, events = h5_attributes(path)
+        wall, cards, versions, invocations = ledger_totals(path.with_suffix(".ledger.jsonl"))
+        manifest[name] = {
+            "preset": root.get("preset"), "seed": root.get("seed"),
+            "backend": root.get("backend"), "git_commit": root.get("git_commit"),
+            "gavel_version": root.get("gavel_version"), "cards": cards,
+            "gavel_builds": versions, "invocations": invocations,
+            "wall_time_s": round(wall, 1), "steps": root.get("steps"),
+            "final_strain_y": root.get("final_strain_y"), "finished": root.get("finished"),
+            "events": events, "porosity0": sample.get("porosity0"),
+            "target_porosity": _target_porosity(path),
+            "run_file": path.name, "run_file_bytes": path.stat().st_size,
+            "run_file_sha256": sha256(path),
+            "reduced_file": reduced.name, "reduced_sha256": sha256(reduced),
+        }
+        log(f"{name}: reduced ({events} events, eps_y {root.get('final_strain_y')})")
+    write_atomically(manifest_path, json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    return 0
+
+
+def _target_porosity(path):
+    import h5py
+    with h5py.File(path, "r") as f:
+        toml = f["config/toml"][()]
+    toml = toml.decode() if isinstance(toml, bytes) else str(toml)
+    section = ""
+    for line in toml.splitlines():
+        line = line.strip()
+        if line.startswith("["):
+            section = line.strip("[]")
+        elif section == "sample" and line.startswith("porosity"):
+            return float(line.split("=", 1)[1])
+    return None
+
+
+def analyse(gavel, reduced, out, options):
+    """gavel analyze on a reduced file (JSON); exit 1 (some statistic not computed) is expected."""
+    tmp = out.with_name(out.name + ".partial")
+    rc = subprocess.run([gavel, "analyze", str(reduced), "--format", "json", "--out", str(tmp),
+                         "--store", "none", *options], capture_output=True, text=True)
+    if rc.returncode not in (0, 1):
+        raise SystemExit(f"reproduce: gavel analyze {reduced} failed: {rc.stderr.strip()}")
+    os.replace(tmp, out)
+    return json.loads(out.read_text())
+
+
+def fmt(value, error=None, digits=2):
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "—"
+    if error is None or not math.isfinite(error):
+        return f"{value:.{digits}f}"
+    return f"{value:.{digits}f}({round(error * 10 ** digits):d})"
+
+
+def command_report(args):
+    into = Path(args.into)
+    manifest = json.loads((into / "manifest.json").read_text())
+    lines = ["<!-- written by scripts/reproduce/reproduce.py report; do not edit -->", ""]
+    lines += ["## Table I: the samples", "",
+              "| run | in paper | N | sigma_x [N/m] | rate [1e-9/s] | phi_0 target | phi_0 paper"
+              " | phi_0 reached | steps | eps_y reached | finished | wall time [s] | card | events |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows2 = []
+    for name, m in sorted(manifest.items(), key=lambda kv: _order(kv[1]["preset"], kv[0])):
+        preset = m["preset"]
+        paper = PAPER.get(preset)
+        reduced = into / m["reduced_file"]
+        root, sample, _, _ = h5_attributes(reduced)
+        lines.append(
+            f"| {name} | {'yes' if paper else 'no (ours)'} | {sample.get('N', '—')} | "
+            f"{sample.get('confining_stress', float('nan')):.0e} | "
+            f"{sample.get('strain_rate', float('nan')) * 1e9:.1f} | {m['target_porosity']} | "
+            f"{paper[0][3] if paper else '—'} | {fmt(m['porosity0'], digits=4)} | {m['steps']} | "
+            f"{fmt(m['final_strain_y'], digits=4)} | {'yes' if m['finished'] else 'no'} | "
+            f"{m['wall_time_s']:.0f} | {'; '.join(m['cards'])} | {m['events']} |")
+        rows2.append((name, m, paper, json.loads((into / f"{name}.json").read_text())))
+    lines += ["", "## Table II: the exponents (the paper's windows and rescaling)", "",
+              "Differences are in units of the combined error, (gavel - paper) / sqrt(e_g^2 + e_p^2).",
+              "",
+              "| run | events | events in kappa window | kappa | paper | diff | epsilon | paper | diff"
+              " | gamma | paper | diff | first-quartile fraction | Bi test |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    exponents = ["# run events kappa kappa_err epsilon epsilon_err gamma gamma_err "
+                 "paper_kappa paper_kappa_err paper_epsilon paper_epsilon_err paper_gamma "
+                 "paper_gamma_err sigma_x"]
+    for name, m, paper, report in rows2:
+        run = report["runs"][0] if "runs" in report else report
+        values = {key: _exponent(run, key) for key in ("kappa", "epsilon", "gamma")}
+        cells = [name, str(m["events"]), str(_window_events(run, "kappa"))]
+        for i, key in enumerate(("kappa", "epsilon", "gamma")):
+            value, error = values[key]
+            cells.append(fmt(value, error))
+            if paper:
+                pv, pe = paper[1][1 + i]
+                cells.append(fmt(pv, pe))
+                cells.append(_diff(value, error, pv, pe))
+            else:
+                cells += ["—", "—"]
+        cells.append(_first_quartile(run))
+        cells.append(_bi(run))
+        lines.append("| " + " | ".join(cells) + " |")
+        p = [x for i in range(3) for x in (paper[1][1 + i] if paper else (math.nan, math.nan))]
+        exponents.append(" ".join(
+            [name, str(m["events"])] +
+            [f"{x:.6g}" for key in ("kappa", "epsilon", "gamma") for x in values[key]] +
+            [f"{x:.6g}" for x in p] + [f"{run_sigma(into / m['reduced_file']):.6g}"]))
+    write_atomically(into / "tables.md", "\n".join(lines) + "\n")
+    write_atomically(into / "exponents.txt", "\n".join(exponents) + "\n")
+    log(f"wrote {into / 'tables.md'} and {into / 'exponents.txt'}")
+    return 0
+
+
+def run_sigma(path):
+    _, sample, _, _ = h5_attributes(path)
+    return float(sample.get("confining_stress", math.nan))
+
+
+def _order(preset, name):
+    names = list(PAPER) + ["D2kFc5", "D2kFc6", "D2kFc7"]
+    return (names.index(preset) if preset in names else len(names), name)
+
+
+def _exponent(run, key):
+    value = run.get(key)
+    error = run.get(key + "_error")
+    if isinstance(value, dict):
+        error = value.get("error", error)
+        value = value.get("exponent")
+    return (float(value) if value is not None else math.nan,
+            float(error) if error is not None else math.nan)
+
+
+def _window_events(run, key):
+    events = run.get(key + "_events")
+    if events is None and isinstance(run.get(key + "_fit"), dict):
+        events = run[key + "_fit"].get("events")
+    return events if events is not None else "—"
+
+
+def _diff(value, error, pv, pe):
+    if not (math.isfinite(value) and math.isfinite(error)):
+        return "—"
+    return f"{(value - pv) / math.hypot(error, pe):+.1f}"
+
+
+def _first_quartile(run):
+    value = run.get("first_quartile_ratio_mean")
+    if value is None or not math.isfinite(float(value)):
+        return "—"
+    return f"{0.25 * float(value):.3f}"
+
+
+def _bi(run):
+    return "—"
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("command", choices=["run", "reduce", "report", "all"])
+    parser.add_argument("--gavel", default=str(ROOT / "build/host/gavel"))
+    parser.add_argument("--runs", default=str(Path.home() / "gavel-runs"),
+                        help="folder of the full run files (outside the repository)")
+    parser.add_argument("--into", default=str(ROOT / "docs/reproduction"),
+                        help="folder of the reduced files, analysis JSON, manifest, tables")
+    parser.add_argument("--presets", default="D2kFc5,D2kFc6,D2kFc7",
+                        type=lambda s: [p for p in s.split(",") if p])
+    parser.add_argument("--seeds", default="1", type=_seeds)
+    parser.add_argument("--backend", default="default")
+    parser.add_argument("--until-strain", type=float, default=None,
+                        help="stop the runs at this eps_y (default: the preset's, 0.1)")
+    parser.add_argument("--set", action="append", default=[],
+                        help="extra configuration keys for new runs (key=value)")
+    parser.add_argument("--budget", type=float, default=3600.0,
+                        help="seconds of wall time for all runs of this invocation")
+    parser.add_argument("--chunk", type=float, default=3600.0,
+                        help="seconds of wall time per gavel invocation (--max-wall-time)")
+    parser.add_argument("--min-chunk", type=float, default=60.0,
+                        help="no invocation is started with less time than this left")
+    parser.add_argument("--jobs", type=int, default=1, help="runs side by side")
+    args = parser.parse_args()
+    if args.command in ("run", "all"):
+        rc = command_run(args)
+        if args.command == "run":
+            return rc
+    if args.command in ("reduce", "all"):
+        command_reduce(args)
+    return command_report(args)
+
+
+def _seeds(text):
+    seeds = []
+    for part in text.split(","):
+        if "-" in part:
+            lo, hi = part.split("-")
+            seeds += list(range(int(lo), int(hi) + 1))
+        elif part:
+            seeds.append(int(part))
+    if not seeds or min(seeds) < 0:
+        raise argparse.ArgumentTypeError(f"--seeds {text!r}: expected e.g. 1 or 1-4 or 1,3")
+    return seeds
+
+
+if __name__ == "__main__":
+    sys.exit(main())
