@@ -7,6 +7,7 @@
 #include "host/run/RunCommand.hpp"
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
+#include <chrono>
 #include <cstdlib>
 #include <iostream>
 
@@ -29,11 +30,14 @@ void guarded(F&& body) {
 } // namespace
 
 int main(int argc, char** argv) {
+  // --max-wall-time counts from here: Kokkos' initialisation is part of the command's time
+  const auto process_start = std::chrono::steady_clock::now();
   CLI::App app{"gavel: DEM simulation and analysis of quasistatic avalanches in granular media"};
   app.set_version_flag("--version", std::string("gavel ") + GAVEL_VERSION);
   app.require_subcommand(1);
 
   gavel::host::RunOptions run;
+  run.start = process_start;
   auto* run_cmd = app.add_subcommand(
       "run",
       "prepare a sample and load it biaxially (kinetic-energy-gated driving), writing a run file");

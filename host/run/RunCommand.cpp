@@ -136,7 +136,6 @@ std::string availableBackends() {
 }
 
 int runCommand(RunOptions const& options) {
-  const auto command_start = std::chrono::steady_clock::now();
   if (!(options.max_wall_time > 0)) {
     std::ostringstream value;
     value << options.max_wall_time;
@@ -145,7 +144,7 @@ int runCommand(RunOptions const& options) {
   }
   if (std::isfinite(options.max_wall_time)) {
     g_wall_deadline =
-        command_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        options.start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                             std::chrono::duration<double>(options.max_wall_time));
   } else {
     g_wall_deadline = std::chrono::steady_clock::time_point::max();

@@ -1,6 +1,7 @@
 #pragma once
 /// \file RunCommand.hpp
 /// `gavel run`: configuration, backend dispatch, preparation, loading, run file, resume.
+#include <chrono>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -18,8 +19,10 @@ struct RunOptions {
   bool overwrite = false;
   bool quiet = false;
   std::int64_t stop_at_step = -1; ///< --stop-at-step: checkpoint and stop there
-  /// --max-wall-time [s] from the start of the command; infinity: none
+  /// --max-wall-time [s] from `start`; infinity: none
   double max_wall_time = std::numeric_limits<double>::infinity();
+  /// when the command started (the process, for the gavel executable)
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
 /// Exit status of a run stopped with a checkpoint because --max-wall-time ran out (sysexits.h's

@@ -16,6 +16,13 @@
 #   lprep       L5kSc5 preparation only (calibrated, eps_y to 1e-6), for its porosity
 #   consistency the backend consistency test alone
 #   quickbench  copy bandwidth and gavel-bench at N = 1e6 and 1e7 only
+#   reproduce   scripts/reproduce/reproduce.py on this machine until the call's time is nearly up
+#               (GAVEL_CALL_SECONDS, default 570): the presets of GAVEL_REPRO_GPU (default
+#               D5kFc5,D5kFc6,D5kFc7) on Cuda side by side (through CUDA MPS when its daemon starts),
+#               and those of GAVEL_REPRO_CPU (default D2kFc5,D2kFc6,D2kFc7) with the seeds
+#               GAVEL_REPRO_SEEDS (default 2-5) on Serial, one CPU core each; the run files stay in
+#               build-gpu/runs for the next call on a warm machine (resumed), and the reduced files,
+#               analysis JSON, ledgers and manifest come back in $OUT/reproduction.tar.gz
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -126,6 +133,28 @@ for stage in "$@"; do
         --sizes "${GAVEL_BENCH_SIZES:-1000000,10000000}" --particle-steps 4e9 --max-steps 2000 --repeats 2 \
         --json "$out/bench-gpu.jsonl"
       grep -v '^{' "$out/quickbench.log" | tee -a "$summary"
+      ;;
+    reproduce)
+      limit=$(( call_start + ${GAVEL_CALL_SECONDS:-570} - $(date +%s) - 45 ))
+      note "gavel-gpu: reproduce for at most $limit s"
+      mps=0
+      if command -v nvidia-cuda-mps-control >/dev/null && nvidia-cuda-mps-control -d 2>>"$out/mps.log"; then
+        sleep 1; echo get_server_list | nvidia-cuda-mps-control >>"$out/mps.log" 2>&1 && mps=1
+      fi
+      note "gavel-gpu: CUDA MPS daemon: $([ $mps -eq 1 ] && echo started || echo 'not available')"
+      gpu_presets=${GAVEL_REPRO_GPU:-D5kFc5,D5kFc6,D5kFc7}
+      [ $mps -eq 1 ] || gpu_presets=${gpu_presets%%,*}
+      repro=(python3 scripts/reproduce/reproduce.py run --gavel "$bin/gavel" --runs "$runs" --budget "$limit" --chunk "$limit" --min-chunk 30)
+      "${repro[@]}" --presets "$gpu_presets" --seeds 1 --backend cuda --jobs 8 > "$out/repro-gpu.log" 2>&1 &
+      "${repro[@]}" --presets "${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}" --seeds "${GAVEL_REPRO_SEEDS:-2-5}" --backend serial \
+        --jobs "${GAVEL_REPRO_CPU_JOBS:-12}" > "$out/repro-cpu.log" 2>&1 &
+      wait
+      [ $mps -eq 1 ] && echo quit | nvidia-cuda-mps-control
+      tail -n 20 "$out/repro-gpu.log" "$out/repro-cpu.log" | tee -a "$summary"
+      for f in "$runs"/*.log; do grep -h "steps/s\|^gavel: \(prepared\|finished\|stopped\)" "$f" | tail -n 3 | sed "s|^|$(basename "$f"): |"; done | tee -a "$summary"
+      python3 scripts/reproduce/reproduce.py reduce --gavel "$bin/gavel" --runs "$runs" --into "$out/reproduction" > "$out/reduce.log" 2>&1
+      tail -n 20 "$out/reduce.log" | tee -a "$summary"
+      cp "$runs"/*.ledger.jsonl "$runs"/*.log "$out/reproduction/" 2>/dev/null
       ;;
     wait)
       wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"

@@ -38,6 +38,7 @@ import socket
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -149,6 +150,7 @@ def run_one(args, preset, seed, deadline):
     path = runs / f"{run_name(preset, seed)}.h5"
     ledger = runs / f"{run_name(preset, seed)}.ledger.jsonl"
     card = card_name(args.backend)
+    prepare_chunk = args.chunk
     while True:
         state = file_state(path)
         if state == "finished":
@@ -160,6 +162,7 @@ def run_one(args, preset, seed, deadline):
             return state
         chunk = min(args.chunk, left)
         if state in ("absent", "unprepared"):
+            chunk = min(max(chunk, prepare_chunk), left)
             cmd = [args.gavel, "run", preset, "--out", str(path), "--overwrite",
                    "--set", f"run.seed={seed}", "--set", f"run.backend={args.backend}"]
             if args.until_strain:
@@ -170,7 +173,7 @@ def run_one(args, preset, seed, deadline):
             cmd = [args.gavel, "run", "--resume", str(path)]
             if args.until_strain:
                 cmd += ["--until-strain", str(args.until_strain)]
-        cmd += ["--max-wall-time", f"{chunk:.0f}", "--quiet"]
+        cmd += ["--max-wall-time", f"{chunk:.0f}"]
         start = time.time()
         before = _steps(path) if state == "running" else 0
         log(f"{path.name}: {' '.join(cmd[1:])}")
@@ -187,6 +190,15 @@ def run_one(args, preset, seed, deadline):
         with open(ledger, "a") as f:
             f.write(json.dumps(entry) + "\n")
         if rc not in (0, EXIT_OUT_OF_WALL_TIME):
+            # a preparation is not checkpointed: one that did not fit in the chunk is started
+            # again with twice the time, as long as the budget allows
+            text = logfile.read_text()[-2000:]
+            if state in ("absent", "unprepared") and "--max-wall-time ran out during" in text \
+                    and chunk < deadline - time.time():
+                log(f"{path.name}: the preparation needs more than {chunk:.0f} s; again with "
+                    f"{2 * chunk:.0f} s")
+                prepare_chunk = 2 * chunk
+                continue
             log(f"{path.name}: gavel exited {rc} (see {logfile}); not retried")
             return "failed"
 
@@ -237,7 +249,8 @@ def command_reduce(args):
             continue
         reduced = into / f"{name}.h5"
         tmp = into / f"{name}.h5.tmp"
-        subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out", str(tmp)],
+        subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out", str(tmp),
+                        "--timeseries-rows", str(args.timeseries_rows)],
                        check=True, stdout=subprocess.DEVNULL)
         os.replace(tmp, reduced)
         analyse(args.gavel, reduced, into / f"{name}.json", [])
@@ -266,14 +279,7 @@ def _target_porosity(path):
     with h5py.File(path, "r") as f:
         toml = f["config/toml"][()]
     toml = toml.decode() if isinstance(toml, bytes) else str(toml)
-    section = ""
-    for line in toml.splitlines():
-        line = line.strip()
-        if line.startswith("["):
-            section = line.strip("[]")
-        elif section == "sample" and line.startswith("porosity"):
-            return float(line.split("=", 1)[1])
-    return None
+    return tomllib.loads(toml).get("sample", {}).get("porosity")
 
 
 def analyse(gavel, reduced, out, options):
@@ -394,7 +400,11 @@ def _first_quartile(run):
 
 
 def _bi(run):
-    return "—"
+    """The Bi test against Poisson: its p-value and whether it rejects at 99.95 %."""
+    p = run.get("p_value")
+    if p is None or not math.isfinite(float(p)):
+        return "—"
+    return f"p = {float(p):.2g} ({'rejects' if float(p) < 5e-4 else 'does not reject'})"
 
 
 def main():
@@ -421,6 +431,8 @@ def main():
     parser.add_argument("--min-chunk", type=float, default=60.0,
                         help="no invocation is started with less time than this left")
     parser.add_argument("--jobs", type=int, default=1, help="runs side by side")
+    parser.add_argument("--timeseries-rows", type=int, default=2000,
+                        help="reduce: /timeseries rows kept in a reduced file (every k-th)")
     args = parser.parse_args()
     if args.command in ("run", "all"):
         rc = command_run(args)

@@ -37,6 +37,12 @@ set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)
 add_test(NAME run.resume_bitwise
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume)
 set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900)
+add_test(NAME run.wall_time
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/wall_time_test.py $<TARGET_FILE:gavel> ${_work}/wall_time)
+set_tests_properties(run.wall_time PROPERTIES TIMEOUT 900)
+add_test(NAME reproduce.driver
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_test.py $<TARGET_FILE:gavel> ${_work}/reproduce)
+set_tests_properties(reproduce.driver PROPERTIES TIMEOUT 900)
 add_test(NAME run.bad_input
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py $<TARGET_FILE:gavel> ${_work}/bad_input)
 
