@@ -356,6 +356,15 @@ def command_report(args):
     write_atomically(into / "tables.md", "\n".join(lines) + "\n")
     write_atomically(into / "exponents.txt", "\n".join(exponents) + "\n")
     log(f"wrote {into / 'tables.md'} and {into / 'exponents.txt'}")
+    if args.figures:
+        # gavel plot on every reduced file together: the paper's figures for the whole set
+        files = [str(into / m["reduced_file"]) for _, m, _, _ in rows2]
+        figures = into / "figures"
+        done = subprocess.run([args.gavel, "plot", *files, "--out", str(figures)],
+                              capture_output=True, text=True)
+        write_atomically(into / "figures.log", done.stdout + done.stderr)
+        log(f"gavel plot exited {done.returncode}; figures in {figures} (messages in "
+            f"{into / 'figures.log'})")
     return 0
 
 
@@ -431,6 +440,8 @@ def main():
     parser.add_argument("--min-chunk", type=float, default=60.0,
                         help="no invocation is started with less time than this left")
     parser.add_argument("--jobs", type=int, default=1, help="runs side by side")
+    parser.add_argument("--no-figures", dest="figures", action="store_false",
+                        help="report: no gavel plot")
     parser.add_argument("--timeseries-rows", type=int, default=2000,
                         help="reduce: /timeseries rows kept in a reduced file (every k-th)")
     args = parser.parse_args()

@@ -106,7 +106,8 @@ def main():
             failures.append(f"{name}: the reduced file's analysis differs in {differing}")
 
     # 3. report
-    subprocess.run([sys.executable, str(SCRIPT), "report", "--gavel", gavel, "--into", str(into)],
+    subprocess.run([sys.executable, str(SCRIPT), "report", "--gavel", gavel, "--into", str(into),
+                    "--no-figures"],
                    check=True)
     tables = (into / "tables.md").read_text()
     for name in manifest:
