@@ -1,6 +1,7 @@
 # Dependency discovery. Every dependency comes through a CMake config package.
 #
-# Kokkos: an installed Kokkos is used when found (Kokkos_ROOT, CMAKE_PREFIX_PATH; 3.4, 4.x or 5.x).
+# Kokkos: an installed Kokkos is used when found (Kokkos_ROOT, CMAKE_PREFIX_PATH; 3.4 or newer:
+# 3.4.01 is built and tested, Kokkos 5.2.2's headers are checked by kokkos.headers_5).
 # Otherwise, with GAVEL_BUILD_KOKKOS=ON (the default), scripts/build-kokkos.sh builds Kokkos 3.4.01
 # from Debian's trilinos source package with Serial + OpenMP into a cache outside the build tree
 # ($GAVEL_CACHE, default ~/.cache/gavel), reused when present, rebuilt when absent.

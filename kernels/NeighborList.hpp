@@ -136,7 +136,8 @@ void buildCellList(ExecSpace const& space, ParticleState<MemorySpace> const& par
       "gavel::CellList::count", Kokkos::RangePolicy<ExecSpace>(space, 0, n), KOKKOS_LAMBDA(int i) {
         const int c = grid.cellOf(position(i, 0), position(i, 1));
         cell_of(i) = c;
-        Kokkos::atomic_increment(&cell_count(c));
+        // atomic_add, not atomic_increment: the latter is gone in Kokkos 5 (both exist in 3.4)
+        Kokkos::atomic_add(&cell_count(c), 1);
       });
   Kokkos::parallel_scan(
       "gavel::CellList::offsets", Kokkos::RangePolicy<ExecSpace>(space, 0, ncells),

@@ -27,3 +27,21 @@ endif()
 add_test(NAME tests.environment
          COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_environment.cmake)
+
+# The sources against a newer Kokkos than the 3.4.01 of the build: every kernels/ and host/ file
+# syntax-checked against Kokkos 5.2.2's headers (Debian sid's libkokkos-dev, fetched into the
+# dependency cache; scripts/check-kokkos-headers.sh). Needs apt-get and the network to the
+# machine's Debian mirror when the cache lacks that version.
+find_program(GAVEL_APT_GET NAMES apt-get)
+if(GAVEL_APT_GET AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(_kokkos_check_includes "")
+  foreach(_dir ${HDF5_INCLUDE_DIRS} ${PROJECT_BINARY_DIR}/generated)
+    list(APPEND _kokkos_check_includes -I ${_dir})
+  endforeach()
+  add_test(NAME kokkos.headers_5
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-kokkos-headers.sh --version 5.2.2-2
+                   --cxx ${CMAKE_CXX_COMPILER} --jobs 2 ${_kokkos_check_includes})
+  set_tests_properties(kokkos.headers_5 PROPERTIES PROCESSORS 2 TIMEOUT 900)
+else()
+  message(STATUS "gavel: no apt-get or not GCC; kokkos.headers_5 not registered")
+endif()

@@ -29,7 +29,7 @@ constexpr std::int64_t kSerialBelow = 2000;
 
 /// Turns the runtime backend name into a template parameter (style.md: one dispatch helper).
 template <class F>
-int withBackend(std::string const& name, std::int64_t particles, F&& body) {
+int withBackend(std::string const& name, [[maybe_unused]] std::int64_t particles, F&& body) {
   if (name == "default") {
 #ifdef KOKKOS_ENABLE_SERIAL
     if (Kokkos::SpaceAccessibility<Kokkos::HostSpace,
