@@ -6,7 +6,8 @@
 #
 # Usage: scripts/install-system-deps.sh [--with-bench] [--with-tests]
 #   --with-bench   also install lammps (the peer code used by bench/compare_lammps.sh)
-#   --with-tests   also install clang-format (the style check of the test suite)
+#   --with-tests   also install clang-format (the style check of the test suite) and lammps
+#                  (export.lammps replays an exported state in it)
 set -euo pipefail
 
 packages=(build-essential cmake git ca-certificates dpkg-dev xz-utils
@@ -15,7 +16,7 @@ packages=(build-essential cmake git ca-certificates dpkg-dev xz-utils
 for arg in "$@"; do
   case "$arg" in
     --with-bench) packages+=(lammps) ;;
-    --with-tests) packages+=(clang-format) ;;
+    --with-tests) packages+=(clang-format lammps) ;;
     *) echo "install-system-deps.sh: unknown option '$arg' (expected --with-bench or --with-tests)" >&2; exit 2 ;;
   esac
 done

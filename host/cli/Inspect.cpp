@@ -1,8 +1,11 @@
 #include "host/cli/Inspect.hpp"
 #include "host/Error.hpp"
+#include "host/config/Config.hpp"
 #include "host/io/Hdf5.hpp"
 #include "host/run/RunFile.hpp"
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -37,7 +40,175 @@ std::int64_t rows(hdf5::File const& f, std::string const& group, std::string con
   return f.isDataset(p) ? static_cast<std::int64_t>(f.openDataset(p).rows()) : 0;
 }
 
+/// What `gavel export` writes, sorted by global ID.
+struct ExportedState {
+  std::vector<double> x, y, vx, vy, omega, radius, mass; ///< [m], [m/s], [rad/s], [m], [kg]
+  std::vector<std::int64_t> id;                          ///< gavel's global IDs (0-based)
+  double walls[4] = {0, 0, 0, 0};                        ///< left, right, bottom, top [m]
+  bool walls_measured = true; ///< false: the disks' bounding box stands in for the walls
+  std::string source;         ///< file and state, for the headers
+};
+
+/// The contact law and integration parameters a LAMMPS input deck needs.
+struct ExportedLaw {
+  double normal_stiffness = 0, tangential_stiffness = 0, wall_stiffness = 0; ///< [N/m]
+  double friction = 0;                                                       ///< mu [1]
+  double damping = 0;  ///< gavel's local damping alpha, which LAMMPS 20220106 lacks [1]
+  double timestep = 0; ///< [s]
+  double skin = 0;     ///< Verlet skin [m]
+};
+
+/// The exported IDs are gavel's global IDs plus one in every format: LAMMPS needs IDs >= 1,
+/// and one convention lets a row of an .xyz file be matched with an atom of a LAMMPS run.
+std::int64_t exportedId(std::int64_t global_id) {
+  return global_id + 1;
+}
+
+ExportedLaw exportedContactLaw(hdf5::File const& f, std::string const& from) {
+  const Config config =
+      Config::fromToml(f.openDataset("config/toml").readString(), f.fileName() + ":/config/toml");
+  ExportedLaw law;
+  law.normal_stiffness = config.contact.normal_stiffness;
+  law.tangential_stiffness = config.contact.tangential_stiffness;
+  law.wall_stiffness = config.contact.wall_stiffness;
+  law.friction = config.contact.friction; // the deviatoric stage's mu, also after preparation
+  law.damping = config.damping.alpha;
+  law.skin = config.neighbor.skin;
+  if (from == "checkpoint") {
+    const SystemState s = readCheckpointState(f.fileName());
+    law.friction = s.friction;
+    law.damping = s.damping.translational;
+    law.timestep = s.control.kinematics.dt;
+  } else {
+    law.timestep = f.openGroup("sample").readAttribute<double>("timestep");
+  }
+  return law;
+}
+
+/// atom_style sphere: LAMMPS (20220106 and upstream's AtomVecSphere::data_atom_post) turns the
+/// density column into a mass as 4/3 pi r^3 rho in 2D as in 3D, so the column holds
+/// m / (4/3 pi r^3) and LAMMPS' masses equal gavel's (m = rho_s pi r^2, unit thickness) to
+/// rounding. Beside the data file an input deck (`<stem>.in`) with gavel's contact law, walls
+/// and timestep.
+void writeLammps(ExportedState const& s, ExportedLaw const& law, std::string const& out) {
+  constexpr double pi = 3.14159265358979323846; // LAMMPS' MY_PI
+  const std::size_t n = s.radius.size();
+  double r_max = 0;
+  for (double r : s.radius) r_max = std::max(r_max, r);
+  const double margin = 4.0 * r_max; // an atom beyond a fixed ('f') boundary is lost
+  {
+    std::ofstream o(out);
+    if (!o) throw Error("gavel export: cannot write " + out);
+    o << std::setprecision(17);
+    o << "LAMMPS data file written by gavel from " << s.source
+      << ", SI units, 2D; atom ID = gavel global ID + 1\n\n"
+      << n << " atoms\n1 atom types\n\n"
+      << s.walls[0] - margin << " " << s.walls[1] + margin << " xlo xhi\n"
+      << s.walls[2] - margin << " " << s.walls[3] + margin << " ylo yhi\n"
+      << "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = s.radius[i];
+      o << exportedId(s.id[i]) << " 1 " << 2 * r << " " << s.mass[i] / (4.0 / 3.0 * pi * r * r * r)
+        << " " << s.x[i] << " " << s.y[i] << " 0\n";
+    }
+    o << "\nVelocities\n\n";
+    for (std::size_t i = 0; i < n; ++i)
+      o << exportedId(s.id[i]) << " " << s.vx[i] << " " << s.vy[i] << " 0 0 0 " << s.omega[i]
+        << "\n";
+    if (!o.flush()) throw Error("gavel export: writing " + out + " failed");
+  }
+  const std::string deck = lammpsDeckPath(out);
+  const std::string data_name = std::filesystem::path(out).filename().string();
+  double total_mass = 0;
+  for (double m : s.mass) total_mass += m;
+  std::ofstream o(deck);
+  if (!o) throw Error("gavel export: cannot write " + deck);
+  o << std::setprecision(17);
+  o << "# LAMMPS input written by gavel from " << s.source << ".\n"
+    << "#   lmp -in " << std::filesystem::path(deck).filename().string()
+    << " [-var steps S] [-var thermo_every K] [-var data FILE]\n"
+    << "# gavel's law: F_n = k_n delta, an incremental tangential spring k_t capped at mu F_n, no\n"
+    << "# dashpots (pair gran/hooke/history with gamma_n = gamma_t = 0); frictionless walls with\n"
+    << "# F_n = k_w delta (fix wall/gran hooke, xmu = 0); disks with I = m r^2 / 2\n"
+    << "# (fix nve/sphere disc). Not carried over: the tangential-spring history of the contacts\n"
+    << "# (a data file has no place for it; LAMMPS starts every contact at zero shear), gavel's\n"
+    << "# local damping alpha = " << std::setprecision(6) << law.damping << std::setprecision(17)
+    << " (LAMMPS 20220106 has no Cundall damping), and the\n"
+    << "# servo and platen motion (the walls stay where they are). gavel's velocities are the\n"
+    << "# leapfrog half-step ones; LAMMPS takes them as the velocities at step 0.\n"
+    << (s.walls_measured ? ""
+                         : "# The run file holds no wall positions for this state: the walls are "
+                           "the disks' bounding box.\n")
+    << "variable        data index " << data_name << "\n"
+    << "variable        steps index 0\n"
+    << "variable        thermo_every index 100\n"
+    << "variable        gavel_mass equal " << total_mass << "  # sum of gavel's masses [kg]\n\n"
+    << "units           si\n"
+    << "dimension       2\n"
+    << "boundary        f f p\n"
+    << "atom_style      sphere\n"
+    << "atom_modify     map array\n"
+    << "comm_modify     vel yes\n"
+    << "read_data       ${data}\n\n"
+    << "pair_style      gran/hooke/history " << law.normal_stiffness << " "
+    << law.tangential_stiffness << " 0.0 0.0 " << law.friction << " 0\n"
+    << "pair_coeff      * *\n"
+    << "neighbor        " << law.skin << " bin\n"
+    << "neigh_modify    delay 0 every 1 check yes\n"
+    << "fix             walls_x all wall/gran hooke " << law.wall_stiffness << " "
+    << law.wall_stiffness << " 0.0 0.0 0.0 0 xplane " << s.walls[0] << " " << s.walls[1] << "\n"
+    << "fix             walls_y all wall/gran hooke " << law.wall_stiffness << " "
+    << law.wall_stiffness << " 0.0 0.0 0.0 0 yplane " << s.walls[2] << " " << s.walls[3] << "\n"
+    << "fix             integrate all nve/sphere disc\n"
+    << "fix             plane all enforce2d\n"
+    << "timestep        " << law.timestep << "\n\n"
+    << "# kinetic energies [J] (rotational of disks, I = m r^2 / 2: erotate/sphere would take a\n"
+    << "# sphere's 2/5), disk-disk contacts, total mass / gavel's, and the areal density\n"
+    << "# m / (pi r^2) of every disk (min, max) [kg/m^2]\n"
+    << "compute         translational all ke\n"
+    << "compute         disk_radius_spin all property/atom radius omegaz\n"
+    << "variable        rotational_per_disk atom "
+       "0.25*mass*c_disk_radius_spin[1]^2*c_disk_radius_spin[2]^2\n"
+    << "compute         rotational all reduce sum v_rotational_per_disk\n"
+    << "compute         contacts_per_disk all contact/atom\n"
+    << "compute         contact_sum all reduce sum c_contacts_per_disk\n"
+    << "variable        contacts equal c_contact_sum/2\n"
+    << "variable        mass_ratio equal mass(all)/${gavel_mass}\n"
+    << "variable        areal_density atom mass/(PI*c_disk_radius_spin[1]^2)\n"
+    << "compute         density_min all reduce min v_areal_density\n"
+    << "compute         density_max all reduce max v_areal_density\n"
+    << "thermo_style    custom step atoms c_translational c_rotational v_contacts v_mass_ratio "
+       "c_density_min c_density_max\n"
+    << "thermo_modify   norm no lost error format float %.16e\n"
+    << "thermo          ${thermo_every}\n"
+    << "run             ${steps}\n";
+  if (!o.flush()) throw Error("gavel export: writing " + deck + " failed");
+}
+
+/// Extended XYZ (OVITO): one frame, the box of the walls, IDs as in the LAMMPS export.
+void writeXyz(ExportedState const& s, std::string const& out) {
+  std::ofstream o(out);
+  if (!o) throw Error("gavel export: cannot write " + out);
+  o << std::setprecision(17);
+  const std::size_t n = s.radius.size();
+  o << n << "\n"
+    << "Lattice=\"" << s.walls[1] - s.walls[0] << " 0 0 0 " << s.walls[3] - s.walls[2]
+    << " 0 0 0 0.002\" Origin=\"" << s.walls[0] << " " << s.walls[2]
+    << " -0.001\" Properties=id:I:1:pos:R:3:radius:R:1:velo:R:3:omega:R:1"
+    << " pbc=\"F F F\" Comment=\"gavel " << s.source << "; id = gavel global ID + 1\"\n";
+  for (std::size_t i = 0; i < n; ++i)
+    o << exportedId(s.id[i]) << " " << s.x[i] << " " << s.y[i] << " 0 " << s.radius[i] << " "
+      << s.vx[i] << " " << s.vy[i] << " 0 " << s.omega[i] << "\n";
+  if (!o.flush()) throw Error("gavel export: writing " + out + " failed");
+}
+
 } // namespace
+
+std::string lammpsDeckPath(std::string const& data_file) {
+  std::filesystem::path p(data_file);
+  if (p.extension() == ".data") return p.replace_extension(".in").string();
+  return data_file + ".in";
+}
 
 void printRunInfo(std::string const& path) {
   auto f = openRun(path);
@@ -92,6 +263,7 @@ void exportRun(std::string const& path, std::string const& format, std::string c
   std::vector<double> x, y, vx, vy, omega, radius, mass;
   std::vector<std::int64_t> id;
   double walls[4] = {0, 0, 0, 0};
+  bool walls_measured = true;
   std::string origin;
   if (from == "checkpoint") {
     const SystemState s = readCheckpointState(path);
@@ -154,42 +326,41 @@ void exportRun(std::string const& path, std::string const& format, std::string c
     walls[1] = hi_x;
     walls[2] = lo_y;
     walls[3] = hi_y;
+    walls_measured = g.hasAttribute("wall_left"); // run files since the export's input deck
+    if (walls_measured) {
+      walls[0] = g.readAttribute<double>("wall_left");
+      walls[1] = g.readAttribute<double>("wall_right");
+      walls[2] = g.readAttribute<double>("wall_bottom");
+      walls[3] = g.readAttribute<double>("wall_top");
+    }
     origin = sample ? "sample after preparation" : "snapshot " + from.substr(9);
   } else {
     throw Error("gavel export: --from must be checkpoint, sample or snapshot:K, got '" + from +
                 "'");
   }
-  std::ofstream o(out);
-  if (!o) throw Error("gavel export: cannot write " + out);
-  o << std::setprecision(17);
-  const std::size_t n = radius.size();
-  if (format == "lammps-data") {
-    // atom_style sphere in 2D: the density column is mass per area (LAMMPS read_data for
-    // dimension 2), so that LAMMPS' mass equals gavel's m = rho pi r^2 per unit thickness
-    o << "LAMMPS data file written by gavel from " << path << " (" << origin
-      << "), SI units, 2D\n\n"
-      << n << " atoms\n1 atom types\n\n"
-      << walls[0] << " " << walls[1] << " xlo xhi\n"
-      << walls[2] << " " << walls[3] << " ylo yhi\n"
-      << "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n";
-    for (std::size_t i = 0; i < n; ++i)
-      o << id[i] + 1 << " 1 " << 2 * radius[i] << " "
-        << mass[i] / (3.14159265358979323846 * radius[i] * radius[i]) << " " << x[i] << " " << y[i]
-        << " 0\n";
-    o << "\nVelocities\n\n";
-    for (std::size_t i = 0; i < n; ++i)
-      o << id[i] + 1 << " " << vx[i] << " " << vy[i] << " 0 0 0 " << omega[i] << "\n";
-  } else {
-    o << n << "\n"
-      << "Lattice=\"" << walls[1] - walls[0] << " 0 0 0 " << walls[3] - walls[2]
-      << " 0 0 0 0.002\" Origin=\"" << walls[0] << " " << walls[2]
-      << " -0.001\" Properties=id:I:1:pos:R:3:radius:R:1:velo:R:3:omega:R:1"
-      << " pbc=\"F F F\" Comment=\"gavel " << path << " " << origin << "\"\n";
-    for (std::size_t i = 0; i < n; ++i)
-      o << id[i] << " " << x[i] << " " << y[i] << " 0 " << radius[i] << " " << vx[i] << " " << vy[i]
-        << " 0 " << omega[i] << "\n";
+  // in global-ID order (a checkpoint holds memory order)
+  std::vector<std::size_t> order(id.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
+  ExportedState state;
+  for (std::size_t i : order) {
+    state.x.push_back(x[i]);
+    state.y.push_back(y[i]);
+    state.vx.push_back(vx[i]);
+    state.vy.push_back(vy[i]);
+    state.omega.push_back(omega[i]);
+    state.radius.push_back(radius[i]);
+    state.mass.push_back(mass[i]);
+    state.id.push_back(id[i]);
   }
-  if (!o) throw Error("gavel export: writing " + out + " failed");
+  for (int k = 0; k < 4; ++k) state.walls[k] = walls[k];
+  state.walls_measured = walls_measured;
+  state.source = path + " (" + origin + ")";
+  if (format == "lammps-data")
+    writeLammps(state, exportedContactLaw(f, from), out);
+  else
+    writeXyz(state, out);
 }
 
 } // namespace host

@@ -9,11 +9,15 @@ namespace host {
 /// Prints what a run file holds; throws gavel::Error for a missing, foreign or corrupt file.
 void printRunInfo(std::string const& path);
 
-/// Writes the packing of a run file as a LAMMPS data file (atom_style sphere, 2D) or an
-/// extended XYZ file (OVITO). `from`: "checkpoint" (the latest state), "sample" (after
-/// preparation) or "snapshot:K".
+/// Writes the packing of a run file as a LAMMPS data file (atom_style sphere, 2D) with an input
+/// deck beside it (lammpsDeckPath), or as an extended XYZ file (OVITO). `from`: "checkpoint"
+/// (the latest state), "sample" (after preparation) or "snapshot:K". Every format numbers the
+/// disks gavel global ID + 1 and lists them in ID order.
 void exportRun(std::string const& path, std::string const& format, std::string const& from,
                std::string const& out);
+
+/// The LAMMPS input deck beside a data file: `x.data` -> `x.in`, any other name + ".in".
+std::string lammpsDeckPath(std::string const& data_file);
 
 } // namespace host
 } // namespace gavel

@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
   export_cmd->add_option("file", export_file, "run file")->required();
   export_cmd
       ->add_option("--format", export_format,
-                   "lammps-data (atom_style sphere, 2D) or xyz (extended XYZ)")
+                   "lammps-data (atom_style sphere, 2D, with an input deck <stem>.in) or xyz "
+                   "(extended XYZ); atom IDs are gavel global IDs + 1 in both")
       ->capture_default_str();
   export_cmd
       ->add_option("--from", export_from,
@@ -100,7 +101,10 @@ int main(int argc, char** argv) {
         out = stem + (export_format == "xyz" ? ".xyz" : ".data");
       }
       gavel::host::exportRun(export_file, export_format, export_from, out);
-      std::cout << "gavel export: wrote " << out << "\n";
+      std::cout << "gavel export: wrote " << out;
+      if (export_format == "lammps-data")
+        std::cout << " and its input deck " << gavel::host::lammpsDeckPath(out);
+      std::cout << "\n";
       return 0;
     });
   });

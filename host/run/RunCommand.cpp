@@ -195,6 +195,8 @@ int runCommand(RunOptions const& options) {
       sample.velocity_resets = prep.quenches;
       sample.calibration_friction = prep.trial_friction;
       sample.calibration_porosity = prep.trial_porosity;
+      for (int k = 0; k < kernels::kWallCount; ++k)
+        sample.wall_position[k] = system->control().kinematics.wall_position[k];
       file.writeSample(sample);
       outcome = loadAndRun(config, *system, file, progress, options, nullptr);
       report(progress, config, outcome, path);

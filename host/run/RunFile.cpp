@@ -191,6 +191,15 @@ void put(hdf5::Group& g, std::string const& name, std::vector<T> const& values, 
   g.writeDataset(name, values, unit, description);
 }
 
+/// Wall positions [m] as attributes wall_left, wall_right, wall_bottom, wall_top (`gavel export`
+/// puts its walls there).
+void writeWalls(hdf5::Group& g, double const* wall_position) {
+  g.writeAttribute("wall_left", wall_position[0]);
+  g.writeAttribute("wall_right", wall_position[1]);
+  g.writeAttribute("wall_bottom", wall_position[2]);
+  g.writeAttribute("wall_top", wall_position[3]);
+}
+
 template <class T>
 void putBlob(hdf5::Group& g, std::string const& name, T const& value, char const* description) {
   static_assert(std::is_trivially_copyable<T>::value, "blob");
@@ -310,6 +319,7 @@ void RunFile::writeSample(SampleRecord const& s) {
   g.writeAttribute("rigidity_ratio0", s.rigidity_ratio0);
   g.writeAttribute("preparation_steps", s.preparation_steps);
   g.writeAttribute("preparation_velocity_resets", s.velocity_resets);
+  writeWalls(g, s.wall_position);
   if (!s.calibration_friction.empty()) {
     put(g, "calibration_friction", s.calibration_friction, "1",
         "compaction friction of each calibration trial");
@@ -386,6 +396,7 @@ void RunFile::writeSnapshot(std::int64_t k, double strain_y, std::int64_t step,
                  "stored tangential force on the lower-ID disk along t = z x n");
   g.writeAttribute("strain_y", strain_y);
   g.writeAttribute("step", step);
+  writeWalls(g, state.control.kinematics.wall_position);
   _file.flush();
 }
 

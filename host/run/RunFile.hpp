@@ -38,6 +38,7 @@ struct SampleRecord {
   double preparation_steps = 0;
   std::int64_t velocity_resets = 0; ///< velocity resets of the preparation's settling rule
   std::vector<double> calibration_friction, calibration_porosity; ///< calibration trials
+  double wall_position[4] = {0, 0, 0, 0}; ///< left, right, bottom, top after preparation [m]
 };
 
 /// Host-side state of the run driver stored with each checkpoint.

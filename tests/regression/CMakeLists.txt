@@ -51,3 +51,17 @@ if("CUDA" IN_LIST GAVEL_BACKENDS)
            COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/compare_catalogs.py ${_work}/ci-serial.h5 ${_work}/ci-cuda.h5)
   set_tests_properties(run.ci.backends PROPERTIES FIXTURES_REQUIRED ci_backends)
 endif()
+
+# `gavel export --format lammps-data` and its input deck replayed in LAMMPS (Debian's lmp,
+# installed by scripts/install-system-deps.sh --with-tests): masses, kinetic energy and contact
+# count against the ci run's checkpoint, then 300 steps.
+find_program(GAVEL_LMP NAMES lmp)
+if(GAVEL_LMP)
+  add_test(NAME export.lammps
+           COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/lammps_export_test.py
+                   $<TARGET_FILE:gavel> ${GAVEL_LMP} ${_work}/ci.h5 ${_work}/lammps --steps 300)
+  set_tests_properties(export.lammps PROPERTIES FIXTURES_REQUIRED ci_run TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=1")
+else()
+  message(WARNING "gavel: no lmp (LAMMPS); export.lammps is not registered (apt-get install lammps)")
+endif()
