@@ -230,6 +230,8 @@ void printRunInfo(std::string const& path) {
               << " N/m, strain rate " << attr<double>(s, "strain_rate")
               << " /s, S = " << attr<double>(s, "rate_parameter_S") << ", Z0 "
               << attr<double>(s, "coordination0") << "\n";
+    if (s.hasAttribute("warning"))
+      std::cout << "  warning: " << s.readAttribute<std::string>("warning") << "\n";
   } else {
     std::cout << "  sample: not prepared yet\n";
   }

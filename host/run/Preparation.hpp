@@ -126,6 +126,9 @@ struct PreparationReport {
   std::int64_t quenches = 0;      ///< velocity resets of the settling rule
   Observables observables;        ///< at the end of equilibration
   std::vector<double> trial_friction, trial_porosity; ///< calibration trials
+  /// Empty, or why porosity misses sample.porosity by more than
+  /// preparation.calibration_tolerance (with or without calibration).
+  std::string porosity_warning;
 };
 
 template <class ExecSpace>
@@ -141,12 +144,36 @@ public:
   /// Prepares the sample; returns the system at the reference state of the deviatoric stage.
   std::unique_ptr<SystemType> run(PreparationReport& report) {
     const InitialSample initial = placeSample(_config);
+    std::unique_ptr<SystemType> system;
     if (!_config.calibratesFriction()) {
-      auto system = prepareWith(*_config.preparation.friction, initial, report);
+      system = prepareWith(*_config.preparation.friction, initial, report);
       report.friction_compaction = *_config.preparation.friction;
-      return system;
+    } else {
+      system = calibrate(initial, report);
     }
-    return calibrate(initial, report);
+    report.porosity_warning = porosityWarning(report);
+    if (!report.porosity_warning.empty())
+      _progress.warn("gavel: warning: " + report.porosity_warning);
+    return system;
+  }
+
+  /// Empty when the porosity reached is within preparation.calibration_tolerance of the
+  /// target; otherwise what was missed and by how much.
+  std::string porosityWarning(PreparationReport const& report) const {
+    const double target = _config.sample.porosity;
+    const double tolerance = _config.preparation.calibration_tolerance;
+    if (std::fabs(report.porosity - target) <= tolerance) return "";
+    std::ostringstream msg;
+    msg << "the prepared sample has porosity " << report.porosity
+        << ", target sample.porosity = " << target
+        << " missed by more than preparation.calibration_tolerance = " << tolerance;
+    if (_config.calibratesFriction())
+      msg << " after " << report.trial_friction.size()
+          << " calibration trials (mu_comp = " << report.friction_compaction << ")";
+    else
+      msg << " (preparation.friction = " << report.friction_compaction
+          << " is fixed; \"calibrate\" searches the compaction friction)";
+    return msg.str();
   }
 
 private:
@@ -373,7 +400,14 @@ private:
     report.observables = system->observe();
     report.porosity = report.observables.porosity;
     report.timestep = dt;
-    report.mean_mass = mean_mass_final * size_factor * size_factor;
+    // the disks' own mean: the radii are back at their nominal values, so this is <m> of the
+    // density scaling (the configuration's meanMass()) to rounding
+    {
+      const auto final_particles = system->hostParticles();
+      double mass_sum = 0;
+      for (double m : final_particles.mass) mass_sum += m;
+      report.mean_mass = mass_sum / static_cast<double>(n);
+    }
     const auto& k = system->control().kinematics;
     report.width = k.wall_position[kernels::kRight] - k.wall_position[kernels::kLeft];
     report.height = k.wall_position[kernels::kTop] - k.wall_position[kernels::kBottom];
@@ -433,14 +467,7 @@ private:
     report.trial_friction = trials_f;
     report.trial_porosity = trials_p;
     report.steps = steps;
-    if (best_error > tolerance) {
-      std::ostringstream msg;
-      msg << "gavel: warning: calibration of the compaction friction reached porosity "
-          << report.porosity << " (target " << target << ", tolerance " << tolerance << ") after "
-          << trials_f.size() << " trials; using mu_comp = " << report.friction_compaction;
-      _progress.note(msg.str());
-    }
-    return best;
+    return best; // a miss beyond the tolerance is reported by run()
   }
 
   ExecSpace _space;

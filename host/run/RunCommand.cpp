@@ -197,6 +197,9 @@ int runCommand(RunOptions const& options) {
       sample.calibration_porosity = prep.trial_porosity;
       for (int k = 0; k < kernels::kWallCount; ++k)
         sample.wall_position[k] = system->control().kinematics.wall_position[k];
+      sample.porosity_target = config.sample.porosity;
+      sample.porosity_tolerance = config.preparation.calibration_tolerance;
+      sample.porosity_warning = prep.porosity_warning;
       file.writeSample(sample);
       outcome = loadAndRun(config, *system, file, progress, options, nullptr);
       report(progress, config, outcome, path);

@@ -320,6 +320,10 @@ void RunFile::writeSample(SampleRecord const& s) {
   g.writeAttribute("preparation_steps", s.preparation_steps);
   g.writeAttribute("preparation_velocity_resets", s.velocity_resets);
   writeWalls(g, s.wall_position);
+  g.writeAttribute("porosity_target", s.porosity_target);
+  g.writeAttribute("porosity_tolerance", s.porosity_tolerance);
+  g.writeAttribute("porosity_target_missed", std::int64_t(s.porosity_warning.empty() ? 0 : 1));
+  if (!s.porosity_warning.empty()) g.writeAttribute("warning", s.porosity_warning);
   if (!s.calibration_friction.empty()) {
     put(g, "calibration_friction", s.calibration_friction, "1",
         "compaction friction of each calibration trial");

@@ -39,6 +39,11 @@ struct SampleRecord {
   std::int64_t velocity_resets = 0; ///< velocity resets of the preparation's settling rule
   std::vector<double> calibration_friction, calibration_porosity; ///< calibration trials
   double wall_position[4] = {0, 0, 0, 0}; ///< left, right, bottom, top after preparation [m]
+  double porosity_target = 0;             ///< sample.porosity [1]
+  double porosity_tolerance = 0;          ///< preparation.calibration_tolerance [1]
+  /// Empty, or the warning that the preparation missed porosity_target by more than the
+  /// tolerance (also /sample attribute `warning`, printed by the run and by `gavel info`).
+  std::string porosity_warning;
 };
 
 /// Host-side state of the run driver stored with each checkpoint.

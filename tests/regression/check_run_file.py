@@ -4,8 +4,17 @@ attributes, groups, every column of /timeseries and /catalog present with its `u
 `description`, equal column lengths per group, traces, checkpoint. With --expect, also checks
 the results of a run: avalanche count, energy residual, servo error.
 
+The sample's metadata against the disks and the configuration: /sample mean_mass equals the
+mean of the checkpoint's masses and the configuration's <m> = mean_mass_over_stiffness k_n, and
+rate_parameter_S equals strain_rate sqrt(mean_mass_over_stiffness); porosity_target_missed is 1
+exactly when porosity0 misses porosity_target by more than porosity_tolerance, and then the
+warning is in /sample and in `gavel info` (with --gavel).
+
 Usage: check_run_file.py RUN.h5 [--min-avalanches N] [--max-residual X] [--max-servo-error X]
+                         [--gavel GAVEL] [--expect-porosity-warning yes|no]
 """
+import re
+import subprocess
 import argparse
 import sys
 
@@ -68,12 +77,65 @@ def check_columns(group, expected, name):
     return lengths.pop() if lengths else 0
 
 
+def config_value(toml, section, key):
+    block = re.search(r"^\[%s\]\n(.*?)(?=^\[|\Z)" % re.escape(section), toml, re.S | re.M)
+    match = re.search(r"^%s\s*=\s*([^\s#]+)" % re.escape(key), block.group(1), re.M) if block else None
+    return float(match.group(1)) if match else None
+
+
+def check_sample(f, args):
+    s = f["sample"].attrs
+    toml = text(f["config/toml"][()])
+    ratio = config_value(toml, "sample", "mean_mass_over_stiffness")
+    kn = config_value(toml, "contact", "normal_stiffness")
+    rate = config_value(toml, "loading", "strain_rate")
+    mean_mass = float(s["mean_mass"])
+    c = f["checkpoint"]
+    if "current" in c.attrs:
+        masses = c[text(c.attrs["current"])]["mass"][:]
+        # the same disks: their masses do not change while loading; a mean of 200 to 2e4 values
+        # rounds at 1e-15, so 1e-12 is rounding and a 3 % error is not
+        if not abs(mean_mass / np.mean(masses) - 1) < 1e-12:
+            fail(f"/sample mean_mass {mean_mass} is not the disks' mean mass {np.mean(masses)}")
+    if not abs(mean_mass / (ratio * kn) - 1) < 1e-12:
+        fail(f"/sample mean_mass {mean_mass} != mean_mass_over_stiffness k_n = {ratio * kn}")
+    expected_s = rate * np.sqrt(ratio)
+    if not abs(float(s["rate_parameter_S"]) / expected_s - 1) < 1e-12:
+        fail(f"/sample rate_parameter_S {float(s['rate_parameter_S'])} != strain_rate "
+             f"sqrt(<m>/k_n) = {expected_s}")
+    for a in ["porosity_target", "porosity_tolerance", "porosity_target_missed", "wall_left",
+              "wall_right", "wall_bottom", "wall_top"]:
+        if a not in s:
+            fail(f"/sample attribute {a} is missing")
+            return
+    missed = abs(float(s["porosity0"]) - float(s["porosity_target"])) > float(s["porosity_tolerance"])
+    if int(s["porosity_target_missed"]) != int(missed):
+        fail(f"/sample porosity_target_missed = {int(s['porosity_target_missed'])}, but porosity0 "
+             f"{float(s['porosity0'])} against target {float(s['porosity_target'])}")
+    if missed != ("warning" in s):
+        fail("/sample has a warning attribute exactly when the porosity target is missed")
+    if args.expect_porosity_warning is not None and missed != (args.expect_porosity_warning == "yes"):
+        fail(f"porosity target missed: {missed}, expected {args.expect_porosity_warning}")
+    print(f"/sample: <m> = {mean_mass:.6g} kg, S = {float(s['rate_parameter_S']):.6g}, porosity0 "
+          f"{float(s['porosity0']):.4f} (target {float(s['porosity_target'])}, missed: {missed})")
+    if args.gavel:
+        info = subprocess.run([args.gavel, "info", f.filename], capture_output=True, text=True).stdout
+        if missed and ("warning: " + text(s["warning"])) not in info:
+            fail("`gavel info` does not print the /sample warning")
+        if not missed and "warning:" in info:
+            fail("`gavel info` prints a warning for a sample that met its target")
+        if ("S = %s" % ("%.6g" % float(s["rate_parameter_S"]))) not in info:
+            fail("`gavel info` does not print S as stored")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run")
     parser.add_argument("--min-avalanches", type=int, default=0)
     parser.add_argument("--max-residual", type=float, default=None)
     parser.add_argument("--max-servo-error", type=float, default=None)
+    parser.add_argument("--gavel", default=None, help="gavel binary, for the `gavel info` check")
+    parser.add_argument("--expect-porosity-warning", choices=["yes", "no"], default=None)
     args = parser.parse_args()
     with h5py.File(args.run, "r") as f:
         for a in ROOT_ATTRIBUTES:
@@ -110,6 +172,7 @@ def main():
             d = c["dissipation"][:]
             if not np.allclose(d, c["friction_dissipation"][:] + c["damping_dissipation"][:], rtol=1e-12, atol=0):
                 fail("dissipation != friction + damping dissipation")
+        check_sample(f, args)
         residual = abs(float(f.attrs["energy_residual_relative"]))
         servo = float(f.attrs["servo_error_max"])
         print(f"energy residual / work = {residual:.3g}, servo error max = {servo:.3g}, "
