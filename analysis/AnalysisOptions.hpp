@@ -21,12 +21,34 @@ struct LogWindow {
 
 enum class SmftStress { Deviatoric, Axial };
 
+/// Power-law windows of a preset whose runs hold too few events in the paper's windows.
+struct PresetWindows {
+  LogWindow energy;  ///< Delta U~
+  LogWindow kinetic; ///< K~
+};
+
+/// The windows of the small presets, read from a `gavel run ci` and a `gavel run demo` file of
+/// this version: the part of each range above the lower cutoff (K~ piles up just above K_h).
+/// ci (N = 200, 36 events): Delta U~ spans log10 -15.7 to -12.7, K~ -14.9 to -11.3; the paper's
+/// windows hold 2 and 0 events, these 28 and 26. demo (N = 400, 530 events): Delta U~ -16.2 to
+/// -12.2, K~ -13.5 to -9.7; the paper's windows hold 36 and 18, these 453 and 237. Empty for
+/// every other preset.
+inline std::optional<PresetWindows> presetWindows(const std::string& preset) {
+  if (preset == "ci") return PresetWindows{{-15.0, -12.7}, {-14.8, -11.3}};
+  if (preset == "demo") return PresetWindows{{-14.2, -12.2}, {-13.3, -9.7}};
+  return std::nullopt;
+}
+
 struct AnalysisOptions {
   // Power-law windows in log10 of the FSS-rescaled variables (paper, section 0).
   LogWindow energy_window{-13.05, -12.05};               ///< Delta U~, sigma_x below the switch
   LogWindow energy_window_high_pressure{-13.55, -12.05}; ///< Delta U~, sigma_x at/above it
   LogWindow kinetic_window{-11.3, -9.8};                 ///< K~
   LogWindow kinetic_window_high_pressure{-11.8, -9.8};
+  /// A run of a preset with presetWindows() is fitted in those (at any sigma_x) unless the
+  /// command line gives the window (--energy-window*, --kinetic-window* clear these).
+  bool preset_energy_window = true;
+  bool preset_kinetic_window = true;
   /// sigma_x [N/m] from which the high-pressure windows apply. The paper's rule is
   /// "sigma_x >= 1e6" for runs at 1e5, 1e6 and 1e7; the switch sits at their geometric midpoint
   /// 10^5.5 so that a measured mean confining stress slightly below 1e6 still counts.

@@ -297,6 +297,7 @@ void writeRun(JsonWriter& json, const RunReport& run, const AnalysisOptions& opt
       .field("particles_source", run.particles_source)
       .field("confining_stress", run.confining_stress)
       .field("confining_stress_source", run.confining_stress_source)
+      .field("windows_source", run.windows_source)
       .field("catalog_rows", run.catalog_rows)
       .field("events", run.events)
       .key("excluded")
@@ -764,6 +765,9 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
     }
     if (run.particles) out << "; N from " << run.particles_source;
     if (run.confining_stress) out << "; sigma_x from " << run.confining_stress_source;
+    if (run.windows_source.rfind("preset ", 0) == 0)
+      out << "; power-law windows of the " << run.windows_source.substr(7)
+          << " preset (the paper's hold too few of its events)";
     out << ".\n";
   }
 

@@ -12,10 +12,10 @@ namespace gavel::analysis {
 namespace hdf5 = host::hdf5;
 
 StoreTarget parseStoreTarget(const std::string& name) {
-  if (name == "run") return StoreTarget::RunFile;
+  if (name == "file" || name == "run") return StoreTarget::RunFile; // "run": the old name
   if (name == "sidecar") return StoreTarget::Sidecar;
   if (name == "none") return StoreTarget::None;
-  throw Error("gavel analyze: --store must be run, sidecar or none, got '" + name + "'");
+  throw Error("gavel analyze: --store must be none, sidecar or file, got '" + name + "'");
 }
 
 std::string storePath(const std::string& run_file, StoreTarget target) {

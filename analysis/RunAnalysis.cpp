@@ -114,10 +114,25 @@ std::string rescaledUnit(const std::string& unit, const FiniteSizeScaling& scali
   return unit + " (N/m)^-" + formatNumber(scaling.gamma_sigma);
 }
 
+/// Where the data lie and a window that holds them, for a window that holds too few events:
+/// the log10 range of the positive values and that range widened to multiples of 0.05.
+std::string whereTheDataLie(const std::vector<double>& rescaled, const std::string& option) {
+  std::vector<double> logs;
+  for (double v : rescaled)
+    if (v > 0 && std::isfinite(v)) logs.push_back(std::log10(v));
+  if (logs.empty()) return " (no event has a positive value)";
+  const auto [lo, hi] = std::minmax_element(logs.begin(), logs.end());
+  const double lower = std::floor(*lo / 0.05) * 0.05, upper = std::ceil(*hi / 0.05) * 0.05;
+  return "; the " + std::to_string(logs.size()) + " positive values span log10 [" +
+         formatNumber(*lo) + ", " + formatNumber(*hi) + "], a window that holds them: " + option +
+         " " + formatNumber(lower) + "," + formatNumber(upper);
+}
+
 ExponentResult fitExponent(const std::string& column, const std::vector<double>& x,
                            const FiniteSizeScaling& scaling, const LogWindow& window,
                            bool high_pressure, double particles, double confining_stress,
-                           const AnalysisOptions& options, const std::string& file) {
+                           const AnalysisOptions& options, const std::string& file,
+                           const std::string& option) {
   ExponentResult result;
   result.variable = column;
   result.scaling = scaling;
@@ -135,10 +150,10 @@ ExponentResult fitExponent(const std::string& column, const std::vector<double>&
       std::count_if(rescaled.begin(), rescaled.end(),
                     [lower, upper](double v) { return v >= lower && v <= upper; }));
   if (inside < options.minimum_events) {
-    throw Error("window " + describeWindow(window) + " of log10 " +
-                describeScaling(column, scaling) + " in " + file + " holds " +
-                std::to_string(inside) + " events; at least " +
-                std::to_string(options.minimum_events) + " are needed");
+    throw Error(
+        "window " + describeWindow(window) + " of log10 " + describeScaling(column, scaling) +
+        " in " + file + " holds " + std::to_string(inside) + " events; at least " +
+        std::to_string(options.minimum_events) + " are needed" + whereTheDataLie(rescaled, option));
   }
   result.truncated = fitTruncatedPowerLaw(rescaled, lower, upper, options.minimum_events);
   // The untruncated estimator on x~ >= the window's lower edge, for comparison only: it sees at
@@ -304,22 +319,44 @@ std::pair<double, double> sampleScales(const RunReport& report) {
   return {*report.particles, *report.confining_stress};
 }
 
+/// The Delta U~ and K~ windows of a run: the options' (high-pressure ones at sigma_x >=
+/// high_pressure_from), or those of its preset (presetWindows) where the command line gave none.
+std::pair<LogWindow, LogWindow> windowsFor(const RunReport& report, const AnalysisOptions& options,
+                                           bool high) {
+  LogWindow energy = high ? options.energy_window_high_pressure : options.energy_window;
+  LogWindow kinetic = high ? options.kinetic_window_high_pressure : options.kinetic_window;
+  if (const auto preset = presetWindows(report.preset)) {
+    if (options.preset_energy_window) energy = preset->energy;
+    if (options.preset_kinetic_window) kinetic = preset->kinetic;
+  }
+  return {energy, kinetic};
+}
+
+std::string windowsSource(const RunReport& report, const AnalysisOptions& options) {
+  if (presetWindows(report.preset) &&
+      (options.preset_energy_window || options.preset_kinetic_window))
+    return "preset " + report.preset;
+  return "options";
+}
+
 void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunReport& report) {
   const bool high =
       report.confining_stress && *report.confining_stress >= options.high_pressure_from;
-  const LogWindow energy_window =
-      high ? options.energy_window_high_pressure : options.energy_window;
-  const LogWindow kinetic_window =
-      high ? options.kinetic_window_high_pressure : options.kinetic_window;
+  const auto [energy_window, kinetic_window] = windowsFor(report, options, high);
+  report.windows_source = windowsSource(report, options);
+  const std::string energy_option = high ? "--energy-window-high" : "--energy-window";
+  const std::string kinetic_option = high ? "--kinetic-window-high" : "--kinetic-window";
   attempt(report, "kappa", [&] {
     const auto [particles, stress] = sampleScales(report);
-    report.kappa = fitExponent("energy_drop", catalog["energy_drop"], options.energy_scaling,
-                               energy_window, high, particles, stress, options, report.file);
+    report.kappa =
+        fitExponent("energy_drop", catalog["energy_drop"], options.energy_scaling, energy_window,
+                    high, particles, stress, options, report.file, energy_option);
   });
   attempt(report, "epsilon", [&] {
     const auto [particles, stress] = sampleScales(report);
-    report.epsilon = fitExponent("kinetic_peak", catalog["kinetic_peak"], options.kinetic_scaling,
-                                 kinetic_window, high, particles, stress, options, report.file);
+    report.epsilon =
+        fitExponent("kinetic_peak", catalog["kinetic_peak"], options.kinetic_scaling,
+                    kinetic_window, high, particles, stress, options, report.file, kinetic_option);
   });
   // <K~ | Delta U~> and <T | Delta U~> in log bins tiling the Delta U~ window (section 3).
   const double lower = std::pow(10.0, energy_window.log10_lower);
@@ -654,8 +691,7 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
     const std::vector<double> energy =
         options.energy_scaling.rescale(catalog["energy_drop"], particles, stress);
     const bool high = stress >= options.high_pressure_from;
-    const double anchor = std::pow(
-        10.0, (high ? options.energy_window_high_pressure : options.energy_window).log10_lower);
+    const double anchor = std::pow(10.0, windowsFor(report, options, high).first.log10_lower);
     if (catalog.has("kinetic_peak")) {
       addConditional("kinetic_rescaled_given_energy_rescaled", energy_unit, kinetic_unit, energy,
                      options.kinetic_scaling.rescale(catalog["kinetic_peak"], particles, stress),

@@ -121,6 +121,7 @@ struct RunReport {
   std::string particles_source;
   std::optional<double> confining_stress; ///< sigma_x [N/m]
   std::string confining_stress_source;
+  std::string windows_source; ///< where the power-law windows come from ("options", "preset ci")
 
   std::size_t catalog_rows = 0; ///< rows of /catalog (common length)
   std::size_t events = 0;       ///< events analysed after the selection

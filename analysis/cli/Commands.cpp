@@ -23,7 +23,7 @@ struct CommandLine {
   std::vector<std::string> files;
   std::string format = "md";
   std::string out;
-  std::string store = "run";
+  std::string store = "none"; ///< the input is read only unless asked (docs/analysis.md)
   std::string python;
   std::string script;
 
@@ -61,6 +61,9 @@ FiniteSizeScaling scalingFrom(const std::vector<double>& values, const char* opt
 /// Checks the values and fills line.options.
 void finishOptions(CommandLine& line) {
   AnalysisOptions& options = line.options;
+  // a window on the command line replaces the small presets' too (AnalysisOptions)
+  options.preset_energy_window = line.energy_window.empty() && line.energy_window_high.empty();
+  options.preset_kinetic_window = line.kinetic_window.empty() && line.kinetic_window_high.empty();
   options.energy_window = windowFrom(line.energy_window, "--energy-window", options.energy_window);
   options.energy_window_high_pressure = windowFrom(line.energy_window_high, "--energy-window-high",
                                                    options.energy_window_high_pressure);
@@ -373,8 +376,9 @@ void addCommands(CLI::App& app) {
   analyze->add_option("--out", analyze_line->out, "report file (default: standard output)");
   analyze
       ->add_option("--store", analyze_line->store,
-                   "where the results also go: run (an /analysis group in each run file), "
-                   "sidecar (<run>.analysis.h5) or none")
+                   "where the results also go: none (the default: the run files are only read), "
+                   "sidecar (<run>.analysis.h5 beside each) or file (an /analysis group in each "
+                   "run file)")
       ->capture_default_str();
   analyze->add_flag("--details", analyze_line->details,
                     "add the binned curves of the figures to the JSON report");

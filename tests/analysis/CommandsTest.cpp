@@ -135,3 +135,77 @@ TEST_CASE("gavel analyze: partial reports exit 1, unreadable input exits 2", "[c
   CHECK(read(out).find("the catalog is empty") != std::string::npos);
   CHECK(run({"analyze", goodRun(), "--out", "/nonexistent-dir/report.md", "--store", "none"}) == 2);
 }
+
+TEST_CASE("gavel analyze: the run file is only read unless --store asks", "[cli]") {
+  const std::string path = scratch("cli_readonly_" + std::to_string(getpid()) + ".h5");
+  std::filesystem::copy_file(goodRun(), path, std::filesystem::copy_options::overwrite_existing);
+  const std::string sidecar = scratch("cli_readonly_" + std::to_string(getpid()) + ".analysis.h5");
+  std::filesystem::remove(sidecar);
+  const std::string before = read(path);
+  CHECK(run({"analyze", path, "--out", scratch("readonly.md")}) == 0);
+  CHECK(read(path) == before); // byte for byte: no /analysis group, no metadata touched
+  CHECK_FALSE(std::filesystem::exists(sidecar));
+  CHECK(run({"analyze", path, "--out", scratch("readonly.md"), "--store", "sidecar"}) == 0);
+  CHECK(read(path) == before);
+  CHECK(std::filesystem::exists(sidecar));
+  CHECK(run({"analyze", path, "--out", scratch("readonly.md"), "--store", "file"}) == 0);
+  CHECK(read(path) != before); // the /analysis group went in
+  std::filesystem::remove(path);
+  std::filesystem::remove(sidecar);
+}
+
+TEST_CASE("gavel analyze: a window with too few events says where the data lie", "[cli]") {
+  // 60 events with log10 Delta U~ in [-16, -14], all below the paper's window [-13.05, -12.05]
+  gavel::analysis::SyntheticRunSpec spec;
+  spec.events = 60;
+  spec.seed = 7;
+  spec.energy_log10_min = -16.0;
+  spec.energy_log10_max = -14.0;
+  spec.energy_log10_pivot = -15.0;
+  const std::string path = scratch("cli_thin_" + std::to_string(getpid()) + ".h5");
+  gavel::analysis::writeSyntheticRun(path, spec);
+  const std::string md = scratch("thin.md");
+  CHECK(run({"analyze", path, "--out", md}) == 1);
+  const std::string text = read(md);
+  const std::string key = "a window that holds them: --energy-window ";
+  const auto at = text.find(key);
+  REQUIRE(at != std::string::npos);
+  const std::string window =
+      text.substr(at + key.size(), text.find_first_of(" \n", at + key.size()) - at - key.size());
+  INFO("suggested window " << window);
+  const double lower = std::stod(window.substr(0, window.find(',')));
+  const double upper = std::stod(window.substr(window.find(',') + 1));
+  CHECK(lower >= -16.05);
+  CHECK(lower <= -15.9); // the range of 60 draws from [-16, -14] reaches near both ends
+  CHECK(upper <= -13.95);
+  CHECK(upper >= -14.1);
+  // the suggested window fits
+  const std::string json = scratch("thin.json");
+  run({"analyze", path, "--energy-window", window, "--format", "json", "--out", json});
+  const std::string report = read(json);
+  CHECK(report.find("\"statistic\": \"kappa\"") == std::string::npos);
+  CHECK(report.find("\"events_in_window\": 60") != std::string::npos);
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("gavel analyze: the ci and demo presets carry their own windows", "[cli]") {
+  gavel::analysis::SyntheticRunSpec spec;
+  spec.events = 300;
+  spec.seed = 9;
+  spec.preset = "ci";
+  const std::string path = scratch("cli_preset_" + std::to_string(getpid()) + ".h5");
+  gavel::analysis::writeSyntheticRun(path, spec);
+  const std::string json = scratch("preset.json");
+  run({"analyze", path, "--format", "json", "--out", json});
+  std::string report = read(json);
+  CHECK(report.find("\"windows_source\": \"preset ci\"") != std::string::npos);
+  CHECK(report.find("\"window_log10\": [-15, -12.7]") != std::string::npos);
+  CHECK(report.find("\"window_log10\": [-14.8, -11.3]") != std::string::npos);
+  // a window on the command line wins
+  run({"analyze", path, "--energy-window", "-14,-12", "--kinetic-window", "-12,-10", "--format",
+       "json", "--out", json});
+  report = read(json);
+  CHECK(report.find("\"windows_source\": \"options\"") != std::string::npos);
+  CHECK(report.find("\"window_log10\": [-14, -12]") != std::string::npos);
+  std::filesystem::remove(path);
+}

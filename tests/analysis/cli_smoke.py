@@ -59,7 +59,7 @@ def main():
         csv = run(analysis, "analyze", *runs, "--format", "csv", "--store", "none").stdout.splitlines()
         assert len(csv) == 3 and csv[0].startswith("file,name,preset")
         # The stored /analysis group, read with h5py when available.
-        run(analysis, "analyze", runs[0], "--store", "run", "--out", os.devnull)
+        run(analysis, "analyze", runs[0], "--store", "file", "--out", os.devnull)
         try:
             import h5py  # noqa: F401
             import matplotlib  # noqa: F401

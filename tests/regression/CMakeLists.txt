@@ -68,3 +68,10 @@ if(GAVEL_LMP)
 else()
   message(WARNING "gavel: no lmp (LAMMPS); export.lammps is not registered (apt-get install lammps)")
 endif()
+
+# `gavel analyze` on the ci run: the file's bytes unchanged, the preset's windows, the thin-window
+# message with a window that fits.
+add_test(NAME run.ci.analyze
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/analyze_ci_test.py $<TARGET_FILE:gavel>
+                 ${_work}/ci.h5 ${_work}/analyze)
+set_tests_properties(run.ci.analyze PROPERTIES FIXTURES_REQUIRED ci_run)
