@@ -24,6 +24,7 @@ struct CommandLine {
   std::string format = "md";
   std::string out;
   std::string store = "none"; ///< the input is read only unless asked (docs/analysis.md)
+  std::string formats = "png,pdf";
   std::string python;
   std::string script;
 
@@ -347,7 +348,8 @@ void runPlot(CommandLine& line) {
       writeJson(out, report);
       if (!out.flush()) throw Error("gavel plot: writing " + json + " failed");
     }
-    const int plotted = detail::runProcess({python, script, "--analysis", json, "--out", line.out});
+    const int plotted = detail::runProcess(
+        {python, script, "--analysis", json, "--out", line.out, "--formats", line.formats});
     if (plotted != 0) {
       std::cerr << "gavel plot: " << python << " " << script << " failed (exit status " << plotted
                 << ")\n";
@@ -386,7 +388,8 @@ void addCommands(CLI::App& app) {
 
   auto plot_line = std::make_shared<CommandLine>();
   CLI::App* plot = app.add_subcommand(
-      "plot", "Figures in the manner of the paper (PNG) from run files; see docs/analysis.md");
+      "plot", "Figures in the manner of the paper (PNG and PDF) from run files; see "
+              "docs/analysis.md");
   addAnalysisOptions(plot, *plot_line);
   plot->add_option("--out", plot_line->out, "folder for the figures and analysis.json")->required();
   plot->add_option("--python", plot_line->python,
@@ -394,6 +397,9 @@ void addCommands(CLI::App& app) {
                    "python3)");
   plot->add_option("--script", plot_line->script,
                    "plotting script (default: $GAVEL_PLOT_SCRIPT or analysis/plot/gavel_plot.py)");
+  plot->add_option("--formats", plot_line->formats,
+                   "figure formats, comma-separated: png, pdf, svg")
+      ->capture_default_str();
   plot->callback([plot_line] { runPlot(*plot_line); });
 }
 

@@ -3,13 +3,17 @@
 
 Run by `gavel plot` with Debian's /usr/bin/python3 (python3-h5py, python3-matplotlib):
 
-    gavel_plot.py --analysis DIR/analysis.json --out DIR
+    gavel_plot.py --analysis DIR/analysis.json --out DIR [--formats png,pdf,svg]
+
+Each figure is written in every format of --formats (default png,pdf: a raster to look at, a
+vector file for a paper). Every fitted line carries its exponent with its standard error in the
+legend, as the report gives them.
 
 The JSON is the report of `gavel analyze --details` (docs/analysis.md): every fitted number and
 every binned curve comes from the C++ analysis. This script only reads raw series from the run
 files (stress-strain curves, traces, scatter points) and draws; it fits nothing.
 
-Figures (PNG), each made when the files hold what it needs:
+Figures, each made when the files hold what it needs:
   fig01_stress_strain      stress-strain with the catalog interval and the SMFT fit (paper Fig. 1)
   fig03_avalanche_closeup  E_K with the thresholds, energies, sigma_y, eps_y of traces (Fig. 3)
   fig04_energy_stress      <Delta U> and <D> against Delta sigma_y / sigma_x (Fig. 4)
@@ -37,6 +41,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 matplotlib.rcParams["figure.constrained_layout.use"] = True
+matplotlib.rcParams["svg.fonttype"] = "none"  # SVG text stays text (editable, searchable)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import h5py  # noqa: E402
@@ -92,11 +97,26 @@ def traces_of(path):
         return sorted(f["traces"].keys(), key=lambda k: (len(k), k))
 
 
+FORMATS = ["png", "pdf"]  # set from --formats
+
+
 def save(fig, out, name, made):
-    path = os.path.join(out, name + ".png")
-    fig.savefig(path, dpi=130, bbox_inches="tight")
+    for extension in FORMATS:
+        path = os.path.join(out, name + "." + extension)
+        fig.savefig(path, dpi=130, bbox_inches="tight")
+        made.append(path)
     plt.close(fig)
-    made.append(path)
+
+
+def with_error(symbol, fit, key="exponent", error_key="error"):
+    """Legend text of a fitted exponent: 'symbol = value +- error' (error when the report has one)."""
+    value = fit.get(key)
+    error = fit.get(error_key)
+    if value is None:
+        return None
+    if error is None or not math.isfinite(error):
+        return r"%s = %.3f" % (symbol, value)
+    return r"%s = %.3f $\pm$ %.3f" % (symbol, value, error)
 
 
 def legend(ax, **options):
@@ -181,7 +201,8 @@ def fig_closeup(report, runs, out, made):
         if tr is None or tr["time"] is None:
             continue
         ax = axes[:, column]
-        # Time from the avalanche onset t0 (catalog time0 of avalanche k), in ms.
+        # Time from the avalanche onset t0 (catalog time0 of avalanche k), in the run file's unit
+        # (s; strain rates are per scaled second, so an avalanche lasts hundreds of seconds).
         k = int(name) if name.isdigit() else None
         kd, t0 = None, tr["time"][0]
         if catalog is not None and k is not None:
@@ -192,7 +213,7 @@ def fig_closeup(report, runs, out, made):
                     t0 = catalog["time0"][rows[0]]
                 if catalog["kinetic_reference"] is not None:
                     kd = catalog["kinetic_reference"][rows[0]]
-        t = (tr["time"] - t0) * 1e3
+        t = tr["time"] - t0
         halted = (tr["driving"] == 0) if tr["driving"] is not None else np.zeros_like(t, bool)
         for a in ax:
             shade(a, t, halted)
@@ -217,7 +238,7 @@ def fig_closeup(report, runs, out, made):
             ax[3].plot(t, tr["strain_y"], "k-", lw=1)
             ax[3].ticklabel_format(axis="y", useOffset=True, style="sci", scilimits=(-3, 3))
         ax[0].set_title("%s, avalanche %s" % (run_label(run), name), fontsize=9)
-        ax[3].set_xlabel(r"$t - t_0$ (ms)")
+        ax[3].set_xlabel(r"$t - t_0$ (s)")
         if column == 0:
             ax[0].set_ylabel(r"$E_K$ (J)")
             ax[1].set_ylabel("energy since trace start (J)")
@@ -329,7 +350,9 @@ def fig_distributions(report, runs, out, made):
                     x = np.geomspace(a, b, 50)
                     beta = alpha - 1.0
                     norm = (1.0 / math.log(b / a)) if abs(beta) < 1e-9 else beta / (a ** -beta - b ** -beta)
-                    axes[row][1].plot(x, norm * x ** -alpha, "k--", lw=0.9)
+                    symbol = r"$\hat\kappa$" if row == 0 else r"$\hat\varepsilon$"
+                    axes[row][1].plot(x, norm * x ** -alpha, "--", color=color, lw=0.9,
+                                      label="%s fit: %s" % (run_label(run), with_error(symbol, exponent)))
     if not drawn:
         plt.close(fig)
         raise Skip("no densities")
@@ -347,6 +370,8 @@ def fig_distributions(report, runs, out, made):
             axes[row][1].axvline(10 ** v, color="k", ls="--", lw=0.8)
         axes[row][1].axvline(10 ** options[window_high][0], color="k", ls=":", lw=0.8)
     legend(axes[0][0], fontsize=7)
+    legend(axes[0][1], fontsize=6)
+    legend(axes[1][1], fontsize=6)
     axes[0][1].set_title("rescaled; dashed: windows (dotted: $\\sigma_x \\geq 10^6$), fitted power laws",
                          fontsize=8)
     save(fig, out, "fig06_distributions", made)
@@ -369,7 +394,9 @@ def fig_conditional(report, runs, out, made):
             if fit:
                 lo, hi = fit["x_range"]
                 grid = np.geomspace(lo, hi, 20)
-                ax.plot(grid, 10 ** fit["intercept_log10"] * grid ** fit["exponent"], "k--", lw=1.2)
+                symbol = r"$\hat\gamma$" if fit_key == "gamma_fit" else "slope"
+                ax.plot(grid, 10 ** fit["intercept_log10"] * grid ** fit["exponent"], "--",
+                        color=color, lw=1.2, label="fit: " + with_error(symbol, fit))
             drawn = True
     if not drawn:
         plt.close(fig)
@@ -383,6 +410,7 @@ def fig_conditional(report, runs, out, made):
     axes[0].set_title(r"bars: std. dev.; dashed: least-squares fits in the $\widetilde{\Delta U}$ window",
                       fontsize=8)
     legend(axes[0], fontsize=7)
+    legend(axes[1], fontsize=7)
     save(fig, out, "fig07_conditional_averages", made)
 
 
@@ -528,11 +556,11 @@ def fig_correlations(report, runs, out, made):
         if fits.get("literal"):
             f = fits["literal"]
             axes[0][1].plot(grid, f["amplitude"] * np.exp(-grid ** f["exponent"]), "-", color=color, lw=1,
-                            label=r"$A e^{-j^\xi}$, $\xi = %.3g$" % f["exponent"])
+                            label=r"$A e^{-j^\xi}$, " + with_error(r"$\xi$", f, error_key="exponent_error"))
         if fits.get("scaled"):
             f = fits["scaled"]
             axes[0][1].plot(grid, f["amplitude"] * np.exp(-(grid / f["scale"]) ** f["exponent"]), "--", color=color,
-                            lw=1, label=r"$A e^{-(j/\tau)^\xi}$, $\xi = %.3g$" % f["exponent"])
+                            lw=1, label=r"$A e^{-(j/\tau)^\xi}$, " + with_error(r"$\xi$", f, error_key="exponent_error"))
     axes[0][1].set_xlabel("j")
     axes[0][1].set_ylabel("C(j) (%s)" % summary.get("estimator", ""))
     legend(axes[0][1], fontsize=6)
@@ -556,7 +584,7 @@ def fig_correlations(report, runs, out, made):
                 # The fit covers all bins with enough events: draw it over the averaged range.
                 grid = np.geomspace(xc.min(), xc.max(), 20)
                 ax.plot(grid, 10 ** fit["intercept_log10"] * grid ** fit["exponent"], "k-", lw=1,
-                        label="fit, exponent %.2f" % fit["exponent"])
+                        label="fit: " + with_error("exponent", fit))
         pearson = tp.get(which + "_log_pearson")
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -682,8 +710,16 @@ FIGURES = [fig_stress_strain, fig_closeup, fig_energy_stress, fig_stages, fig_di
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--analysis", required=True, help="JSON of gavel analyze --details")
-    parser.add_argument("--out", required=True, help="folder for the PNG files")
+    parser.add_argument("--out", required=True, help="folder for the figures")
+    parser.add_argument("--formats", default="png,pdf",
+                        help="comma-separated figure formats: png, pdf, svg (default png,pdf)")
     args = parser.parse_args(argv)
+    formats = [f.strip().lower() for f in args.formats.split(",") if f.strip()]
+    unknown = [f for f in formats if f not in ("png", "pdf", "svg")]
+    if not formats or unknown:
+        print("gavel_plot.py: --formats takes png, pdf and svg, got %r" % args.formats, file=sys.stderr)
+        return 2
+    FORMATS[:] = formats
     with open(args.analysis) as f:
         report = json.load(f)
     runs = [r for r in report["runs"] if not any(e["statistic"] == "file" for e in r["errors"])]

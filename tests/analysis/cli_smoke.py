@@ -72,10 +72,29 @@ def main():
             assert json.loads(group["report_json"][()])["events"] == data["runs"][0]["events"]
         figures = os.path.join(folder, "figures")
         result = run(analysis, "plot", runs[0], "--out", figures)  # one run keeps CI fast
-        for name in FIGURES:
-            path = os.path.join(figures, name + ".png")
-            assert os.path.getsize(path) > 10000, "figure %s missing or empty" % name
-        print("plot: ok (%d figures)" % len(result.stdout.split()))
+        for name in FIGURES:  # the default formats: PNG and PDF
+            for extension in ("png", "pdf"):
+                path = os.path.join(figures, name + "." + extension)
+                assert os.path.getsize(path) > 10000, "figure %s missing or empty" % path
+            assert not os.path.exists(os.path.join(figures, name + ".svg"))
+        print("plot: ok (%d files)" % len(result.stdout.split()))
+        # SVG on request, its text kept as text: each fit line's legend gives the exponent with
+        # its error as the report has them (%.3f of the JSON's values)
+        svg = os.path.join(folder, "svg")
+        run(analysis, "plot", runs[0], "--out", svg, "--formats", "svg")
+        with open(os.path.join(svg, "analysis.json")) as f:
+            plotted = json.load(f)["runs"][0]
+        text = open(os.path.join(svg, "fig06_distributions.svg")).read()
+        for key, symbol in (("energy_exponent", r"$\hat\kappa$"), ("kinetic_exponent", r"$\hat\varepsilon$")):
+            fit = plotted[key]
+            label = r"%s = %.3f $\pm$ %.3f" % (symbol, fit["exponent"], fit["error"])
+            assert label in text, "fig06 legend lacks %r" % label
+        text = open(os.path.join(svg, "fig07_conditional_averages.svg")).read()
+        fit = plotted["gamma_fit"]
+        label = r"$\hat\gamma$ = %.3f $\pm$ %.3f" % (fit["exponent"], fit["error"])
+        assert label in text, "fig07 legend lacks %r" % label
+        assert not os.path.exists(os.path.join(svg, "fig06_distributions.png"))
+        print("plot --formats svg: ok (fit legends carry exponent and error)")
         # No usable Python: a clear message and exit 2 before any work.
         result = run(analysis, "plot", runs[0], "--out", figures, "--python", "/nonexistent/python",
                      expect=2)
