@@ -45,3 +45,8 @@ if(GAVEL_APT_GET AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 else()
   message(STATUS "gavel: no apt-get or not GCC; kokkos.headers_5 not registered")
 endif()
+
+# The version in one place: CITATION.cff and CHANGELOG.md repeat CMakeLists.txt's.
+add_test(NAME meta.version
+         COMMAND ${CMAKE_COMMAND} -DVERSION=${PROJECT_VERSION} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_version.cmake)
