@@ -101,16 +101,15 @@ struct PresetColumns {
 
 PresetColumns presetColumns() {
   PresetColumns table;
-  table.header = {"name",    "N", "sigma_x [N/m]", "strain rate [1/s]", "phi_0",
-                  "packing", "mu_comp", "S", "description"};
+  table.header = {"name",    "N", "sigma_x [N/m]", "strain rate [1/s]", "phi_0", "packing",
+                  "mu_comp", "S", "description"};
   for (const auto& p : presets()) {
     const Config& c = p.config;
-    table.rows.push_back({p.name, std::to_string(c.sample.particles),
-                          formatReal(c.loading.confining_stress), formatReal(c.loading.strain_rate),
-                          formatReal(c.sample.porosity), c.sample.packing,
-                          c.preparation.friction ? formatReal(*c.preparation.friction)
-                                                 : std::string("calibrate"),
-                          significant(c.scaledStrainRate(), 3), p.description});
+    table.rows.push_back(
+        {p.name, std::to_string(c.sample.particles), formatReal(c.loading.confining_stress),
+         formatReal(c.loading.strain_rate), formatReal(c.sample.porosity), c.sample.packing,
+         c.preparation.friction ? formatReal(*c.preparation.friction) : std::string("calibrate"),
+         significant(c.scaledStrainRate(), 3), p.description});
   }
   return table;
 }
