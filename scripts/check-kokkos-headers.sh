@@ -83,8 +83,9 @@ else
   include=$(fetch)
   echo "== Kokkos headers: $include (fetched)"
 fi
-version=$(sed -n 's/^#define KOKKOS_VERSION \([0-9]*\)$/\1/p' "$include/KokkosCore_config.h")
-echo "   KOKKOS_VERSION $version ($((version / 10000)).$((version / 100 % 100)).$((version % 100)))"
+number=$(sed -n 's/^#define KOKKOS_VERSION \([0-9]*\)$/\1/p' "$include/KokkosCore_config.h")
+version="$((number / 10000)).$((number / 100 % 100)).$((number % 100))"
+echo "   KOKKOS_VERSION $number (Kokkos $version)"
 
 # every header (included alone, so that each is self-contained) and every translation unit
 cd "$root"
