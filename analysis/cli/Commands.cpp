@@ -23,7 +23,8 @@ struct CommandLine {
   std::vector<std::string> files;
   std::string format = "md";
   std::string out;
-  std::string store = "run";
+  std::string store = "none"; ///< the input is read only unless asked (docs/analysis.md)
+  std::string formats = "png,pdf";
   std::string python;
   std::string script;
 
@@ -61,6 +62,9 @@ FiniteSizeScaling scalingFrom(const std::vector<double>& values, const char* opt
 /// Checks the values and fills line.options.
 void finishOptions(CommandLine& line) {
   AnalysisOptions& options = line.options;
+  // a window on the command line replaces the small presets' too (AnalysisOptions)
+  options.preset_energy_window = line.energy_window.empty() && line.energy_window_high.empty();
+  options.preset_kinetic_window = line.kinetic_window.empty() && line.kinetic_window_high.empty();
   options.energy_window = windowFrom(line.energy_window, "--energy-window", options.energy_window);
   options.energy_window_high_pressure = windowFrom(line.energy_window_high, "--energy-window-high",
                                                    options.energy_window_high_pressure);
@@ -344,7 +348,8 @@ void runPlot(CommandLine& line) {
       writeJson(out, report);
       if (!out.flush()) throw Error("gavel plot: writing " + json + " failed");
     }
-    const int plotted = detail::runProcess({python, script, "--analysis", json, "--out", line.out});
+    const int plotted = detail::runProcess(
+        {python, script, "--analysis", json, "--out", line.out, "--formats", line.formats});
     if (plotted != 0) {
       std::cerr << "gavel plot: " << python << " " << script << " failed (exit status " << plotted
                 << ")\n";
@@ -373,8 +378,9 @@ void addCommands(CLI::App& app) {
   analyze->add_option("--out", analyze_line->out, "report file (default: standard output)");
   analyze
       ->add_option("--store", analyze_line->store,
-                   "where the results also go: run (an /analysis group in each run file), "
-                   "sidecar (<run>.analysis.h5) or none")
+                   "where the results also go: none (the default: the run files are only read), "
+                   "sidecar (<run>.analysis.h5 beside each) or file (an /analysis group in each "
+                   "run file)")
       ->capture_default_str();
   analyze->add_flag("--details", analyze_line->details,
                     "add the binned curves of the figures to the JSON report");
@@ -382,7 +388,8 @@ void addCommands(CLI::App& app) {
 
   auto plot_line = std::make_shared<CommandLine>();
   CLI::App* plot = app.add_subcommand(
-      "plot", "Figures in the manner of the paper (PNG) from run files; see docs/analysis.md");
+      "plot", "Figures in the manner of the paper (PNG and PDF) from run files; see "
+              "docs/analysis.md");
   addAnalysisOptions(plot, *plot_line);
   plot->add_option("--out", plot_line->out, "folder for the figures and analysis.json")->required();
   plot->add_option("--python", plot_line->python,
@@ -390,6 +397,9 @@ void addCommands(CLI::App& app) {
                    "python3)");
   plot->add_option("--script", plot_line->script,
                    "plotting script (default: $GAVEL_PLOT_SCRIPT or analysis/plot/gavel_plot.py)");
+  plot->add_option("--formats", plot_line->formats,
+                   "figure formats, comma-separated: png, pdf, svg")
+      ->capture_default_str();
   plot->callback([plot_line] { runPlot(*plot_line); });
 }
 

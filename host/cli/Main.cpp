@@ -94,9 +94,10 @@ int main(int argc, char** argv) {
   export_cmd->add_option("file", export_file, "run file")->required();
   export_cmd
       ->add_option("--format", export_format,
-                   "lammps-data (atom_style sphere, 2D), xyz (extended XYZ), or catalog (a reduced "
-                   "run file for gavel analyze/plot: attributes, /config, /sample, /catalog, a "
-                   "thinned /timeseries)")
+                   "lammps-data (atom_style sphere, 2D, with an input deck <stem>.in), xyz "
+                   "(extended XYZ); atom IDs are gavel global IDs + 1 in both; or catalog (a "
+                   "reduced run file for gavel analyze/plot: attributes, /config, /sample, "
+                   "/catalog, a thinned /timeseries)")
       ->capture_default_str();
   export_cmd
       ->add_option("--timeseries-rows", export_timeseries_rows,
@@ -122,7 +123,10 @@ int main(int argc, char** argv) {
         gavel::host::exportReducedRun(export_file, out, export_timeseries_rows);
       else
         gavel::host::exportRun(export_file, export_format, export_from, out);
-      std::cout << "gavel export: wrote " << out << "\n";
+      std::cout << "gavel export: wrote " << out;
+      if (export_format == "lammps-data")
+        std::cout << " and its input deck " << gavel::host::lammpsDeckPath(out);
+      std::cout << "\n";
       return 0;
     });
   });

@@ -30,7 +30,7 @@ constexpr std::int64_t kSerialBelow = 2000;
 
 /// Turns the runtime backend name into a template parameter (style.md: one dispatch helper).
 template <class F>
-int withBackend(std::string const& name, std::int64_t particles, F&& body) {
+int withBackend(std::string const& name, [[maybe_unused]] std::int64_t particles, F&& body) {
   if (name == "default") {
 #ifdef KOKKOS_ENABLE_SERIAL
     if (Kokkos::SpaceAccessibility<Kokkos::HostSpace,
@@ -213,6 +213,11 @@ int runCommand(RunOptions const& options) {
       sample.velocity_resets = prep.quenches;
       sample.calibration_friction = prep.trial_friction;
       sample.calibration_porosity = prep.trial_porosity;
+      for (int k = 0; k < kernels::kWallCount; ++k)
+        sample.wall_position[k] = system->control().kinematics.wall_position[k];
+      sample.porosity_target = config.sample.porosity;
+      sample.porosity_tolerance = config.preparation.calibration_tolerance;
+      sample.porosity_warning = prep.porosity_warning;
       file.writeSample(sample);
       outcome = loadAndRun(config, *system, file, progress, options, nullptr);
       report(progress, config, outcome, path);

@@ -27,12 +27,15 @@ endif()
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${_work})
 # `gavel run ci`: at least 20 avalanches, energy residual below 1e-3 of the input work and
-# sigma_x error below 1e-3 while driving; then the file read with h5py against format.md
+# sigma_x error below 1e-3 while driving; then the file read with h5py against format.md, and
+# /sample against the disks and the configuration (ci, compacted without friction, misses its
+# porosity 0.17 and must say so)
 add_test(NAME run.ci COMMAND gavel run ci --out ${_work}/ci.h5 --overwrite --quiet)
 set_tests_properties(run.ci PROPERTIES FIXTURES_SETUP ci_run TIMEOUT 600)
 add_test(NAME run.ci.h5py
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_run_file.py ${_work}/ci.h5
-                 --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3)
+                 --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3
+                 --gavel $<TARGET_FILE:gavel> --expect-porosity-warning yes)
 set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)
 add_test(NAME run.resume_bitwise
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume)
@@ -57,3 +60,24 @@ if("CUDA" IN_LIST GAVEL_BACKENDS)
            COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/compare_catalogs.py ${_work}/ci-serial.h5 ${_work}/ci-cuda.h5)
   set_tests_properties(run.ci.backends PROPERTIES FIXTURES_REQUIRED ci_backends)
 endif()
+
+# `gavel export --format lammps-data` and its input deck replayed in LAMMPS (Debian's lmp,
+# installed by scripts/install-system-deps.sh --with-tests): masses, kinetic energy and contact
+# count against the ci run's checkpoint, then 300 steps.
+find_program(GAVEL_LMP NAMES lmp)
+if(GAVEL_LMP)
+  add_test(NAME export.lammps
+           COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/lammps_export_test.py
+                   $<TARGET_FILE:gavel> ${GAVEL_LMP} ${_work}/ci.h5 ${_work}/lammps --steps 300)
+  set_tests_properties(export.lammps PROPERTIES FIXTURES_REQUIRED ci_run TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=1")
+else()
+  message(WARNING "gavel: no lmp (LAMMPS); export.lammps is not registered (apt-get install lammps)")
+endif()
+
+# `gavel analyze` on the ci run: the file's bytes unchanged, the preset's windows, the thin-window
+# message with a window that fits.
+add_test(NAME run.ci.analyze
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/analyze_ci_test.py $<TARGET_FILE:gavel>
+                 ${_work}/ci.h5 ${_work}/analyze)
+set_tests_properties(run.ci.analyze PROPERTIES FIXTURES_REQUIRED ci_run)
