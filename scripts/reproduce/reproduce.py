@@ -254,6 +254,14 @@ def command_reduce(args):
                        check=True, stdout=subprocess.DEVNULL)
         os.replace(tmp, reduced)
         analyse(args.gavel, reduced, into / f"{name}.json", [])
+        windows = data_windows(reduced)
+        if windows:
+            (e_lo, e_hi), (k_lo, k_hi) = windows
+            analyse(args.gavel, reduced, into / f"{name}.datawindows.json",
+                    [f"--energy-window={e_lo:.2f},{e_hi:.2f}",
+                     f"--energy-window-high={e_lo:.2f},{e_hi:.2f}",
+                     f"--kinetic-window={k_lo:.2f},{k_hi:.2f}",
+                     f"--kinetic-window-high={k_lo:.2f},{k_hi:.2f}"])
         root, sample, _, events = h5_attributes(path)
         wall, cards, versions, invocations = ledger_totals(path.with_suffix(".ledger.jsonl"))
         manifest[name] = {
@@ -272,6 +280,41 @@ def command_reduce(args):
         log(f"{name}: reduced ({events} events, eps_y {root.get('final_strain_y')})")
     write_atomically(manifest_path, json.dumps(manifest, indent=1, sort_keys=True) + "\n")
     return 0
+
+
+# The paper's window widths in decades (Delta U~: [-13.05, -12.05]; K~: [-11.3, -9.8]) and its
+# rescaling exponents (Delta U~ = Delta U / (N^0.5 sigma_x^1.85), K~ = K / sigma_x^1.5).
+PAPER_WIDTH = {"energy_drop": 1.0, "kinetic_peak": 1.5}
+PAPER_SCALING = {"energy_drop": (0.5, 1.85), "kinetic_peak": (0.0, 1.5)}
+
+
+def data_windows(reduced):
+    """Windows the data support, for runs too short for the paper's: the paper's width in
+    decades, starting at the lower edge of the fullest 0.1-decade bin of the rescaled values (the
+    completeness point, below which the threshold K_h thins the catalog) and cut at the largest
+    value. None when a column has fewer than 10 usable events."""
+    import h5py
+    import numpy as np
+    with h5py.File(reduced, "r") as f:
+        n = float(f["sample"].attrs["N"])
+        sigma = float(f["sample"].attrs["confining_stress"])
+        keep = np.ones(f["catalog/index"].shape[0], dtype=bool)
+        if "restart_artefact" in f["catalog"]:
+            keep &= f["catalog/restart_artefact"][()] == 0
+        columns = {c: f[f"catalog/{c}"][()][keep] for c in PAPER_WIDTH}
+    windows = []
+    for column, values in columns.items():
+        gn, gs = PAPER_SCALING[column]
+        values = values[np.isfinite(values) & (values > 0)] / (n ** gn * sigma ** gs)
+        if values.size < 10:
+            return None
+        logs = np.log10(values)
+        edges = np.arange(np.floor(logs.min() * 10) / 10, logs.max() + 0.1, 0.1)
+        counts, edges = np.histogram(logs, bins=edges)
+        lo = edges[int(np.argmax(counts))]
+        hi = min(lo + PAPER_WIDTH[column], logs.max() + 0.01)
+        windows.append((lo, hi))
+    return windows
 
 
 def _target_porosity(path):
@@ -353,6 +396,25 @@ def command_report(args):
             [name, str(m["events"])] +
             [f"{x:.6g}" for key in ("kappa", "epsilon", "gamma") for x in values[key]] +
             [f"{x:.6g}" for x in p] + [f"{run_sigma(into / m['reduced_file']):.6g}"]))
+    lines += ["", "## Table II over the windows the data support (not the paper's windows)", "",
+              "Each run's own windows: the paper's width in decades (1.0 for Delta U~, 1.5 for K~), "
+              "from the fullest 0.1-decade bin of its rescaled values on "
+              "(`reproduce.py`, `data_windows`). Not comparable one to one with the paper's "
+              "values; shown because the paper's windows hold too few events of these runs.", "",
+              "| run | Delta U~ window | K~ window | events in kappa window | kappa | epsilon | gamma |",
+              "|---|---|---|---|---|---|---|"]
+    for name, m, paper, _ in rows2:
+        path = into / f"{name}.datawindows.json"
+        if not path.exists():
+            lines.append(f"| {name} | — | — | — | fewer than 10 events | — | — |")
+            continue
+        report = json.loads(path.read_text())
+        run = report["runs"][0] if "runs" in report else report
+        windows = data_windows(into / m["reduced_file"])
+        cells = [name, f"[{windows[0][0]:.2f}, {windows[0][1]:.2f}]",
+                 f"[{windows[1][0]:.2f}, {windows[1][1]:.2f}]", str(_window_events(run, "kappa"))]
+        cells += [fmt(*_exponent(run, key)) for key in ("kappa", "epsilon", "gamma")]
+        lines.append("| " + " | ".join(cells) + " |")
     write_atomically(into / "tables.md", "\n".join(lines) + "\n")
     write_atomically(into / "exponents.txt", "\n".join(exponents) + "\n")
     log(f"wrote {into / 'tables.md'} and {into / 'exponents.txt'}")
@@ -389,10 +451,15 @@ def _exponent(run, key):
 
 
 def _window_events(run, key):
-    events = run.get(key + "_events")
-    if events is None and isinstance(run.get(key + "_fit"), dict):
-        events = run[key + "_fit"].get("events")
-    return events if events is not None else "—"
+    """Events inside the fit window of kappa (energy_exponent) or epsilon (kinetic_exponent)."""
+    fit = run.get({"kappa": "energy_exponent", "epsilon": "kinetic_exponent"}[key])
+    if isinstance(fit, dict) and fit.get("events_in_window") is not None:
+        return fit["events_in_window"]
+    for error in run.get("errors", []):  # "... holds 2 events; at least 10 are needed"
+        message = error.get("message", "") if isinstance(error, dict) else str(error)
+        if error.get("statistic") == key and " holds " in message:
+            return message.split(" holds ")[1].split(" ")[0]
+    return "—"
 
 
 def _diff(value, error, pv, pe):
@@ -451,6 +518,8 @@ def main():
             return rc
     if args.command in ("reduce", "all"):
         command_reduce(args)
+        if args.command == "reduce":
+            return 0
     return command_report(args)
 
 
