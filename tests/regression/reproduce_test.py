@@ -109,10 +109,12 @@ def main():
     subprocess.run([sys.executable, str(SCRIPT), "report", "--gavel", gavel, "--into", str(into),
                     "--no-figures"],
                    check=True)
-    tables = (into / "tables.md").read_text()
+    sections = (into / "tables.md").read_text().split("\n## ")[1:]
     for name in manifest:
-        if tables.count(f"| {name} |") != 2:
-            failures.append(f"tables.md does not have {name} once in Table I and once in Table II")
+        counts = [section.count(f"| {name} |") for section in sections]
+        if counts[:2] != [1, 1]:
+            failures.append(f"tables.md does not have {name} once in Table I and once in Table II "
+                            f"(counts per section: {counts})")
 
     for f in failures:
         print("FAIL:", f)
