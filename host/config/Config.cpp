@@ -5,6 +5,7 @@
 #include "host/config/ConfigDetail.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -50,11 +51,18 @@ std::string describe(const toml::value& v) {
   case toml::value_t::floating:
     return formatReal(v.as_floating(), true);
   case toml::value_t::string:
-    return detail::quoteString(v.as_string().str);
+    return detail::clipped(detail::quoteString(v.as_string().str));
   case toml::value_t::array: {
+    // stops once the text is past what a message shows
     std::string text = "[";
     const auto& array = v.as_array();
-    for (std::size_t i = 0; i < array.size(); ++i) text += (i ? ", " : "") + describe(array[i]);
+    for (std::size_t i = 0; i < array.size(); ++i) {
+      text += (i ? ", " : "") + describe(array[i]);
+      if (text.size() > 200) {
+        return detail::clipped(text) + ", an array of " + std::to_string(array.size()) +
+               " elements";
+      }
+    }
     return text + "]";
   }
   case toml::value_t::table:
@@ -64,6 +72,36 @@ std::string describe(const toml::value& v) {
   default:
     return "a date/time";
   }
+}
+
+/// Whether the source text of an integer value (decimal, 0x, 0o or 0b, with '_' separators)
+/// is exactly `value`.
+bool literalIs(const toml::value& v, std::int64_t value) {
+  const auto where = v.location();
+  const std::string& line = where.line_str();
+  if (where.column() < 1 || where.column() - 1 + where.region() > line.size()) return false;
+  std::string token;
+  for (char c : line.substr(where.column() - 1, where.region()))
+    if (c != '_') token += c;
+  bool negative = false;
+  if (!token.empty() && (token[0] == '+' || token[0] == '-')) {
+    negative = token[0] == '-';
+    token.erase(0, 1);
+  }
+  int base = 10;
+  if (token.size() > 2 && token[0] == '0' &&
+      (token[1] == 'x' || token[1] == 'o' || token[1] == 'b')) {
+    base = token[1] == 'x' ? 16 : token[1] == 'o' ? 8 : 2;
+    token.erase(0, 2);
+  }
+  if (token.empty() || token.size() > 70) return false;
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long magnitude = std::strtoull(token.c_str(), &end, base);
+  if (errno == ERANGE || end != token.c_str() + token.size()) return false;
+  const unsigned long long expected = value < 0 ? 0ULL - static_cast<unsigned long long>(value)
+                                                : static_cast<unsigned long long>(value);
+  return magnitude == expected && negative == (value < 0);
 }
 
 /// A TOML number as a double, when it is one exactly.
@@ -122,10 +160,13 @@ std::optional<Value> convert(const KeyInfo& info, const toml::value& v) {
 /// Checks type and range of one value and stores it; `where` ends the message
 /// (" (in file run.toml, line 3)", " (in --set a.b=c)").
 void assign(Config& config, const KeyEntry& entry, const toml::value& v, const std::string& where) {
-  // toml11 saturates integers that overflow 64 bits instead of failing.
+  // toml11 saturates integers that overflow 64 bits instead of failing; a literal that is the
+  // limit itself (run.seed = 9223372036854775807) is kept
   const auto saturated = [](const toml::value& x) {
-    return x.is_integer() && (x.as_integer() == std::numeric_limits<std::int64_t>::max() ||
-                              x.as_integer() == std::numeric_limits<std::int64_t>::min());
+    return x.is_integer() &&
+           (x.as_integer() == std::numeric_limits<std::int64_t>::max() ||
+            x.as_integer() == std::numeric_limits<std::int64_t>::min()) &&
+           !literalIs(x, x.as_integer());
   };
   bool overflow = saturated(v);
   if (v.is_array())
@@ -207,7 +248,16 @@ std::string suggestion(const std::string& key) {
 std::string tomlMessage(const std::string& what) {
   std::string text = what;
   if (text.rfind("[error] ", 0) == 0) text.erase(0, 8);
-  return text;
+  // its source excerpt is the whole line: each line of the message is cut to a readable length
+  std::string message;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    auto end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    message += (begin ? "\n" : "") + detail::clipped(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return message;
 }
 
 toml::value parseToml(const std::string& text, const std::string& origin) {
@@ -277,13 +327,14 @@ Config Config::fromToml(const std::string& text, const std::string& origin) {
   const toml::value root = parseToml(text, origin);
   const auto unknown = unknownKeys(root, origin);
   if (!unknown.empty()) {
-    std::string message = "unknown key '" + unknown[0].key + "' in file " + origin +
+    std::string message = "unknown key '" + detail::clipped(unknown[0].key) + "' in file " +
+                          origin +
                           (unknown[0].line > 0 ? ", line " + std::to_string(unknown[0].line) : "") +
                           suggestion(unknown[0].key);
     if (unknown.size() > 1) {
       message += "; also unknown:";
       for (std::size_t i = 1; i < unknown.size(); ++i)
-        message += (i > 1 ? "," : "") + std::string(" '") + unknown[i].key + "'" +
+        message += (i > 1 ? "," : "") + std::string(" '") + detail::clipped(unknown[i].key) + "'" +
                    suggestion(unknown[i].key);
     }
     fail(message);
@@ -307,9 +358,10 @@ Config Config::fromToml(const std::string& text, const std::string& origin) {
     const std::string& preset_name = name->as_string().str;
     if (!preset_name.empty()) {
       if (!isPreset(preset_name))
-        fail("key 'run.preset' must name a preset, got " + detail::quoteString(preset_name) +
-             " (in file " + origin + lineOf(*name) + ")" + presetSuggestion(preset_name) +
-             " (presets: " + presetList() + ")");
+        fail("key 'run.preset' must name a preset, got " +
+             detail::clipped(detail::quoteString(preset_name)) + " (in file " + origin +
+             lineOf(*name) + ")" + presetSuggestion(preset_name) + " (presets: " + presetList() +
+             ")");
       config = preset(preset_name);
     }
   }
@@ -328,7 +380,7 @@ Config Config::load(const std::string& preset_or_path) {
   std::ostringstream text;
   if (in) text << in.rdbuf();
   if (!is_file || !in || in.bad())
-    fail("'" + preset_or_path + "' is neither a preset nor a readable file" +
+    fail("'" + detail::clipped(preset_or_path) + "' is neither a preset nor a readable file" +
          presetSuggestion(preset_or_path) + " (presets: " + presetList() + ")");
   return fromToml(text.str(), preset_or_path);
 }
@@ -336,16 +388,18 @@ Config Config::load(const std::string& preset_or_path) {
 void Config::set(const std::string& assignment) {
   const auto equals = assignment.find('=');
   if (equals == std::string::npos)
-    fail("--set expects key=value, got " + detail::quoteString(assignment));
+    fail("--set expects key=value, got " + detail::clipped(detail::quoteString(assignment)));
   const std::string key = trim(assignment.substr(0, equals));
   const std::string text = trim(assignment.substr(equals + 1));
-  const std::string where = " (in --set " + assignment + ")";
+  const std::string where = " (in --set " + detail::clipped(assignment) + ")";
   const KeyEntry* entry = detail::findEntry(key);
-  if (!entry) fail("unknown key '" + key + "' in --set " + assignment + suggestion(key));
+  if (!entry)
+    fail("unknown key '" + detail::clipped(key) + "' in --set " + detail::clipped(assignment) +
+         suggestion(key));
   if (key == "run.preset")
     fail("key 'run.preset' cannot be set with --set: it records the preset the configuration "
          "started from; name the preset as the run's input instead (in --set " +
-         assignment + ")");
+         detail::clipped(assignment) + ")");
   assign(*this, *entry, setValue(entry->info, text), where);
 }
 
@@ -382,7 +436,7 @@ void Config::validate() const {
     if (strain > loading.until_strain)
       fail("key 'output.snapshot_strains' must hold strains in [0, loading.until_strain] = [0, " +
            real(loading.until_strain) + "], got " +
-           detail::formatValue(Value(output.snapshot_strains)));
+           detail::clipped(detail::formatValue(Value(output.snapshot_strains))));
 
   // A box too small for its disks.
   const double width = boxWidth();

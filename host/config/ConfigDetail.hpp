@@ -39,6 +39,10 @@ std::optional<std::string> rangeProblem(const KeyInfo& info, const Value& value)
 /// Bitwise equality of two values (doubles by their bits).
 bool sameValue(const Value& a, const Value& b);
 
+/// Text echoed in a message, cut to a readable length: the first 200 characters, then
+/// "... (N characters in all)".
+std::string clipped(const std::string& text);
+
 /// A string in TOML basic-string form, quotes included.
 std::string quoteString(const std::string& text);
 

@@ -524,9 +524,17 @@ std::string formatValue(const Value& value) {
   return std::visit(Visitor{}, value);
 }
 
+std::string clipped(const std::string& text) {
+  constexpr std::size_t kept = 200;
+  if (text.size() <= kept) return text;
+  std::size_t cut = kept;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut; // UTF-8
+  return text.substr(0, cut) + "... (" + std::to_string(text.size()) + " characters in all)";
+}
+
 std::optional<std::string> rangeProblem(const KeyInfo& info, const Value& value) {
   const auto problem = [&](const std::string& expectation) {
-    return "must be " + expectation + ", got " + formatValue(value);
+    return "must be " + expectation + ", got " + clipped(formatValue(value));
   };
   switch (info.kind) {
   case KeyKind::Real: {
@@ -596,6 +604,7 @@ bool sameValue(const Value& a, const Value& b) {
 std::string suggestKey(const std::string& unknown) {
   // The nearest full key by edit distance, accepted within about a third of its length; else a
   // key with the same name in another section ("friction" -> "contact.friction").
+  if (unknown.size() > 100) return ""; // no key is that long; the edit distance would be slow
   const std::string probe = lowercase(unknown);
   std::string best;
   std::size_t best_distance = std::numeric_limits<std::size_t>::max();

@@ -287,3 +287,59 @@ TEST_CASE("unknown presets and unreadable files are rejected, naming the presets
   CHECK(contains(errorOf([] { Config::fromToml("[run]\npreset = 5\n", "run.toml"); }),
                  "key 'run.preset' must be a preset name (a string), got 5"));
 }
+
+TEST_CASE("the 64-bit limits themselves are integers, not an overflow (issue 14)") {
+  // toml11 saturates a literal beyond 64 bits to the limit; the limit written out is kept
+  Config c = Config::fromToml("[run]\nseed = 9223372036854775807\n", "run.toml");
+  CHECK(c.run.seed == 9223372036854775807LL);
+  c = Config::fromToml("[run]\nseed = 9_223_372_036_854_775_807\n", "run.toml");
+  CHECK(c.run.seed == 9223372036854775807LL);
+  c = Config::fromToml("[run]\nseed = 0x7fffffffffffffff\n", "run.toml");
+  CHECK(c.run.seed == 9223372036854775807LL);
+  Config s = ci();
+  s.set("run.seed=9223372036854775807");
+  CHECK(s.run.seed == 9223372036854775807LL);
+  // one beyond is still reported
+  CHECK(contains(errorOf([] { Config::fromToml("[run]\nseed = 9223372036854775808\n", "r.toml"); }),
+                 "got an integer outside the 64-bit range"));
+  CHECK(contains(errorOf([] { ci().set("run.seed=9223372036854775808"); }),
+                 "got an integer outside the 64-bit range"));
+}
+
+TEST_CASE("values echoed in messages are cut to a readable length (issue 14)") {
+  const std::string huge(1000000, 'x');
+  const std::string from_file =
+      errorOf([&] { Config::fromToml("[run]\nbackend = \"" + huge + "\"\n", "run.toml"); });
+  CHECK(contains(from_file, "key 'run.backend' must be one of"));
+  CHECK(contains(from_file, "(1000002 characters in all)"));
+  CHECK(from_file.size() < 1000);
+  const std::string from_set = errorOf([&] { ci().set("run.backend=" + huge); });
+  CHECK(contains(from_set, "key 'run.backend'"));
+  CHECK(from_set.size() < 1500);
+  const std::string unknown = errorOf([&] { ci().set(huge + "=1"); });
+  CHECK(contains(unknown, "unknown key"));
+  CHECK(unknown.size() < 1500);
+  // an array of many elements is described by its start and its length
+  std::string list = "[";
+  for (int i = 0; i < 100000; ++i) list += std::to_string(100000 - i) + ", ";
+  list += "1]";
+  const std::string decreasing =
+      errorOf([&] { Config::fromToml("[output]\ntraces = " + list + "\n", "run.toml"); });
+  CHECK(contains(decreasing, "key 'output.traces' must be"));
+  CHECK(decreasing.size() < 1000);
+  const std::string malformed =
+      errorOf([&] { Config::fromToml("[run]\nbackend = \"" + huge + "\n", "run.toml"); });
+  CHECK(contains(malformed, "malformed TOML"));
+  CHECK(malformed.size() < 3000);
+}
+
+TEST_CASE("a long array is read in one pass (issue 14)") {
+  // 300k trace indices: quadratic parsing took minutes at this length, linear takes well under a
+  // second; the test asserts the values, the ctest timeout catches a regression to quadratic
+  std::string list = "[";
+  for (int i = 0; i < 300000; ++i) list += (i ? ", " : "") + std::to_string(i);
+  list += "]";
+  const Config c = Config::fromToml("[output]\ntraces = " + list + "\n", "run.toml");
+  REQUIRE(c.output.traces.size() == 300000);
+  CHECK(c.output.traces.back() == 299999);
+}
