@@ -5,6 +5,7 @@
 #include "host/config/ConfigDetail.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string_view>
 #include <toml.hpp>
 
 namespace gavel {
@@ -260,7 +262,182 @@ std::string tomlMessage(const std::string& what) {
   return message;
 }
 
-toml::value parseToml(const std::string& text, const std::string& origin) {
+/// A one-line array of numbers taken out of the text before toml11 parses it (see parseToml).
+struct LongArray {
+  std::vector<std::string> path; ///< section parts, then the key's parts
+  std::string elements;          ///< the text between the brackets
+};
+
+/// The number a TOML integer or float literal denotes (with '_' separators, 0x/0o/0b, inf,
+/// nan), or nothing when the token is not one.
+std::optional<toml::value> numberToken(std::string token) {
+  token.erase(std::remove(token.begin(), token.end(), '_'), token.end());
+  if (token.empty()) return std::nullopt;
+  const bool is_float = token.find_first_of(".eEn") != std::string::npos &&
+                        token.find_first_of("xob") == std::string::npos;
+  errno = 0;
+  char* end = nullptr;
+  if (is_float) {
+    const double x = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size()) return std::nullopt;
+    return toml::value(x);
+  }
+  std::size_t at = 0;
+  const bool negative = token[0] == '-';
+  if (token[0] == '+' || token[0] == '-') at = 1;
+  int base = 10;
+  if (token.size() > at + 2 && token[at] == '0' &&
+      (token[at + 1] == 'x' || token[at + 1] == 'o' || token[at + 1] == 'b')) {
+    if (at == 1) return std::nullopt; // TOML: no sign on 0x/0o/0b
+    base = token[at + 1] == 'x' ? 16 : token[at + 1] == 'o' ? 8 : 2;
+    at += 2;
+  }
+  const std::string digits = token.substr(at);
+  if (digits.empty() || digits[0] == '+' || digits[0] == '-') return std::nullopt;
+  const unsigned long long magnitude = std::strtoull(digits.c_str(), &end, base);
+  if (end != digits.c_str() + digits.size()) return std::nullopt;
+  // like toml11: beyond 64 bits saturates (and is then reported as outside the range)
+  const unsigned long long limit = negative ? 9223372036854775808ULL : 9223372036854775807ULL;
+  if (errno == ERANGE || magnitude > limit)
+    return toml::value(negative ? std::numeric_limits<std::int64_t>::min()
+                                : std::numeric_limits<std::int64_t>::max());
+  return toml::value(negative ? static_cast<std::int64_t>(0ULL - magnitude)
+                              : static_cast<std::int64_t>(magnitude));
+}
+
+/// toml11 3.7 looks for comments around every value over the whole line the value is on, so a
+/// one-line array of n elements costs O(n^2) (80k trace indices: 38 s). Each long line
+/// `key = [numbers]` (the list keys hold numbers) loses its elements here, and
+/// restoreLongArrays puts them back after parsing; line numbers stay as they were.
+std::vector<LongArray> extractLongArrays(std::string& text) {
+  constexpr std::size_t long_line = 4096;
+  std::vector<LongArray> found;
+  std::vector<std::string> section;
+  bool section_ok = true;
+  bool in_multiline = false;
+  const auto is_key_char = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+  };
+  const auto split = [](const std::string& dotted) {
+    std::vector<std::string> parts;
+    std::size_t begin = 0;
+    for (;;) {
+      const auto dot = dotted.find('.', begin);
+      parts.push_back(dotted.substr(begin, dot == std::string::npos ? dot : dot - begin));
+      if (dot == std::string::npos) return parts;
+      begin = dot + 1;
+    }
+  };
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + begin, end - begin);
+    // multi-line strings: toggled by each """ or ''' (a line with one is left alone)
+    std::size_t quotes = 0;
+    for (const char* fence : {"\"\"\"", "'''"})
+      for (auto at = line.find(fence); at != std::string_view::npos; at = line.find(fence, at + 3))
+        ++quotes;
+    const bool was_in_multiline = in_multiline;
+    if (quotes % 2 == 1) in_multiline = !in_multiline;
+    const auto first = line.find_first_not_of(" \t");
+    if (was_in_multiline || quotes > 0 || first == std::string_view::npos) {
+      begin = end + 1;
+      continue;
+    }
+    if (line[first] == '[') { // a table header
+      const auto close = line.find(']', first);
+      const std::string name(
+          line.substr(first + 1, close == std::string_view::npos ? 0 : close - first - 1));
+      section_ok = close != std::string_view::npos && !name.empty() &&
+                   std::all_of(name.begin(), name.end(), is_key_char);
+      section = section_ok ? split(name) : std::vector<std::string>();
+    } else if (line.size() > long_line && section_ok) {
+      std::size_t at = first;
+      while (at < line.size() && is_key_char(line[at])) ++at;
+      const std::string key(line.substr(first, at - first));
+      while (at < line.size() && (line[at] == ' ' || line[at] == '\t')) ++at;
+      bool ok = !key.empty() && at < line.size() && line[at] == '=';
+      if (ok) {
+        ++at;
+        while (at < line.size() && (line[at] == ' ' || line[at] == '\t')) ++at;
+        ok = at < line.size() && line[at] == '[';
+      }
+      const std::size_t open = at;
+      const std::size_t close = ok ? line.find(']', open) : std::string_view::npos;
+      ok = ok && close != std::string_view::npos;
+      if (ok) {
+        const auto rest = line.substr(close + 1);
+        const auto after = rest.find_first_not_of(" \t\r");
+        const auto inside = line.substr(open + 1, close - open - 1);
+        ok = (after == std::string_view::npos || rest[after] == '#') &&
+             inside.find_first_not_of("0123456789abcdefABCDEFxoinf+-._, \t") ==
+                 std::string_view::npos;
+      }
+      if (ok) {
+        LongArray array;
+        array.path = section;
+        for (auto& part : split(key)) array.path.push_back(part);
+        array.elements = std::string(line.substr(open + 1, close - open - 1));
+        const std::size_t removed = close - open - 1;
+        text.erase(begin + open + 1, removed);
+        end -= removed;
+        found.push_back(std::move(array));
+      }
+    }
+    begin = end + 1;
+  }
+  return found;
+}
+
+/// Puts the elements extractLongArrays took out back into the parsed tree; false when an
+/// element is no number (the original text is then parsed by toml11 for its message).
+bool restoreLongArrays(toml::value& root, const std::vector<LongArray>& arrays) {
+  for (const auto& array : arrays) {
+    toml::value* v = &root;
+    for (const auto& part : array.path) {
+      if (!v->is_table() || !v->as_table().count(part)) return false;
+      v = &v->as_table().at(part);
+    }
+    if (!v->is_array() || !v->as_array().empty()) return false;
+    toml::array elements;
+    const std::string& text = array.elements;
+    std::size_t begin = 0;
+    bool last_empty = false;
+    while (begin <= text.size()) {
+      auto comma = text.find(',', begin);
+      if (comma == std::string::npos) comma = text.size();
+      const auto token = trim(text.substr(begin, comma - begin));
+      if (token.empty()) {
+        if (comma != text.size() || last_empty) return false; // "1,,2", "[,1]"
+        last_empty = true;
+      } else if (const auto number = numberToken(token)) {
+        elements.push_back(*number);
+      } else {
+        return false;
+      }
+      if (comma == text.size()) break;
+      last_empty = token.empty();
+      begin = comma + 1;
+    }
+    v->as_array() = std::move(elements); // keeps the location of "[]" for messages
+  }
+  return true;
+}
+
+toml::value parseToml(const std::string& original, const std::string& origin) {
+  std::string text = original;
+  const auto arrays = extractLongArrays(text);
+  if (!arrays.empty()) {
+    try {
+      std::istringstream stream(text);
+      toml::value root = toml::parse(stream, origin);
+      if (restoreLongArrays(root, arrays)) return root;
+    } catch (const std::exception&) {
+      // the original text gives the message
+    }
+    text = original;
+  }
   std::istringstream stream(text);
   try {
     return toml::parse(stream, origin);
