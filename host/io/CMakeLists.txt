@@ -1,6 +1,6 @@
 # RAII wrapper over the HDF5 C API, shared by the run-file writer (host) and reader (analysis).
 # Plain host C++: no Kokkos.
-add_library(gavel_hdf5io Hdf5.cpp)
+add_library(gavel_hdf5io Hdf5.cpp FileLock.cpp)
 add_library(gavel::hdf5io ALIAS gavel_hdf5io)
 target_include_directories(gavel_hdf5io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gavel_hdf5io PUBLIC gavel::hdf5)

@@ -1,6 +1,14 @@
 #include "host/io/Hdf5.hpp"
 
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
+#include <iostream>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <utility>
 
 namespace gavel::host::hdf5 {
@@ -26,7 +34,18 @@ std::string stackMessage() {
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collectDescription, &descriptions);
   H5Eclear2(H5E_DEFAULT);
   if (descriptions.empty()) return "";
-  return " (HDF5: " + descriptions.back() + ")";
+  // a failed write's description holds the time, buffer address and sizes; the system's error
+  // message is what a user needs
+  std::string message = descriptions.back();
+  const auto error = message.find("error message = '");
+  if (error != std::string::npos) {
+    const auto begin = error + 17;
+    const auto end = message.find('\'', begin);
+    const auto colon = message.find(':');
+    message = message.substr(0, colon == std::string::npos ? 0 : colon) + ": " +
+              message.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+  }
+  return " (HDF5: " + message + ")";
 }
 
 [[noreturn]] void fail(const std::string& what) {
@@ -151,8 +170,15 @@ Handle& Handle::operator=(Handle&& other) noexcept {
   return *this;
 }
 
+namespace {
+bool g_close_failed = false;
+}
+
 void Handle::reset() {
-  if (_id >= 0 && _closer != nullptr) _closer(_id);
+  if (_id >= 0 && _closer != nullptr && _closer(_id) < 0) {
+    g_close_failed = true;
+    H5Eclear2(H5E_DEFAULT);
+  }
   _id = -1;
 }
 
@@ -540,9 +566,9 @@ Column<T> Group::openColumn(const std::string& name) const {
 
 // ---------------------------------------------------------------------------------------------
 namespace {
-/// File access without HDF5's file locking (1.10.7+): a run file being written stays readable
-/// by `gavel info`, h5py and the analysis meanwhile (the writer flushes after every burst of
-/// rows, so what they read is the state of the last flush).
+/// File access without HDF5's file locking (1.10.7+): gavel locks its run files itself
+/// (host/io/FileLock.hpp, with flock like HDF5), and HDF5's lock on a second descriptor of the
+/// same file would conflict with that lock inside one process.
 Handle unlockedAccess(const std::string& what) {
   Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), what), H5Pclose);
 #if H5_VERSION_GE(1, 10, 7)
@@ -659,6 +685,67 @@ Dataset Group::writeEveryNth(const Dataset& source, const std::string& name, hsi
   Dataset result(std::move(target), _file, childPath(name));
   result.copyAttributesFrom(source);
   return result;
+}
+
+void File::close() {
+  if (!_handle.valid()) return;
+  if (H5Fclose(_handle.release()) < 0) {
+    detail::g_close_failed = true;
+    fail("cannot close " + _file);
+  }
+}
+
+namespace {
+/// Room for metadata HDF5 allocates during a flush (object headers, B-tree nodes, heaps).
+constexpr std::uint64_t kReserveMargin = 1u << 20;
+
+int descriptorOf(hid_t file, const std::string& what) {
+  void* handle = nullptr;
+  check(H5Fget_vfd_handle(file, H5P_DEFAULT, &handle), what);
+  if (handle == nullptr) fail(what + ": no file descriptor");
+  return *static_cast<int*>(handle);
+}
+} // namespace
+
+void File::reserve(std::uint64_t bytes) {
+  const std::string what = "cannot reserve space in " + _file;
+  haddr_t eoa = 0;
+  check(H5Fget_eoa(id(), &eoa), what);
+  const int fd = descriptorOf(id(), what);
+  struct stat status;
+  if (::fstat(fd, &status) != 0) fail(what);
+  const auto want = static_cast<off_t>(eoa + bytes + kReserveMargin);
+  if (status.st_size >= want) return;
+  const int error = ::posix_fallocate(fd, status.st_size, want - status.st_size);
+  if (error != 0) {
+    // give back what was allocated; the file keeps the bytes HDF5 wrote
+    if (::ftruncate(fd, std::max<off_t>(status.st_size, static_cast<off_t>(eoa))) != 0) {
+    }
+    throw Error("gavel::hdf5: no room to write " + std::to_string(bytes) + " more bytes to " +
+                _file + " (" + std::strerror(error) + ")");
+  }
+}
+
+void File::trimReserve() {
+  const std::string what = "cannot trim " + _file;
+  haddr_t eoa = 0;
+  check(H5Fget_eoa(id(), &eoa), what);
+  const int fd = descriptorOf(id(), what);
+  struct stat status;
+  if (::fstat(fd, &status) == 0 && status.st_size > static_cast<off_t>(eoa))
+    if (::ftruncate(fd, static_cast<off_t>(eoa)) != 0) fail(what);
+}
+
+bool closeFailed() {
+  return detail::g_close_failed;
+}
+
+int exitStatus(int status) {
+  if (!detail::g_close_failed) return status;
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  std::_Exit(status);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -29,6 +29,14 @@ namespace gavel::host::hdf5 {
 /// How an existing file is opened.
 enum class Access { ReadOnly, ReadWrite };
 
+/// Whether HDF5 failed to close an object (a file whose last writes failed, e.g. on a full
+/// disk). HDF5's exit handler then closes that file again and crashes in H5F__close_cb, so a
+/// program ends with std::_Exit instead (exitStatus).
+bool closeFailed();
+/// Returns `status`; when closeFailed(), flushes the standard streams and ends the process with
+/// std::_Exit(status) (skipping the exit handlers) instead of returning.
+int exitStatus(int status);
+
 namespace detail {
 /// Owns one HDF5 identifier and closes it with the matching H5?close function.
 class Handle {
@@ -50,6 +58,12 @@ public:
   hid_t get() const { return _id; }
   bool valid() const { return _id >= 0; }
   void reset();
+  /// Gives up ownership without closing; returns the identifier.
+  hid_t release() {
+    const hid_t id = _id;
+    _id = -1;
+    return id;
+  }
 
 private:
   hid_t _id = -1;
@@ -202,6 +216,21 @@ public:
   static bool isHdf5(const std::string& file_name);
   /// Writes buffered data of the whole file to disk.
   void flush();
+  /// Closes the file now, throwing when HDF5 cannot write what it still holds; afterwards the
+  /// object is closed whatever the outcome (its destructor does nothing).
+  void close();
+  bool isOpen() const { return _handle.valid(); }
+  /// Makes sure the next `bytes` (plus a margin for HDF5's metadata) can be written: allocates
+  /// the disk blocks beyond the file's allocated end now (posix_fallocate), so that a full disk
+  /// or a file-size limit fails here, before HDF5 has written anything, and not halfway through
+  /// a flush, which leaves metadata that points past the end of the file. Throws gavel::Error
+  /// naming the system's reason ("No space left on device", "File too large").
+  void reserve(std::uint64_t bytes);
+  /// Cuts the blocks reserve() allocated beyond the file's end (after a flush; the file stays
+  /// open).
+  void trimReserve();
+  /// The name messages use, after the file was renamed on disk.
+  void setFileName(std::string name) { _file = std::move(name); }
 
 private:
   using Group::Group;
