@@ -1,4 +1,5 @@
 #include "analysis/ResultStore.hpp"
+#include "host/io/FileLock.hpp"
 
 #include "analysis/Report.hpp"
 #include "host/Error.hpp"
@@ -36,6 +37,12 @@ void storeResults(const RunReport& run, const AnalysisOptions& options, StoreTar
   if (target == StoreTarget::None) return;
   const std::string path = storePath(run.file, target);
   try {
+    // exclusive: a run writing the file, or anyone reading it, refuses the store
+    std::error_code error;
+    const host::FileLock lock = std::filesystem::is_regular_file(path, error)
+                                    ? host::FileLock::acquire(path, host::FileLock::Mode::Exclusive,
+                                                              "gavel analyze --store")
+                                    : host::FileLock();
     hdf5::File file =
         target == StoreTarget::RunFile  ? hdf5::File::open(path, hdf5::Access::ReadWrite)
         : std::filesystem::exists(path) ? hdf5::File::open(path, hdf5::Access::ReadWrite)

@@ -10,8 +10,18 @@ namespace gavel::analysis {
 
 namespace hdf5 = host::hdf5;
 
+namespace {
+/// A shared lock on an existing file (a missing one is reported by the HDF5 open that follows).
+host::FileLock sharedLock(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return host::FileLock();
+  return host::FileLock::acquire(path, host::FileLock::Mode::Shared, "gavel");
+}
+} // namespace
+
 RunFile::RunFile(const std::string& path)
     : _path(path)
+    , _lock(sharedLock(path))
     , _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
   if (!_file.hasAttribute("format")) {
     throw Error(path + ": not a gavel run file (the root attribute 'format' is missing; "

@@ -4,6 +4,7 @@
 /// column groups /timeseries and /catalog (read to their common, i.e. minimum, length, since a
 /// run that stopped early may leave columns of unequal length), the /traces/<k> groups and
 /// /config/toml. Columns are read on demand and converted to double.
+#include "host/io/FileLock.hpp"
 #include "host/io/Hdf5.hpp"
 
 #include <cstdint>
@@ -19,8 +20,8 @@ public:
   /// The format this reader knows (format.md); newer files are read with a warning.
   static constexpr std::int64_t supported_format_version = 1;
 
-  /// Opens read-only; throws gavel::Error when the file is missing, is not HDF5, or has no root
-  /// attribute format = "gavel-run".
+  /// Opens read-only under a shared lock; throws gavel::Error when the file is missing, is not
+  /// HDF5, has no root attribute format = "gavel-run", or is being written by a run.
   explicit RunFile(const std::string& path);
 
   const std::string& path() const { return _path; }
@@ -59,6 +60,7 @@ private:
   void measure(const std::string& group) const;
 
   std::string _path;
+  host::FileLock _lock; ///< shared: a file a run is writing is refused
   host::hdf5::File _file;
   mutable std::map<std::string, std::pair<std::size_t, std::size_t>> _lengths; ///< min, max
 };

@@ -14,6 +14,6 @@ root=$(cd "$here/.." && pwd)
 mkdir -p "$root/out"
 gavel="$root/build/host/gavel"
 "$gavel" run demo --out "$root/out/demo.h5" --overwrite "$@"
-"$gavel" analyze "$root/out/demo.h5" --format md --out "$root/out/demo-report.md" || true
+"$gavel" analyze "$root/out/demo.h5" --format md --out "$root/out/demo-report.md" --overwrite || true
 "$gavel" plot "$root/out/demo.h5" --out "$root/out/figures" || echo "gavel demo: some figures need more events than this run has (messages above); the others are in out/figures/"
 echo "gavel demo: run file out/demo.h5, report out/demo-report.md, figures out/figures/"

@@ -36,6 +36,7 @@ struct CommandLine {
   std::string smft_origin = "0";
   bool keep_artefacts = false;
   bool details = false;
+  bool overwrite = false;
   AnalysisOptions options;
 };
 
@@ -234,12 +235,31 @@ bool noRunReadable(const AnalysisReport& report) {
   return true;
 }
 
+/// A report file that is none of the run files, and replaces an existing file only when asked
+/// to (devices such as /dev/null are written as they are).
+void checkReportTarget(const CommandLine& line) {
+  if (line.out.empty() || line.out == "-") return;
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::is_directory(line.out, error))
+    throw Error("gavel analyze: --out " + line.out + " is a folder; give a file name");
+  if (!fs::exists(line.out, error)) return;
+  for (const std::string& file : line.files)
+    if (fs::equivalent(file, line.out, error))
+      throw Error("gavel analyze: --out " + line.out +
+                  " is one of the run files analysed; give "
+                  "another file for the report");
+  if (fs::is_regular_file(line.out, error) && !line.overwrite)
+    throw Error("gavel analyze: " + line.out + " exists; pass --overwrite to replace it");
+}
+
 void runAnalyze(CommandLine& line) {
   int status = 0;
   try {
     finishOptions(line);
     const ReportFormat format = parseReportFormat(line.format);
     const StoreTarget store = parseStoreTarget(line.store);
+    checkReportTarget(line);
     const AnalysisReport report = analyzeAll(line, "analyze");
     if (line.out.empty() || line.out == "-") {
       writeReport(std::cout, report, format);
@@ -371,6 +391,7 @@ void addCommands(CLI::App& app) {
   analyze->add_option("--format", analyze_line->format, "report format: md, json or csv")
       ->capture_default_str();
   analyze->add_option("--out", analyze_line->out, "report file (default: standard output)");
+  analyze->add_flag("--overwrite", analyze_line->overwrite, "replace an existing report file");
   analyze
       ->add_option("--store", analyze_line->store,
                    "where the results also go: run (an /analysis group in each run file), "

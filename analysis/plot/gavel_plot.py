@@ -498,8 +498,10 @@ def fig_correlations(report, runs, out, made):
     if not usable:
         raise Skip("no autocorrelations")
     run = next((r for k in ("L5kSc5", "D5kSc5") for r in usable if k in (r["preset"] + r["name"])), usable[0])
-    fig, axes = plt.subplots(2, 2, figsize=(10, 8))
     cat = read_group(run["file"], "catalog", ["strain_y0", "stress_y_minus", "stress_y_plus", "stress_drop"])
+    if cat is None or cat["strain_y0"] is None or len(cat["strain_y0"]) == 0:
+        raise Skip("no avalanches in %s" % run["file"])
+    fig, axes = plt.subplots(2, 2, figsize=(10, 8))
     ts = read_group(run["file"], "timeseries", ["strain_y", "stress_y"])
     if cat is not None and cat["strain_y0"] is not None and cat["stress_y_minus"] is not None:
         n = len(cat["strain_y0"])

@@ -1,8 +1,11 @@
 #include "host/cli/Inspect.hpp"
 #include "host/Error.hpp"
+#include "host/config/Config.hpp"
+#include "host/io/FileLock.hpp"
 #include "host/io/Hdf5.hpp"
 #include "host/run/RunFile.hpp"
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,9 +18,11 @@ namespace host {
 
 namespace {
 
-hdf5::File openRun(std::string const& path) {
+/// The run file, read under a shared lock (held in `lock`): a file a run is writing is refused.
+hdf5::File openRun(std::string const& path, std::string const& who, FileLock& lock) {
   if (!hdf5::File::isHdf5(path))
     throw Error("gavel: " + path + " is not an HDF5 file (or does not exist)");
+  lock = FileLock::acquire(path, FileLock::Mode::Shared, who);
   auto f = hdf5::File::open(path, hdf5::Access::ReadOnly);
   if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != "gavel-run")
     throw Error(
@@ -39,10 +44,26 @@ std::int64_t rows(hdf5::File const& f, std::string const& group, std::string con
   return f.isDataset(p) ? static_cast<std::int64_t>(f.openDataset(p).rows()) : 0;
 }
 
+/// An output that is not one of the inputs, and replaces an existing file only when asked to.
+void checkExportTarget(std::string const& input, std::string const& out, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::is_directory(out, error))
+    throw Error("gavel export: --out " + out + " is a folder; give a file name");
+  if (fs::exists(out, error)) {
+    if (fs::equivalent(input, out, error))
+      throw Error("gavel export: the output " + out +
+                  " is the run file being exported; give "
+                  "another --out");
+    if (!overwrite) throw Error("gavel export: " + out + " exists; pass --overwrite to replace it");
+  }
+}
+
 } // namespace
 
 void printRunInfo(std::string const& path) {
-  auto f = openRun(path);
+  FileLock lock;
+  auto f = openRun(path, "gavel info", lock);
   std::cout << path << ": gavel run file, format version "
             << attr<std::int64_t>(f, "format_version") << ", written by gavel "
             << attr<std::string>(f, "gavel_version") << " (" << attr<std::string>(f, "git_commit")
@@ -76,22 +97,39 @@ void printRunInfo(std::string const& path) {
             << attr<double>(f, "servo_error_max") << " rms " << attr<double>(f, "servo_error_rms")
             << "\n";
   if (f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")) {
-    auto c = f.openGroup("checkpoint");
-    std::cout << "  checkpoint: " << c.readAttribute<std::string>("current") << " at step "
-              << attr<std::int64_t>(c, "step") << " (resume with: gavel run --resume " << path
-              << ")\n";
+    // "resume with" only for a checkpoint that `gavel run --resume` accepts
+    try {
+      const Config config =
+          Config::fromToml(f.openDataset("config/toml").readString(), path + ":/config/toml");
+      std::vector<std::string> skipped;
+      const Checkpoint c = readValidCheckpoint(f, path, config, &skipped);
+      for (auto const& line : skipped) std::cout << "  warning: " << line << "\n";
+      std::cout << "  checkpoint: " << c.slot << " at step " << c.system.control.step
+                << " (resume with: gavel run --resume " << path << ")\n";
+    } catch (Error const& e) {
+      std::cout << "  checkpoint: not resumable: " << e.what() << "\n";
+    }
   } else {
-    std::cout << "  checkpoint: none\n";
+    std::cout << "  checkpoint: none (the run was stopped before its first checkpoint)\n";
   }
+  if (f.hasAttribute("energy_residual_bound_exceeded") &&
+      f.readAttribute<std::int64_t>("energy_residual_bound_exceeded") != 0)
+    std::cout << "  warning: the energy residual left its bound of "
+              << attr<double>(f, "energy_residual_bound")
+              << " of the input work (max |R| / max |W| = "
+              << attr<double>(f, "energy_residual_max_relative")
+              << "): the energy balance does not close; see docs/configuration.md\n";
   if (f.isGroup("analysis")) std::cout << "  analysis: stored (/analysis)\n";
 }
 
-void exportReducedRun(std::string const& path, std::string const& out,
-                      std::int64_t timeseries_rows) {
+void exportReducedRun(std::string const& path, std::string const& out, std::int64_t timeseries_rows,
+                      bool overwrite) {
   if (timeseries_rows < 2)
     throw Error("gavel export: --timeseries-rows = " + std::to_string(timeseries_rows) +
                 " is too small (expected at least 2)");
-  const auto f = openRun(path);
+  checkExportTarget(path, out, overwrite);
+  FileLock lock;
+  const auto f = openRun(path, "gavel export", lock);
   std::filesystem::path const source = std::filesystem::weakly_canonical(path);
   std::filesystem::path const target = std::filesystem::weakly_canonical(out);
   if (source == target)
@@ -138,16 +176,18 @@ void exportReducedRun(std::string const& path, std::string const& out,
 }
 
 void exportRun(std::string const& path, std::string const& format, std::string const& from,
-               std::string const& out) {
+               std::string const& out, bool overwrite) {
   if (format != "lammps-data" && format != "xyz")
     throw Error("gavel export: --format must be lammps-data, xyz or catalog, got '" + format + "'");
-  auto f = openRun(path);
+  checkExportTarget(path, out, overwrite);
+  FileLock lock;
+  auto f = openRun(path, "gavel export", lock);
   std::vector<double> x, y, vx, vy, omega, radius, mass;
   std::vector<std::int64_t> id;
   double walls[4] = {0, 0, 0, 0};
   std::string origin;
   if (from == "checkpoint") {
-    const SystemState s = readCheckpointState(path);
+    const SystemState s = readCheckpointState(f, path);
     const auto& p = s.particles;
     x = p.x;
     y = p.y;
@@ -212,6 +252,19 @@ void exportRun(std::string const& path, std::string const& format, std::string c
     throw Error("gavel export: --from must be checkpoint, sample or snapshot:K, got '" + from +
                 "'");
   }
+  const std::size_t count = radius.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    const double values[] = {x[i], y[i], vx[i], vy[i], omega[i], radius[i], mass[i]};
+    for (double v : values)
+      if (!std::isfinite(v))
+        throw Error("gavel export: particle " + std::to_string(id[i]) + " of " + path + " (" +
+                    origin + ") has a non-finite position, velocity, radius or mass (" +
+                    std::to_string(v) + "); nothing was written");
+  }
+  for (double w : walls)
+    if (!std::isfinite(w))
+      throw Error("gavel export: the walls of " + path + " (" + origin +
+                  ") are not finite; nothing was written");
   std::ofstream o(out);
   if (!o) throw Error("gavel export: cannot write " + out);
   o << std::setprecision(17);

@@ -12,17 +12,18 @@ void printRunInfo(std::string const& path);
 
 /// Writes the packing of a run file as a LAMMPS data file (atom_style sphere, 2D) or an
 /// extended XYZ file (OVITO). `from`: "checkpoint" (the latest state), "sample" (after
-/// preparation) or "snapshot:K".
+/// preparation) or "snapshot:K". Refuses an output that is the input, an existing output
+/// unless overwrite, and a state with non-finite values.
 void exportRun(std::string const& path, std::string const& format, std::string const& from,
-               std::string const& out);
+               std::string const& out, bool overwrite);
 
 /// `gavel export --format catalog`: a reduced run file that `gavel analyze` and `gavel plot`
 /// read like the run itself: the root attributes, /config, /sample and /catalog copied whole,
 /// and /timeseries thinned to at most `timeseries_rows` rows (every k-th row, k stored as the
 /// root attribute reduced_timeseries_stride); no checkpoint, traces or snapshots. Written to
-/// `out`.partial and renamed when complete.
-void exportReducedRun(std::string const& path, std::string const& out,
-                      std::int64_t timeseries_rows);
+/// `out`.partial and renamed when complete. Refuses an existing `out` unless overwrite.
+void exportReducedRun(std::string const& path, std::string const& out, std::int64_t timeseries_rows,
+                      bool overwrite);
 
 } // namespace host
 } // namespace gavel

@@ -4,6 +4,7 @@
 #include "host/Error.hpp"
 #include "host/cli/Inspect.hpp"
 #include "host/config/Config.hpp"
+#include "host/io/Hdf5.hpp"
 #include "host/run/RunCommand.hpp"
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--overwrite", run.overwrite, "replace an existing run file");
   run_cmd->add_flag("--quiet,-q", run.quiet, "no progress output (for scripts)");
   run_cmd->callback([&]() {
+    run.until_strain_given = run_cmd->count("--until-strain") > 0;
     if (run.target.empty() == run.resume.empty())
       throw CLI::ValidationError("gavel run", "give either a preset/TOML target or --resume FILE");
     if (!run.resume.empty() && !run.out.empty())
@@ -109,6 +111,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   export_cmd->add_option("--out,-o", export_out,
                          "output file (default: <file stem>.data, .xyz or -catalog.h5)");
+  bool export_overwrite = false;
+  export_cmd->add_flag("--overwrite", export_overwrite, "replace an existing output file");
   export_cmd->callback([&]() {
     guarded([&]() {
       std::string out = export_out;
@@ -119,15 +123,21 @@ int main(int argc, char** argv) {
                                                    : ".data");
       }
       if (export_format == "catalog")
-        gavel::host::exportReducedRun(export_file, out, export_timeseries_rows);
+        gavel::host::exportReducedRun(export_file, out, export_timeseries_rows, export_overwrite);
       else
-        gavel::host::exportRun(export_file, export_format, export_from, out);
+        gavel::host::exportRun(export_file, export_format, export_from, out, export_overwrite);
       std::cout << "gavel export: wrote " << out << "\n";
       return 0;
     });
   });
 
   gavel::analysis::addCommands(app);
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  int status = 0;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    status = app.exit(e);
+  }
+  // after a failed write HDF5 cannot close the file, and its exit handler would crash on it
+  return gavel::host::hdf5::exitStatus(status);
 }

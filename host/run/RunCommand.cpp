@@ -1,6 +1,7 @@
 #include "host/run/RunCommand.hpp"
 #include "host/Error.hpp"
 #include "host/config/Config.hpp"
+#include "host/config/ConfigKeys.hpp"
 #include "host/run/BiaxialRun.hpp"
 #include "host/run/Preparation.hpp"
 #include "host/run/Progress.hpp"
@@ -10,6 +11,8 @@
 #include <cmath>
 #include <csignal>
 #include <ctime>
+#include <filesystem>
+#include <iostream>
 #include <sstream>
 
 #include "host/GavelVersion.hpp"
@@ -19,8 +22,29 @@ namespace host {
 
 namespace {
 
-extern "C" void requestStop(int) {
-  g_stop_requested = 1;
+/// Records the signal; loading checkpoints at its next safe point, preparation stops at once.
+extern "C" void requestStop(int signal) {
+  g_stop_requested = signal;
+}
+
+/// SIGINT, SIGTERM and SIGHUP (a closed terminal or a batch system's stop) stop a run the same
+/// way. Installed once the configuration is read: until then a signal ends the process at once.
+void catchStopSignals() {
+  g_stop_requested = 0;
+  std::signal(SIGINT, requestStop);
+  std::signal(SIGTERM, requestStop);
+  std::signal(SIGHUP, requestStop);
+}
+
+/// The shell's convention: 128 + the signal number (SIGINT 130, SIGTERM 143, SIGHUP 129).
+int signalStatus() {
+  return 128 + static_cast<int>(g_stop_requested);
+}
+
+/// --until-strain, which only the command line can give a NaN or a negative value.
+void checkUntilStrain(double until_strain) {
+  if (!(until_strain > 0 && until_strain < 1))
+    throw Error("gavel run: --until-strain must be in (0, 1), got " + formatReal(until_strain));
 }
 
 /// Below this many disks a CPU step is too short to pay for the parallel region: "default"
@@ -135,6 +159,30 @@ std::string availableBackends() {
   return s;
 }
 
+namespace {
+
+/// What a failure after the run file was created means for it, for the end of the message.
+std::string fileOutcome(RunFile const& file) {
+  if (file.isPartial())
+    return "; the run had no checkpoint yet, so nothing was kept (" + file.path() +
+           (std::filesystem::exists(file.path()) ? " is unchanged)" : " was not created)");
+  return "; " + file.path() + " keeps its checkpoint at step " +
+         std::to_string(file.checkpointStep()) + ": continue with gavel run --resume " +
+         file.path();
+}
+
+template <class Body>
+void failingWith(RunFile& file, Body&& body) {
+  try {
+    body();
+  } catch (Error const& e) {
+    file.markFailed();
+    throw Error(std::string(e.what()) + fileOutcome(file));
+  }
+}
+
+} // namespace
+
 int runCommand(RunOptions const& options) {
   if (!(options.max_wall_time > 0)) {
     std::ostringstream value;
@@ -150,123 +198,144 @@ int runCommand(RunOptions const& options) {
     g_wall_deadline = std::chrono::steady_clock::time_point::max();
   }
   Progress progress(options.quiet);
-  std::signal(SIGINT, requestStop);
-  std::signal(SIGTERM, requestStop);
-  g_stop_requested = 0;
   RunOutcome outcome;
   std::string path;
-  if (options.resume.empty()) {
-    Config config = Config::load(options.target);
-    for (auto const& s : options.sets) config.set(s);
-    if (options.until_strain >= 0) config.loading.until_strain = options.until_strain;
-    config.validate();
-    path = options.out.empty() ? defaultOutput(config, options.target) : options.out;
-    RunIdentity id;
-    id.gavel_version = GAVEL_VERSION;
-    id.git_commit = GAVEL_GIT_COMMIT;
-    id.created = isoNow();
-    id.preset = config.run.preset;
-    id.seed = config.run.seed;
-    outcome.finished = false;
-    const int status = withBackend(config.run.backend, config.sample.particles, [&](auto space) {
-      using Space = decltype(space);
-      id.backend = Space::name();
-      RunFile file = RunFile::create(path, options.overwrite, id, config.toToml());
-      std::ostringstream line;
-      line << "gavel: " << (config.run.preset.empty() ? options.target : config.run.preset)
-           << ": N = " << config.sample.particles
-           << ", sigma_x = " << config.loading.confining_stress << " N/m, strain rate "
-           << config.loading.strain_rate << " /s (S = " << config.scaledStrainRate()
-           << "), target porosity " << config.sample.porosity << ", backend " << Space::name()
-           << " (" << space.concurrency() << " threads), run file " << path;
-      progress.note(line.str());
-      Preparation<Space> preparation(space, config, progress);
-      PreparationReport prep;
-      auto system = preparation.run(prep);
-      SampleRecord sample;
-      const auto particles = system->hostParticles();
-      const std::size_t n = particles.size();
-      sample.radius.resize(n);
-      sample.position.resize(2 * n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const auto at = static_cast<std::size_t>(particles.id[i]);
-        sample.radius[at] = particles.radius[i];
-        sample.position[2 * at] = particles.x[i];
-        sample.position[2 * at + 1] = particles.y[i];
+  if (options.until_strain_given) checkUntilStrain(options.until_strain);
+  try {
+    if (options.resume.empty()) {
+      Config config = Config::load(options.target);
+      for (auto const& s : options.sets) config.set(s);
+      if (options.until_strain_given) config.loading.until_strain = options.until_strain;
+      config.validate();
+      path = options.out.empty() ? defaultOutput(config, options.target) : options.out;
+      RunIdentity id;
+      id.gavel_version = GAVEL_VERSION;
+      id.git_commit = GAVEL_GIT_COMMIT;
+      id.created = isoNow();
+      id.preset = config.run.preset;
+      id.seed = config.run.seed;
+      outcome.finished = false;
+      catchStopSignals();
+      const int status = withBackend(config.run.backend, config.sample.particles, [&](auto space) {
+        using Space = decltype(space);
+        id.backend = Space::name();
+        RunFile file = RunFile::create(path, options.overwrite, id, config.toToml());
+        file.setPhysics(physicsToml(config));
+        failingWith(file, [&]() {
+          std::ostringstream line;
+          line << "gavel: " << (config.run.preset.empty() ? options.target : config.run.preset)
+               << ": N = " << config.sample.particles
+               << ", sigma_x = " << config.loading.confining_stress << " N/m, strain rate "
+               << config.loading.strain_rate << " /s (S = " << config.scaledStrainRate()
+               << "), target porosity " << config.sample.porosity << ", backend " << Space::name()
+               << " (" << space.concurrency() << " threads), run file " << path;
+          progress.note(line.str());
+          Preparation<Space> preparation(space, config, progress);
+          PreparationReport prep;
+          auto system = preparation.run(prep);
+          SampleRecord sample;
+          const auto particles = system->hostParticles();
+          const std::size_t n = particles.size();
+          sample.radius.resize(n);
+          sample.position.resize(2 * n);
+          for (std::size_t i = 0; i < n; ++i) {
+            const auto at = static_cast<std::size_t>(particles.id[i]);
+            sample.radius[at] = particles.radius[i];
+            sample.position[2 * at] = particles.x[i];
+            sample.position[2 * at + 1] = particles.y[i];
+          }
+          sample.particles = static_cast<std::int64_t>(n);
+          sample.porosity0 = prep.porosity;
+          sample.friction_compaction = prep.friction_compaction;
+          sample.width0 = prep.width;
+          sample.height0 = prep.height;
+          sample.mean_mass = prep.mean_mass;
+          sample.confining_stress = config.loading.confining_stress;
+          sample.strain_rate = config.loading.strain_rate;
+          sample.rate_parameter = config.loading.strain_rate *
+                                  std::sqrt(prep.mean_mass / config.contact.normal_stiffness);
+          sample.timestep = prep.timestep;
+          sample.coordination0 = prep.observables.coordination;
+          sample.coordination_mechanical0 = prep.observables.coordination_mechanical;
+          sample.anisotropy0 = prep.observables.anisotropy_signed;
+          sample.rigidity_ratio0 = prep.observables.rigidity_ratio;
+          sample.preparation_steps = static_cast<double>(prep.steps);
+          sample.velocity_resets = prep.quenches;
+          sample.calibration_friction = prep.trial_friction;
+          sample.calibration_porosity = prep.trial_porosity;
+          file.writeSample(sample);
+          outcome = loadAndRun(config, *system, file, progress, options, nullptr);
+        });
+        report(progress, config, outcome, path);
+        return 0;
+      });
+      if (status != 0) return status;
+    } else {
+      path = options.resume;
+      RunFile file = RunFile::openForResume(path);
+      Config config = Config::fromToml(file.configToml(), path + ":/config/toml");
+      const Config stored = config;
+      for (auto const& s : options.sets) config.set(s);
+      if (options.until_strain_given) config.loading.until_strain = options.until_strain;
+      config.validate();
+      for (auto const& key : differingKeys(stored, config)) {
+        if (!changeableOnResume(key))
+          throw Error("gavel run --resume: key '" + key +
+                      "' would change the physics of the run in " + path +
+                      "; only loading.until_strain, loading.max_avalanches, run.backend and "
+                      "output.* may change on resume");
       }
-      sample.particles = static_cast<std::int64_t>(n);
-      sample.porosity0 = prep.porosity;
-      sample.friction_compaction = prep.friction_compaction;
-      sample.width0 = prep.width;
-      sample.height0 = prep.height;
-      sample.mean_mass = prep.mean_mass;
-      sample.confining_stress = config.loading.confining_stress;
-      sample.strain_rate = config.loading.strain_rate;
-      sample.rate_parameter =
-          config.loading.strain_rate * std::sqrt(prep.mean_mass / config.contact.normal_stiffness);
-      sample.timestep = prep.timestep;
-      sample.coordination0 = prep.observables.coordination;
-      sample.coordination_mechanical0 = prep.observables.coordination_mechanical;
-      sample.anisotropy0 = prep.observables.anisotropy_signed;
-      sample.rigidity_ratio0 = prep.observables.rigidity_ratio;
-      sample.preparation_steps = static_cast<double>(prep.steps);
-      sample.velocity_resets = prep.quenches;
-      sample.calibration_friction = prep.trial_friction;
-      sample.calibration_porosity = prep.trial_porosity;
-      file.writeSample(sample);
-      outcome = loadAndRun(config, *system, file, progress, options, nullptr);
-      report(progress, config, outcome, path);
-      return 0;
-    });
-    if (status != 0) return status;
-  } else {
-    path = options.resume;
-    RunFile file = RunFile::openForResume(path);
-    Config config = Config::fromToml(file.configToml(), path + ":/config/toml");
-    const Config stored = config;
-    for (auto const& s : options.sets) config.set(s);
-    if (options.until_strain >= 0) config.loading.until_strain = options.until_strain;
-    config.validate();
-    for (auto const& key : differingKeys(stored, config)) {
-      const bool allowed = key == "loading.until_strain" || key == "loading.max_avalanches" ||
-                           key.rfind("output.", 0) == 0 || key == "run.backend";
-      if (!allowed)
-        throw Error("gavel run --resume: key '" + key +
-                    "' would change the physics of the run in " + path +
-                    "; only loading.until_strain, loading.max_avalanches, run.backend and "
-                    "output.* may change on resume");
+      // the whole checkpoint is read and checked before anything is written
+      std::vector<std::string> skipped;
+      const Checkpoint checkpoint = file.readCheckpoint(stored, &skipped);
+      for (auto const& line : skipped)
+        progress.note("gavel: warning: " + line + "; resuming from /checkpoint/" + checkpoint.slot +
+                      " (step " + std::to_string(checkpoint.system.control.step) + ")");
+      catchStopSignals();
+      file.setPhysics(physicsToml(config));
+      failingWith(file, [&]() {
+        if (config != stored) {
+          file.file().openGroup("config").remove("toml");
+          file.file().openGroup("config").writeStringDataset(
+              "toml", config.toToml(), "the full resolved configuration (TOML)");
+        }
+        file.truncateTo(checkpoint.driver);
+      });
+      const int status = withBackend(config.run.backend, config.sample.particles, [&](auto space) {
+        using Space = decltype(space);
+        const std::string stored_backend = file.file().readAttribute<std::string>("backend");
+        // host backends (Serial, OpenMP at any thread count) give the same bits; a device does
+        // not
+        const bool was_device = stored_backend != "Serial" && stored_backend != "OpenMP";
+        const bool is_device =
+            !Kokkos::SpaceAccessibility<Kokkos::HostSpace,
+                                        typename Space::memory_space>::accessible;
+        if (was_device != is_device)
+          progress.note(std::string("gavel: warning: the run was made on ") + stored_backend +
+                        ", it continues on " + Space::name() +
+                        " (the continuation agrees to rounding, not bitwise)");
+        System<Space> system(space, loadingParameters(config), checkpoint.system.particles);
+        std::ostringstream line;
+        line << "gavel: resuming " << path << " at step " << checkpoint.system.control.step
+             << " (eps_y " << checkpoint.driver.last.strain_y << ", "
+             << checkpoint.recorder.next_index << " avalanches) on " << Space::name();
+        progress.note(line.str());
+        failingWith(file, [&]() {
+          outcome = loadAndRun(config, system, file, progress, options, &checkpoint);
+        });
+        report(progress, config, outcome, path);
+        return 0;
+      });
+      if (status != 0) return status;
     }
-    if (config != stored) {
-      file.file().openGroup("config").remove("toml");
-      file.file().openGroup("config").writeStringDataset("toml", config.toToml(),
-                                                         "the full resolved configuration (TOML)");
-    }
-    const Checkpoint checkpoint = file.readCheckpoint();
-    file.truncateTo(checkpoint.driver);
-    const int status = withBackend(config.run.backend, config.sample.particles, [&](auto space) {
-      using Space = decltype(space);
-      const std::string stored_backend = file.file().readAttribute<std::string>("backend");
-      // host backends (Serial, OpenMP at any thread count) give the same bits; a device does not
-      const bool was_device = stored_backend != "Serial" && stored_backend != "OpenMP";
-      const bool is_device =
-          !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
-      if (was_device != is_device)
-        progress.note(std::string("gavel: warning: the run was made on ") + stored_backend +
-                      ", it continues on " + Space::name() +
-                      " (the continuation agrees to rounding, not bitwise)");
-      System<Space> system(space, loadingParameters(config), checkpoint.system.particles);
-      std::ostringstream line;
-      line << "gavel: resuming " << path << " at step " << checkpoint.system.control.step
-           << " (eps_y " << checkpoint.driver.last.strain_y << ", "
-           << checkpoint.recorder.next_index << " avalanches) on " << Space::name();
-      progress.note(line.str());
-      outcome = loadAndRun(config, system, file, progress, options, &checkpoint);
-      report(progress, config, outcome, path);
-      return 0;
-    });
-    if (status != 0) return status;
+  } catch (Error const& e) {
+    // a signal that stopped the preparation (which has no checkpoint) ends with its own status
+    if (!g_stop_requested) throw;
+    progress.clear();
+    std::cerr << e.what() << "\n";
+    return signalStatus();
   }
-  if (outcome.interrupted && g_stop_requested) return 130;
+  if (outcome.interrupted && g_stop_requested) return signalStatus();
   return outcome.out_of_time ? kExitOutOfWallTime : 0;
 }
 

@@ -14,8 +14,9 @@ struct RunOptions {
   std::string target;            ///< preset name or TOML file (new runs)
   std::string out;               ///< run file (default: <preset or file stem>.h5)
   std::vector<std::string> sets; ///< --set key=value
-  double until_strain = -1.0;    ///< --until-strain (< 0: from the configuration)
-  std::string resume;            ///< --resume run.h5
+  double until_strain = 0.0;     ///< --until-strain (when until_strain_given)
+  bool until_strain_given = false;
+  std::string resume; ///< --resume run.h5
   bool overwrite = false;
   bool quiet = false;
   std::int64_t stop_at_step = -1; ///< --stop-at-step: checkpoint and stop there
@@ -30,8 +31,9 @@ struct RunOptions {
 constexpr int kExitOutOfWallTime = 75;
 
 /// Returns the process exit status: 0 done (or stopped at --stop-at-step), kExitOutOfWallTime
-/// stopped at --max-wall-time after a checkpoint, 130 interrupted by a signal after a
-/// checkpoint. Errors throw gavel::Error.
+/// stopped at --max-wall-time after a checkpoint; 128 + the signal number when SIGINT (130),
+/// SIGTERM (143) or SIGHUP (129) stopped it (after a checkpoint while loading). Errors throw
+/// gavel::Error.
 int runCommand(RunOptions const& options);
 
 /// The Kokkos execution spaces compiled in, e.g. "serial openmp".

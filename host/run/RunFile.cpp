@@ -1,6 +1,10 @@
 #include "host/run/RunFile.hpp"
+#include "host/config/Config.hpp"
+#include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace gavel {
 namespace host {
@@ -238,13 +242,32 @@ void checkFormat(hdf5::File const& f, std::string const& path) {
 
 RunFile RunFile::create(std::string const& path, bool overwrite, RunIdentity const& id,
                         std::string const& config_toml) {
-  {
-    std::ifstream probe(path);
-    if (probe.good() && !overwrite)
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::is_directory(path, error))
+    throw Error("gavel run: --out " + path + " is a folder; give the run file's name, e.g. " +
+                (fs::path(path) / "run.h5").string());
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, error))
+    throw Error("gavel run: cannot write " + path + ": the folder " + parent.string() +
+                " does not exist");
+  FileLock replaced;
+  if (fs::exists(path, error)) {
+    if (!overwrite)
       throw Error("gavel run: " + path + " exists; pass --overwrite to replace it, or --resume " +
                   path + " to continue it");
+    if (!fs::is_regular_file(path, error))
+      throw Error("gavel run: " + path + " exists and is not a regular file; it is not replaced");
+    // held until the new run has its first checkpoint and takes the name
+    replaced = FileLock::acquire(path, FileLock::Mode::Exclusive, "gavel run --overwrite");
   }
-  RunFile rf(hdf5::File::create(path, true), path);
+  const std::string partial = path + ".partial";
+  // locked before HDF5 truncates it: a run preparing the same file is refused, a stale one
+  // (left by a killed run, which never holds a checkpoint) is replaced
+  FileLock lock = FileLock::acquire(partial, FileLock::Mode::Exclusive, "gavel run", true);
+  RunFile rf(hdf5::File::create(partial, true), path, std::move(lock));
+  rf._partial = partial;
+  rf._replaced_lock = std::move(replaced);
   auto& f = rf._file;
   f.writeAttribute("format", "gavel-run");
   f.writeAttribute("format_version", kRunFormatVersion);
@@ -261,6 +284,57 @@ RunFile RunFile::create(std::string const& path, bool overwrite, RunIdentity con
   return rf;
 }
 
+RunFile::RunFile(RunFile&& other) noexcept
+    : _file(std::move(other._file))
+    , _path(std::move(other._path))
+    , _timeseries(std::move(other._timeseries))
+    , _catalog(std::move(other._catalog))
+    , _trace(std::move(other._trace))
+    , _open_trace(other._open_trace)
+    , _lock(std::move(other._lock))
+    , _replaced_lock(std::move(other._replaced_lock))
+    , _partial(std::move(other._partial))
+    , _physics(std::move(other._physics))
+    , _current(std::move(other._current))
+    , _checkpoint_step(other._checkpoint_step)
+    , _failed(other._failed) {
+  other._partial.clear();
+}
+
+RunFile::~RunFile() {
+  if (_partial.empty()) {
+    // the space reserve() allocated beyond the end goes, unless a write failed (then nothing
+    // more is written to the file)
+    if (!_failed && _file.isOpen()) {
+      try {
+        _file.flush();
+        _file.trimReserve();
+      } catch (Error const&) {
+      }
+    }
+    return;
+  }
+  // a run that ends before its first checkpoint leaves nothing to resume: its file goes
+  try {
+    _file.close();
+  } catch (Error const&) {
+  }
+  std::error_code error;
+  std::filesystem::remove(_partial, error);
+}
+
+void RunFile::promote() {
+  if (_partial.empty()) return;
+  std::error_code error;
+  std::filesystem::rename(_partial, _path, error);
+  if (error)
+    throw Error("gavel run: cannot rename " + _partial + " to " + _path + " (" + error.message() +
+                ")");
+  _partial.clear();
+  _replaced_lock.release();
+  _file.setFileName(_path);
+}
+
 void RunFile::createColumns() {
   auto ts = _file.createGroup("timeseries");
   makeColumns(ts, kTimeseriesDoubles, kTimeseriesIntegers);
@@ -273,14 +347,23 @@ void RunFile::createColumns() {
 }
 
 RunFile RunFile::openForResume(std::string const& path) {
+  std::error_code error;
+  if (!std::filesystem::exists(path, error) && std::filesystem::exists(path + ".partial", error))
+    throw Error("gavel run --resume: " + path + " does not exist; " + path +
+                ".partial is a run that " +
+                (FileLock::heldElsewhere(path + ".partial", FileLock::Mode::Exclusive)
+                     ? "is being prepared now"
+                     : "was stopped before its first checkpoint (nothing to resume); start it "
+                       "again with gavel run"));
   if (!hdf5::File::isHdf5(path))
     throw Error("gavel run --resume: " + path + " is not an HDF5 file (or does not exist)");
-  RunFile rf(hdf5::File::open(path, hdf5::Access::ReadWrite), path);
+  FileLock lock = FileLock::acquire(path, FileLock::Mode::Exclusive, "gavel run --resume");
+  RunFile rf(hdf5::File::open(path, hdf5::Access::ReadWrite), path, std::move(lock));
   checkFormat(rf._file, path);
   if (!rf.hasCheckpoint())
     throw Error("gavel run --resume: " + path +
-                " holds no checkpoint (the run stopped before its "
-                "deviatoric stage began); start it again with gavel run --overwrite");
+                " holds no checkpoint (the run was stopped before it wrote its first one); "
+                "start it again with gavel run --overwrite");
   return rf;
 }
 
@@ -289,6 +372,8 @@ std::string RunFile::configToml() const {
 }
 
 void RunFile::writeSample(SampleRecord const& s) {
+  _file.reserve(static_cast<std::uint64_t>(s.radius.size() * 3 * 8 +
+                                           (s.calibration_friction.size() * 2 + 64) * 8));
   auto g = _file.requireGroup("sample");
   put(g, "radius", s.radius, "m", "disk radii by global ID after preparation");
   if (g.isDataset("position0")) g.remove("position0");
@@ -345,6 +430,8 @@ void RunFile::endTrace() {
 
 void RunFile::writeSnapshot(std::int64_t k, double strain_y, std::int64_t step,
                             HostParticles const& p, SystemState const& state) {
+  _file.reserve(static_cast<std::uint64_t>(p.size()) * 6 * 8 +
+                static_cast<std::uint64_t>(state.tangential_force.size()) * 32);
   auto g = _file.requireGroup("snapshots").createGroup(std::to_string(k));
   const std::size_t n = p.size();
   std::vector<double> pos(2 * n), vel(2 * n), rad(n), omega(n);
@@ -389,7 +476,29 @@ void RunFile::writeSnapshot(std::int64_t k, double strain_y, std::int64_t step,
   _file.flush();
 }
 
+namespace {
+/// Bytes of the 4096-row chunks (createColumn's default) that appending `added` rows to
+/// columns of `rows` rows allocates, for `columns` 8-byte columns.
+std::uint64_t chunkBytes(std::uint64_t rows, std::uint64_t added, std::size_t columns) {
+  constexpr std::uint64_t chunk = 4096;
+  if (added == 0) return 0;
+  const std::uint64_t chunks = (rows + added + chunk - 1) / chunk - (rows + chunk - 1) / chunk;
+  return chunks * chunk * 8u * columns;
+}
+} // namespace
+
 void RunFile::flush() {
+  const auto rowsOf = [this](std::string const& column) -> std::uint64_t {
+    return _file.isDataset(column) ? _file.openDataset(column).rows() : 0;
+  };
+  std::uint64_t bytes = chunkBytes(rowsOf("timeseries/step"), _timeseries.size(),
+                                   std::size(kTimeseriesDoubles) + std::size(kTimeseriesIntegers)) +
+                        chunkBytes(rowsOf("catalog/index"), _catalog.size(),
+                                   std::size(kCatalogDoubles) + std::size(kCatalogIntegers));
+  if (_open_trace >= 0)
+    bytes += chunkBytes(rowsOf("traces/" + std::to_string(_open_trace) + "/step"), _trace.size(),
+                        std::size(kTraceDoubles) + std::size(kTraceIntegers));
+  _file.reserve(bytes);
   if (!_timeseries.empty()) {
     auto g = _file.openGroup("timeseries");
     appendRows(g, _timeseries, kTimeseriesDoubles, kTimeseriesIntegers);
@@ -413,9 +522,18 @@ bool RunFile::hasCheckpoint() const {
 void RunFile::writeCheckpoint(Checkpoint const& c) {
   flush();
   auto root = _file.requireGroup("checkpoint");
-  std::string spare = "slot0";
-  if (root.hasAttribute("current") && root.readAttribute<std::string>("current") == "slot0")
-    spare = "slot1";
+  // the slot not holding the checkpoint in use: after a resume from the older slot (the current
+  // one being damaged) that is the damaged one
+  std::string current = _current;
+  if (current.empty() && root.hasAttribute("current"))
+    current = root.readAttribute<std::string>("current");
+  const std::string spare = current == "slot0" ? "slot1" : "slot0";
+  // everything the slot holds, as if each dataset were new
+  const std::size_t n = c.system.particles.size();
+  const auto slots = n * static_cast<std::size_t>(std::max(c.system.capacity, 0));
+  _file.reserve(static_cast<std::uint64_t>(16 * n * 8 + slots * 16 + sizeof(kernels::ControlState) +
+                                           sizeof(AvalancheRecorderState) + sizeof(DriverState) +
+                                           c.trace_buffer.size() * sizeof(TraceRow)));
   auto g = root.requireGroup(spare);
   g.writeAttribute("complete", std::int64_t(0));
   _file.flush();
@@ -467,11 +585,16 @@ void RunFile::writeCheckpoint(Checkpoint const& c) {
   g.writeAttribute("mean_diameter", s.mean_diameter);
   g.writeAttribute("rebuilds", s.rebuilds);
   g.writeAttribute("step", s.control.step);
+  if (!_physics.empty()) g.writeAttribute("physics_toml", _physics);
   g.writeAttribute("complete", std::int64_t(1));
   _file.flush();
   root.writeAttribute("current", spare);
   root.writeAttribute("step", s.control.step);
   _file.flush();
+  _current = spare;
+  _checkpoint_step = s.control.step;
+  _file.trimReserve();
+  promote();
 }
 
 namespace {
@@ -494,7 +617,10 @@ SystemState readSystem(hdf5::Group const& g) {
   s.reference_x = getVector<double>(g, "reference_x", n);
   s.reference_y = getVector<double>(g, "reference_y", n);
   s.reference_radius = getVector<double>(g, "reference_radius", n);
-  s.capacity = static_cast<int>(g.readAttribute<std::int64_t>("capacity"));
+  const auto capacity = g.readAttribute<std::int64_t>("capacity");
+  if (capacity < 1 || capacity > 4096)
+    throw Error("attribute 'capacity' must be in [1, 4096], got " + std::to_string(capacity));
+  s.capacity = static_cast<int>(capacity);
   const std::size_t slots = n * static_cast<std::size_t>(s.capacity);
   s.neighbor_count = getVector<int>(g, "neighbor_count", n);
   s.neighbor_partner = getVector<int>(g, "neighbor_partner", slots);
@@ -509,6 +635,235 @@ SystemState readSystem(hdf5::Group const& g) {
   return s;
 }
 
+std::string number(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+/// Throws "what must be ..., got ..." (the caller adds the slot and file).
+void require(bool ok, std::string const& what) {
+  if (!ok) throw Error(what);
+}
+
+template <class T>
+void requireFinite(std::vector<T> const& v, std::string const& name) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(static_cast<double>(v[i])))
+      throw Error("dataset '" + name + "' must be finite, got " + number(v[i]) + " at index " +
+                  std::to_string(i));
+}
+
+void requireFinite(double x, std::string const& name) {
+  require(std::isfinite(x), "'" + name + "' must be finite, got " + number(x));
+}
+
+/// Shapes, finiteness and ranges of a system state on its own.
+void checkSystem(SystemState const& s) {
+  const auto& p = s.particles;
+  const std::size_t n = p.size();
+  require(n >= 2, "it must hold at least 2 particles, got " + std::to_string(n));
+  requireFinite(p.x, "x");
+  requireFinite(p.y, "y");
+  requireFinite(p.vx, "vx");
+  requireFinite(p.vy, "vy");
+  requireFinite(p.omega, "omega");
+  requireFinite(p.fx, "fx");
+  requireFinite(p.fy, "fy");
+  requireFinite(p.torque, "torque");
+  requireFinite(s.reference_x, "reference_x");
+  requireFinite(s.reference_y, "reference_y");
+  requireFinite(s.tangential_force, "tangential_force");
+  for (std::size_t i = 0; i < n; ++i) {
+    require(p.radius[i] > 0 && std::isfinite(p.radius[i]),
+            "dataset 'radius' must be positive and finite, got " + number(p.radius[i]) +
+                " at index " + std::to_string(i));
+    require(p.mass[i] > 0 && std::isfinite(p.mass[i]),
+            "dataset 'mass' must be positive and finite, got " + number(p.mass[i]) + " at index " +
+                std::to_string(i));
+    require(p.inertia[i] > 0 && std::isfinite(p.inertia[i]),
+            "dataset 'inertia' must be positive and finite, got " + number(p.inertia[i]) +
+                " at index " + std::to_string(i));
+    require(s.reference_radius[i] > 0 && std::isfinite(s.reference_radius[i]),
+            "dataset 'reference_radius' must be positive and finite, got " +
+                number(s.reference_radius[i]) + " at index " + std::to_string(i));
+  }
+  std::vector<char> seen(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int id = p.id[i];
+    require(id >= 0 && static_cast<std::size_t>(id) < n && !seen[static_cast<std::size_t>(id)],
+            "dataset 'id' must be a permutation of 0.." + std::to_string(n - 1) + ", got " +
+                std::to_string(id) + " at index " + std::to_string(i));
+    seen[static_cast<std::size_t>(id)] = 1;
+  }
+  const auto cap = static_cast<std::size_t>(s.capacity);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int count = s.neighbor_count[i];
+    require(count >= 0 && count <= s.capacity,
+            "dataset 'neighbor_count' must be in [0, capacity = " + std::to_string(s.capacity) +
+                "], got " + std::to_string(count) + " at index " + std::to_string(i));
+    for (int k = 0; k < count; ++k) {
+      const std::size_t slot = i * cap + static_cast<std::size_t>(k);
+      const int j = s.neighbor_partner[slot];
+      require(j >= 0 && static_cast<std::size_t>(j) < n && static_cast<std::size_t>(j) != i,
+              "dataset 'neighbor_partner' must hold another particle's index in [0, " +
+                  std::to_string(n) + "), got " + std::to_string(j) + " at slot " +
+                  std::to_string(slot));
+      require(s.neighbor_partner_id[slot] == p.id[static_cast<std::size_t>(j)],
+              "dataset 'neighbor_partner_id' must hold the partner's ID " +
+                  std::to_string(p.id[static_cast<std::size_t>(j)]) + ", got " +
+                  std::to_string(s.neighbor_partner_id[slot]) + " at slot " + std::to_string(slot));
+    }
+  }
+  const auto& c = s.control;
+  const auto& w = c.kinematics.wall_position;
+  for (int k = 0; k < kernels::kWallCount; ++k) {
+    requireFinite(w[k], "control: wall position");
+    requireFinite(c.wall_velocity[k], "control: wall velocity");
+    requireFinite(c.wall_force[k], "control: wall force");
+    requireFinite(c.work[k].sum, "control: wall work");
+    require(c.wall_mode[k] >= 0 && c.wall_mode[k] <= 8,
+            "control: wall mode must be a small non-negative integer, got " +
+                std::to_string(c.wall_mode[k]));
+  }
+  require(w[kernels::kLeft] < w[kernels::kRight] && w[kernels::kBottom] < w[kernels::kTop],
+          "control: the walls must enclose a box (left < right, bottom < top), got x " +
+              number(w[kernels::kLeft]) + " .. " + number(w[kernels::kRight]) + ", y " +
+              number(w[kernels::kBottom]) + " .. " + number(w[kernels::kTop]));
+  require(c.kinematics.dt > 0 && std::isfinite(c.kinematics.dt),
+          "control: the timestep must be positive and finite, got " + number(c.kinematics.dt));
+  require(c.step >= 0, "control: the step must be >= 0, got " + std::to_string(c.step));
+  requireFinite(c.time.sum, "control: time");
+  requireFinite(c.friction_dissipation.sum, "control: friction dissipation");
+  requireFinite(c.damping_dissipation.sum, "control: damping dissipation");
+  requireFinite(c.elastic_energy, "control: elastic energy");
+  requireFinite(c.kinetic_energy, "control: kinetic energy");
+  require(c.driving == 0 || c.driving == 1,
+          "control: 'driving' must be 0 or 1, got " + std::to_string(c.driving));
+  require(std::isfinite(s.friction) && s.friction >= 0,
+          "attribute 'friction' must be finite and >= 0, got " + number(s.friction));
+  require(s.mean_diameter > 0 && std::isfinite(s.mean_diameter),
+          "attribute 'mean_diameter' must be positive, got " + number(s.mean_diameter));
+}
+
+/// The driver and recorder against the file's columns and the system.
+void checkDriver(Checkpoint const& c, hdf5::File const& f) {
+  const auto& d = c.driver;
+  const auto rows = [&f](std::string const& p) {
+    return f.isDataset(p) ? static_cast<std::int64_t>(f.openDataset(p).rows()) : 0;
+  };
+  const std::int64_t ts = rows("timeseries/step"), cat = rows("catalog/index");
+  require(d.timeseries_rows >= 0 && d.timeseries_rows <= ts,
+          "driver: timeseries rows must be in [0, " + std::to_string(ts) +
+              "] (the rows in /timeseries), got " + std::to_string(d.timeseries_rows));
+  require(d.catalog_rows >= 0 && d.catalog_rows <= cat,
+          "driver: catalog rows must be in [0, " + std::to_string(cat) +
+              "] (the rows in /catalog), got " + std::to_string(d.catalog_rows));
+  const auto snapshots = static_cast<std::int64_t>(
+      f.isGroup("snapshots") ? f.openGroup("snapshots").members().size() : 0);
+  require(d.snapshots >= 0 && d.snapshots <= snapshots, "driver: snapshots must be in [0, " +
+                                                            std::to_string(snapshots) + "], got " +
+                                                            std::to_string(d.snapshots));
+  require(d.open_trace >= -1,
+          "driver: the open trace must be >= -1, got " + std::to_string(d.open_trace));
+  if (d.open_trace >= 0) {
+    const std::string trace = "traces/" + std::to_string(d.open_trace) + "/step";
+    require(f.isDataset(trace), "driver: the open trace /" + trace + " is not in the file");
+    require(d.open_trace_rows >= 0 && d.open_trace_rows <= rows(trace),
+            "driver: the open trace's rows must be in [0, " + std::to_string(rows(trace)) +
+                "], got " + std::to_string(d.open_trace_rows));
+  }
+  for (double x : {d.reference_height, d.reference_width, d.reference_area, d.solid_area})
+    require(x > 0 && std::isfinite(x),
+            "driver: the reference box (h0, l_x0, V0, solid area) must be positive and finite, "
+            "got " +
+                number(x));
+  for (double x : {d.elastic_energy0, d.kinetic_energy0, d.servo_error_max, d.servo_error_sum2,
+                   d.work_total_max, d.residual_max, d.last.strain_y, d.last.time})
+    requireFinite(x, "driver: accumulated value");
+  require(d.finished == 0 || d.finished == 1,
+          "driver: 'finished' must be 0 or 1, got " + std::to_string(d.finished));
+  require(d.seen_any == 0 || d.seen_any == 1,
+          "driver: 'seen_any' must be 0 or 1, got " + std::to_string(d.seen_any));
+  require(d.servo_error_samples >= 0, "driver: servo error samples must be >= 0");
+  require(d.last.step >= 0 && d.last.step <= c.system.control.step,
+          "driver: the last step consumed must be in [0, " + std::to_string(c.system.control.step) +
+              "], got " + std::to_string(d.last.step));
+  const auto& r = c.recorder;
+  require(r.next_index >= d.catalog_rows && r.next_index <= d.catalog_rows + 1,
+          "recorder: the next avalanche index must be the catalog rows " +
+              std::to_string(d.catalog_rows) + " (or one more while one is measured), got " +
+              std::to_string(r.next_index));
+  require(r.active == 0 || r.active == 1,
+          "recorder: 'active' must be 0 or 1, got " + std::to_string(r.active));
+}
+
+Checkpoint readSlot(hdf5::Group const& root, std::string const& name, hdf5::File const& f,
+                    std::string const& path) {
+  auto g = root.openGroup(name);
+  require(g.hasAttribute("complete") && g.readAttribute<std::int64_t>("complete") == 1,
+          "it is incomplete (a checkpoint was being written)");
+  Checkpoint c;
+  c.slot = name;
+  c.system = readSystem(g);
+  c.recorder = getBlob<AvalancheRecorderState>(g, "recorder");
+  c.driver = getBlob<DriverState>(g, "driver");
+  const auto rows = g.readAttribute<std::int64_t>("trace_buffer_rows");
+  if (g.readAttribute<std::int64_t>("trace_row_bytes") !=
+      static_cast<std::int64_t>(sizeof(TraceRow)))
+    throw Error("its trace rows were written by another gavel version");
+  const auto words = g.openDataset("trace_buffer").read<std::int64_t>();
+  require(rows >= 0 && static_cast<std::size_t>(rows) * sizeof(TraceRow) <= words.size() * 8,
+          "attribute 'trace_buffer_rows' must be in [0, " +
+              std::to_string(words.size() * 8 / sizeof(TraceRow)) + "], got " +
+              std::to_string(rows));
+  c.trace_buffer.resize(static_cast<std::size_t>(rows));
+  if (rows > 0)
+    std::memcpy(static_cast<void*>(c.trace_buffer.data()), words.data(),
+                c.trace_buffer.size() * sizeof(TraceRow));
+  if (g.hasAttribute("physics_toml")) c.physics_toml = g.readAttribute<std::string>("physics_toml");
+  checkSystem(c.system);
+  require(!g.hasAttribute("step") || g.readAttribute<std::int64_t>("step") == c.system.control.step,
+          "its attribute 'step' does not match the step of its controller state");
+  checkDriver(c, f);
+  (void)path;
+  return c;
+}
+
+/// The state against the configuration the run continues with.
+void checkAgainstConfig(Checkpoint const& c, Config const& config) {
+  const auto& s = c.system;
+  const auto n = static_cast<std::int64_t>(s.particles.size());
+  require(n == config.sample.particles, "it holds " + std::to_string(n) +
+                                            " particles, /config/toml says sample.particles = " +
+                                            std::to_string(config.sample.particles));
+  require(s.friction == config.contact.friction,
+          "its friction " + number(s.friction) + " differs from contact.friction = " +
+              number(config.contact.friction) + " in /config/toml");
+  require(s.damping.translational == config.damping.alpha,
+          "its local damping " + number(s.damping.translational) +
+              " differs from damping.alpha = " + number(config.damping.alpha) + " in /config/toml");
+  require(s.control.strain_rate == config.loading.strain_rate,
+          "its strain rate " + number(s.control.strain_rate) +
+              " differs from loading.strain_rate = " + number(config.loading.strain_rate) +
+              " in /config/toml");
+  if (!c.physics_toml.empty()) {
+    const std::string now = physicsToml(config);
+    if (now != c.physics_toml) {
+      // name the keys: the lines that differ
+      std::istringstream a(c.physics_toml), b(now);
+      std::string la, lb, keys;
+      while (std::getline(a, la) && std::getline(b, lb))
+        if (la != lb) keys += (keys.empty() ? "" : ", ") + la.substr(0, la.find(" = "));
+      throw Error("/config/toml no longer matches the physics it was written with (changed: " +
+                  (keys.empty() ? std::string("the key set") : keys) +
+                  "); only loading.until_strain, loading.max_avalanches, run.backend and "
+                  "output.* may change on resume");
+    }
+  }
+}
+
 hdf5::Group currentSlot(hdf5::File const& f, std::string const& path) {
   auto root = f.openGroup("checkpoint");
   auto g = root.openGroup(root.readAttribute<std::string>("current"));
@@ -518,26 +873,68 @@ hdf5::Group currentSlot(hdf5::File const& f, std::string const& path) {
 }
 } // namespace
 
-Checkpoint RunFile::readCheckpoint() const {
-  auto g = currentSlot(_file, _path);
-  Checkpoint c;
-  c.system = readSystem(g);
-  c.recorder = getBlob<AvalancheRecorderState>(g, "recorder");
-  c.driver = getBlob<DriverState>(g, "driver");
-  const auto rows = g.readAttribute<std::int64_t>("trace_buffer_rows");
-  if (g.readAttribute<std::int64_t>("trace_row_bytes") !=
-      static_cast<std::int64_t>(sizeof(TraceRow)))
-    throw Error("gavel: checkpoint trace rows of " + _path +
-                " were written by another gavel version");
-  const auto words = g.openDataset("trace_buffer").read<std::int64_t>();
-  c.trace_buffer.resize(static_cast<std::size_t>(rows));
-  if (rows > 0)
-    std::memcpy(static_cast<void*>(c.trace_buffer.data()), words.data(),
-                c.trace_buffer.size() * sizeof(TraceRow));
+bool changeableOnResume(std::string const& key) {
+  return key == "loading.until_strain" || key == "loading.max_avalanches" ||
+         key.rfind("output.", 0) == 0 || key == "run.backend";
+}
+
+std::string physicsToml(Config const& config) {
+  std::string text;
+  std::istringstream lines(config.toToml());
+  std::string line;
+  std::string section;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      section = line.substr(1, line.find(']') - 1);
+      continue;
+    }
+    const auto equals = line.find(" = ");
+    if (equals == std::string::npos) continue;
+    std::string key = line.substr(0, line.find_first_of(" =")), value = line.substr(equals + 3);
+    const auto comment = value.find("  # [");
+    if (comment != std::string::npos) value = value.substr(0, comment);
+    while (!value.empty() && value.back() == ' ') value.pop_back();
+    const std::string full = section + "." + key;
+    if (!changeableOnResume(full)) text += full + " = " + value + "\n";
+  }
+  return text;
+}
+
+Checkpoint readValidCheckpoint(hdf5::File const& f, std::string const& path, Config const& config,
+                               std::vector<std::string>* skipped) {
+  if (!(f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")))
+    throw Error("gavel: " + path + " holds no checkpoint");
+  auto root = f.openGroup("checkpoint");
+  std::string current = root.readAttribute<std::string>("current");
+  // newest first: the current slot, then the other one
+  std::vector<std::string> order = {current, current == "slot0" ? "slot1" : "slot0"};
+  std::string problems;
+  for (auto const& name : order) {
+    if (!root.isGroup(name)) continue;
+    try {
+      Checkpoint c = readSlot(root, name, f, path);
+      checkAgainstConfig(c, config);
+      return c;
+    } catch (Error const& e) {
+      const std::string line =
+          "/checkpoint/" + name + " of " + path + " is not usable: " + e.what();
+      problems += "\n  " + line;
+      if (skipped) skipped->push_back(line);
+    }
+  }
+  throw Error("gavel: " + path + " holds no usable checkpoint:" + problems);
+}
+
+Checkpoint RunFile::readCheckpoint(Config const& config, std::vector<std::string>* skipped) {
+  Checkpoint c = readValidCheckpoint(_file, _path, config, skipped);
+  _current = c.slot;
+  _checkpoint_step = c.system.control.step;
   return c;
 }
 
 void RunFile::truncateTo(DriverState const& d) {
+  _file.reserve(0);
   auto ts = _file.openGroup("timeseries");
   truncateRows(ts, static_cast<hsize_t>(d.timeseries_rows), kTimeseriesDoubles,
                kTimeseriesIntegers);
@@ -562,20 +959,24 @@ void RunFile::truncateTo(DriverState const& d) {
 }
 
 void RunFile::writeSummary(std::string const& name, double value) {
+  _file.reserve(0);
   _file.writeAttribute(name, value);
 }
 void RunFile::writeSummary(std::string const& name, std::int64_t value) {
+  _file.reserve(0);
   _file.writeAttribute(name, value);
 }
 
-SystemState readCheckpointState(std::string const& path) {
-  if (!hdf5::File::isHdf5(path))
-    throw Error("gavel: " + path + " is not an HDF5 file (or does not exist)");
-  auto f = hdf5::File::open(path, hdf5::Access::ReadOnly);
-  checkFormat(f, path);
+SystemState readCheckpointState(hdf5::File const& f, std::string const& path) {
   if (!(f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")))
     throw Error("gavel: " + path + " holds no checkpoint");
-  return readSystem(currentSlot(f, path));
+  SystemState s = readSystem(currentSlot(f, path));
+  try {
+    checkSystem(s);
+  } catch (Error const& e) {
+    throw Error("gavel: the current checkpoint of " + path + " is damaged: " + e.what());
+  }
+  return s;
 }
 
 } // namespace host

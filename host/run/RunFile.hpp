@@ -5,16 +5,25 @@
 /// groups hold the rows of the last flush; the complete state goes to /checkpoint in two
 /// alternating slots, the valid one named by the attribute /checkpoint:current, so a crash
 /// while a checkpoint is written leaves the previous one intact.
+///
+/// A new run is written under `<path>.partial` and renamed to `<path>` at its first checkpoint,
+/// so that an existing file given with --overwrite is replaced only by a run that got that far.
+/// The writer holds an exclusive FileLock on the file (and on the file it replaces) for its
+/// whole life.
 #include "host/System.hpp"
+#include "host/io/FileLock.hpp"
 #include "host/io/Hdf5.hpp"
 #include "host/run/AvalancheRecorder.hpp"
 #include "host/run/Rows.hpp"
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace gavel {
 namespace host {
+
+class Config;
 
 constexpr std::int64_t kRunFormatVersion = 1;
 
@@ -66,15 +75,39 @@ struct Checkpoint {
   AvalancheRecorderState recorder;
   DriverState driver;
   std::vector<TraceRow> trace_buffer; ///< rows kept before a possible onset
+  std::string slot;                   ///< the slot it was read from ("slot0", "slot1")
+  std::string physics_toml; ///< the physics keys the run was made with (physicsToml), if stored
 };
+
+/// The keys that may change when a run is resumed (they do not change its physics).
+bool changeableOnResume(std::string const& key);
+/// The configuration's keys that change the physics (all but changeableOnResume), as TOML
+/// lines "key = value"; stored with every checkpoint.
+std::string physicsToml(Config const& config);
+
+/// The newest slot of /checkpoint that is complete, readable and consistent: every dataset of
+/// the right shape and finite, IDs a permutation, neighbour slots in range, the stored row counts
+/// within the file's columns, and the state agreeing with `config` (particle count, friction,
+/// damping, driving, the physics keys stored with it). Reads only. A slot that fails is passed
+/// over for the other one (with a line in `skipped`); when both fail, throws gavel::Error naming
+/// each slot's problem.
+Checkpoint readValidCheckpoint(hdf5::File const& file, std::string const& path,
+                               Config const& config, std::vector<std::string>* skipped = nullptr);
 
 class RunFile {
 public:
-  /// Creates a new run file; refuses to replace an existing one unless overwrite.
+  /// Creates a new run file (under `<path>.partial`, see above); refuses to replace an existing
+  /// one unless overwrite, a folder, and a file another process has open.
   static RunFile create(std::string const& path, bool overwrite, RunIdentity const& identity,
                         std::string const& config_toml);
-  /// Opens a run file to continue it from its checkpoint (checks it is a gavel run file).
+  /// Opens a run file to continue it from its checkpoint (locks it, checks it is a gavel run
+  /// file with a checkpoint); writes nothing.
   static RunFile openForResume(std::string const& path);
+
+  RunFile(RunFile&& other) noexcept;
+  RunFile& operator=(RunFile&&) = delete;
+  /// A file still under its temporary name (no checkpoint yet) is removed.
+  ~RunFile();
 
   std::string const& path() const { return _path; }
   std::string configToml() const;
@@ -96,8 +129,19 @@ public:
   void flush();
   /// Flushes, then writes the checkpoint into the spare slot and makes it current.
   void writeCheckpoint(Checkpoint const& c);
-  Checkpoint readCheckpoint() const;
+  /// readValidCheckpoint on this file; the next checkpoint goes into the other slot.
+  Checkpoint readCheckpoint(Config const& config, std::vector<std::string>* skipped);
+  /// Step of the last checkpoint written or read (-1: none).
+  std::int64_t checkpointStep() const { return _checkpoint_step; }
+  /// After a failed write: the file is left as it is (no flush when it is closed).
+  void markFailed() { _failed = true; }
+  /// Whether the file still has its temporary name (no checkpoint written yet).
+  bool isPartial() const { return !_partial.empty(); }
   bool hasCheckpoint() const;
+  /// The physics keys written with every checkpoint (physicsToml of the run's configuration).
+  void setPhysics(std::string physics_toml) { _physics = std::move(physics_toml); }
+  /// Renames `<path>.partial` to `<path>` (done by the first writeCheckpoint).
+  void promote();
   /// Shrinks every group to the lengths recorded in the checkpoint (rows written after it).
   void truncateTo(DriverState const& d);
 
@@ -108,9 +152,10 @@ public:
   hdf5::File& file() { return _file; }
 
 private:
-  RunFile(hdf5::File file, std::string path)
+  RunFile(hdf5::File file, std::string path, FileLock lock)
       : _file(std::move(file))
-      , _path(std::move(path)) {}
+      , _path(std::move(path))
+      , _lock(std::move(lock)) {}
   void createColumns();
   void flushTrace();
 
@@ -120,10 +165,18 @@ private:
   std::vector<CatalogRow> _catalog;
   std::vector<TraceRow> _trace;
   std::int64_t _open_trace = -1;
+  FileLock _lock;          ///< exclusive, on the file written
+  FileLock _replaced_lock; ///< exclusive, on the file a new run replaces at its first checkpoint
+  std::string _partial;    ///< the temporary name while the file has no checkpoint
+  std::string _physics;
+  std::string _current;               ///< slot of the checkpoint in use ("" = as the file says)
+  std::int64_t _checkpoint_step = -1; ///< step of the checkpoint in use
+  bool _failed = false;               ///< a write failed: nothing more is written
 };
 
-/// Reads the stored state of a run file (for `gavel info` and `gavel export`).
-SystemState readCheckpointState(std::string const& path);
+/// Reads the stored state of a run file (for `gavel export`); the current slot, checked for
+/// shapes and finite values.
+SystemState readCheckpointState(hdf5::File const& file, std::string const& path);
 
 } // namespace host
 } // namespace gavel

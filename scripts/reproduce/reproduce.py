@@ -250,7 +250,7 @@ def command_reduce(args):
         reduced = into / f"{name}.h5"
         tmp = into / f"{name}.h5.tmp"
         subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out", str(tmp),
-                        "--timeseries-rows", str(args.timeseries_rows)],
+                        "--overwrite", "--timeseries-rows", str(args.timeseries_rows)],
                        check=True, stdout=subprocess.DEVNULL)
         os.replace(tmp, reduced)
         analyse(args.gavel, reduced, into / f"{name}.json", [])
@@ -286,7 +286,8 @@ def analyse(gavel, reduced, out, options):
     """gavel analyze on a reduced file (JSON); exit 1 (some statistic not computed) is expected."""
     tmp = out.with_name(out.name + ".partial")
     rc = subprocess.run([gavel, "analyze", str(reduced), "--format", "json", "--out", str(tmp),
-                         "--store", "none", *options], capture_output=True, text=True)
+                         "--overwrite", "--store", "none", *options], capture_output=True,
+                        text=True)
     if rc.returncode not in (0, 1):
         raise SystemExit(f"reproduce: gavel analyze {reduced} failed: {rc.stderr.strip()}")
     os.replace(tmp, out)
