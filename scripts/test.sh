@@ -38,8 +38,9 @@ if [ "$sanitizers" -eq 1 ]; then
   # Every test binary and every kernel path runs instrumented; left out are only the repeats that
   # cost most and add no code path: the OpenMP instances of the templated kernel tests (the
   # Serial instances run the same kernels), the 5000-disk backend comparison, the three ci runs
-  # of the resume test and the thread-count probe (they run uninstrumented above).
-  exclude='gavel::test::Backends - 1$|^Backend consistency|^run\.resume_bitwise$|^determinism\.threads$'
+  # of the resume test, the 20 kill-and-resume runs of the fault suite and the thread-count
+  # probe (they run uninstrumented above).
+  exclude='gavel::test::Backends - 1$|^Backend consistency|^run\.resume_bitwise$|^determinism\.threads$|^faults\.kills$'
   (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" --timeout 2400 -E "$exclude")
 fi
 echo "gavel: all tests passed"

@@ -77,10 +77,10 @@ def main():
     rest, _ = process.communicate()
     print(rest, end="")
     print(f"interrupted run exited with status {process.returncode}")
-    if process.returncode not in (0, 130):
+    if process.returncode not in (0, 143):  # 143 = 128 + SIGTERM
         print("FAIL: the interrupted run did not stop cleanly")
         return 1
-    if process.returncode == 130:
+    if process.returncode == 143:
         run([gavel, "run", "--resume", signalled, "-q"])
 
     failed = False
