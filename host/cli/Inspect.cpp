@@ -118,7 +118,7 @@ void printRunInfo(std::string const& path) {
               << attr<double>(f, "energy_residual_bound")
               << " of the input work (max |R| / max |W| = "
               << attr<double>(f, "energy_residual_max_relative")
-              << "): the energy balance does not close; see docs/configuration.md\n";
+              << "): the energy balance does not close (docs/runs.md)\n";
   if (f.isGroup("analysis")) std::cout << "  analysis: stored (/analysis)\n";
 }
 

@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
                       "override a configuration key: --set loading.strain_rate=1e-8 (repeatable)");
   run_cmd->add_option(
       "--until-strain", run.until_strain,
-      "stop when the axial strain eps_y reaches this value (sets loading.until_strain)");
+      "checkpoint and stop when eps_y reaches this strain; a later --resume continues to "
+      "loading.until_strain (raised to this strain when it lies beyond)");
   run_cmd->add_option("--resume", run.resume, "continue the run in this file from its checkpoint");
   run_cmd->add_option("--stop-at-step", run.stop_at_step,
                       "checkpoint and stop once this loading step is done (chained runs, tests)");

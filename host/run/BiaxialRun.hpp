@@ -14,6 +14,7 @@
 #include <cmath>
 #include <csignal>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -25,7 +26,16 @@ struct RunLimits {
   /// checkpoint and stop before this time (steady clock), leaving room for the longest chunk
   /// and checkpoint seen so far
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  /// --until-strain: checkpoint and stop once eps_y reaches it while driving (a stop, not the
+  /// end: a resume continues to loading.until_strain)
+  double stop_strain = std::numeric_limits<double>::infinity();
 };
+
+/// The bound on the energy balance: max |R| / max |W| over the loading stage (R the residual,
+/// W the boundary work). The presets stay below 1e-5 (run.ci.h5py checks the ci run against
+/// 1e-3); a run beyond it (e.g. contact.friction >= 3: 3e-3 to 5e-2) is flagged in its log, in
+/// the root attribute energy_residual_bound_exceeded and by gavel info (docs/runs.md).
+constexpr double kEnergyResidualBound = 1e-3;
 
 struct RunOutcome {
   bool finished = false;    ///< reached until_strain or max_avalanches
@@ -34,6 +44,7 @@ struct RunOutcome {
   std::int64_t steps = 0, avalanches = 0; ///< step count at the end (all stages), catalog size
   std::int64_t steps_run = 0;             ///< loading steps taken by this invocation
   double strain_y = 0, energy_residual_relative = 0, servo_error_max = 0, servo_error_rms = 0;
+  double energy_residual_max_relative = 0; ///< max |R| / max |W| (kEnergyResidualBound)
   double seconds = 0; ///< wall time of the loading steps of this invocation [s]
 };
 
@@ -129,7 +140,8 @@ public:
         break;
       }
       if (g_stop_requested ||
-          (limits.stop_at_step >= 0 && _system.control().step >= limits.stop_at_step)) {
+          (limits.stop_at_step >= 0 && _system.control().step >= limits.stop_at_step) ||
+          (_d.seen_any && _d.last.driving && _d.last.strain_y >= limits.stop_strain)) {
         out.interrupted = true;
         break;
       }
@@ -147,6 +159,10 @@ public:
       if (limits.stop_at_step >= 0) chunk = std::min(chunk, limits.stop_at_step - next);
       const auto result = _system.advance(chunk, sink);
       afterChunk(result);
+      // a new run that replaces a file (--overwrite) takes its name with this checkpoint, once
+      // it has run a time-series interval of loading steps
+      if (_file.isPartial() && _system.control().step >= _config.output.timeseries_interval)
+        checkpoint();
       const auto now = std::chrono::steady_clock::now();
       chunk_seconds_max =
           std::max(chunk_seconds_max, std::chrono::duration<double>(now - chunk_start).count());
@@ -172,6 +188,8 @@ public:
     out.strain_y = _d.last.strain_y;
     out.energy_residual_relative =
         _d.work_total_max > 0 ? _d.last.energy_residual / _d.work_total_max : 0.0;
+    out.energy_residual_max_relative =
+        _d.work_total_max > 0 ? _d.residual_max / _d.work_total_max : 0.0;
     out.servo_error_max = _d.servo_error_max;
     out.servo_error_rms =
         _d.servo_error_samples > 0 ? std::sqrt(_d.servo_error_sum2 / _d.servo_error_samples) : 0.0;
@@ -343,8 +361,12 @@ private:
     _file.writeSummary("energy_residual", _d.last.energy_residual);
     _file.writeSummary("energy_residual_relative",
                        _d.work_total_max > 0 ? _d.last.energy_residual / _d.work_total_max : 0.0);
-    _file.writeSummary("energy_residual_max_relative",
-                       _d.work_total_max > 0 ? _d.residual_max / _d.work_total_max : 0.0);
+    const double residual_max_relative =
+        _d.work_total_max > 0 ? _d.residual_max / _d.work_total_max : 0.0;
+    _file.writeSummary("energy_residual_max_relative", residual_max_relative);
+    _file.writeSummary("energy_residual_bound", kEnergyResidualBound);
+    _file.writeSummary("energy_residual_bound_exceeded",
+                       static_cast<std::int64_t>(residual_max_relative > kEnergyResidualBound));
     _file.writeSummary("servo_error_max", _d.servo_error_max);
     _file.writeSummary(
         "servo_error_rms",

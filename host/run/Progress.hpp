@@ -24,6 +24,12 @@ public:
     std::fprintf(stderr, "%s\n", line.c_str());
   }
 
+  /// A warning about the run's results or its file: printed with --quiet too.
+  void warn(std::string const& line) {
+    clear();
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+
   /// The live line; `fraction` in [0, 1] of the current stage for the time estimate (< 0: none).
   void status(std::string const& stage, std::string const& detail, long long steps,
               double fraction) {

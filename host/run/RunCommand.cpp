@@ -7,6 +7,7 @@
 #include "host/run/Progress.hpp"
 #include "host/run/RunFile.hpp"
 #include <Kokkos_Core.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -119,6 +120,7 @@ RunOutcome loadAndRun(Config const& config, System<ExecSpace>& system, RunFile& 
   RunLimits limits;
   limits.stop_at_step = options.stop_at_step;
   limits.deadline = g_wall_deadline;
+  if (options.until_strain_given) limits.stop_strain = options.until_strain;
   return run.run(limits);
 }
 
@@ -140,6 +142,14 @@ void report(Progress& progress, Config const& config, RunOutcome const& o,
        << "gavel: run file " << path;
   if (!o.finished) line << " (checkpointed; continue with: gavel run --resume " << path << ")";
   progress.note(line.str());
+  if (o.energy_residual_max_relative > kEnergyResidualBound) {
+    std::ostringstream warning;
+    warning.precision(3);
+    warning << "gavel: warning: the energy balance does not close: max |residual| / max |work| = "
+            << o.energy_residual_max_relative << " is beyond the bound " << kEnergyResidualBound
+            << " (docs/runs.md); " << path << " says so (energy_residual_bound_exceeded = 1)";
+    progress.warn(warning.str());
+  }
 }
 
 } // namespace
@@ -205,7 +215,10 @@ int runCommand(RunOptions const& options) {
     if (options.resume.empty()) {
       Config config = Config::load(options.target);
       for (auto const& s : options.sets) config.set(s);
-      if (options.until_strain_given) config.loading.until_strain = options.until_strain;
+      // --until-strain is a stop: the configuration keeps its end (raised to the stop if that
+      // lies beyond it), which a resume continues to
+      if (options.until_strain_given)
+        config.loading.until_strain = std::max(config.loading.until_strain, options.until_strain);
       config.validate();
       path = options.out.empty() ? defaultOutput(config, options.target) : options.out;
       RunIdentity id;
@@ -276,7 +289,8 @@ int runCommand(RunOptions const& options) {
       Config config = Config::fromToml(file.configToml(), path + ":/config/toml");
       const Config stored = config;
       for (auto const& s : options.sets) config.set(s);
-      if (options.until_strain_given) config.loading.until_strain = options.until_strain;
+      if (options.until_strain_given)
+        config.loading.until_strain = std::max(config.loading.until_strain, options.until_strain);
       config.validate();
       for (auto const& key : differingKeys(stored, config)) {
         if (!changeableOnResume(key))
@@ -289,7 +303,7 @@ int runCommand(RunOptions const& options) {
       std::vector<std::string> skipped;
       const Checkpoint checkpoint = file.readCheckpoint(stored, &skipped);
       for (auto const& line : skipped)
-        progress.note("gavel: warning: " + line + "; resuming from /checkpoint/" + checkpoint.slot +
+        progress.warn("gavel: warning: " + line + "; resuming from /checkpoint/" + checkpoint.slot +
                       " (step " + std::to_string(checkpoint.system.control.step) + ")");
       catchStopSignals();
       file.setPhysics(physicsToml(config));

@@ -594,7 +594,9 @@ void RunFile::writeCheckpoint(Checkpoint const& c) {
   _current = spare;
   _checkpoint_step = s.control.step;
   _file.trimReserve();
-  promote();
+  // a run that replaces a file does so only once it has taken steps: the checkpoint at the
+  // start of loading does not prove that it can (loading.strain_rate = 1e300 fails at step 2)
+  if (c.driver.seen_any || !_replaced_lock.held()) promote();
 }
 
 namespace {
@@ -799,8 +801,7 @@ void checkDriver(Checkpoint const& c, hdf5::File const& f) {
           "recorder: 'active' must be 0 or 1, got " + std::to_string(r.active));
 }
 
-Checkpoint readSlot(hdf5::Group const& root, std::string const& name, hdf5::File const& f,
-                    std::string const& path) {
+Checkpoint readSlot(hdf5::Group const& root, std::string const& name, hdf5::File const& f) {
   auto g = root.openGroup(name);
   require(g.hasAttribute("complete") && g.readAttribute<std::int64_t>("complete") == 1,
           "it is incomplete (a checkpoint was being written)");
@@ -827,7 +828,6 @@ Checkpoint readSlot(hdf5::Group const& root, std::string const& name, hdf5::File
   require(!g.hasAttribute("step") || g.readAttribute<std::int64_t>("step") == c.system.control.step,
           "its attribute 'step' does not match the step of its controller state");
   checkDriver(c, f);
-  (void)path;
   return c;
 }
 
@@ -913,7 +913,7 @@ Checkpoint readValidCheckpoint(hdf5::File const& f, std::string const& path, Con
   for (auto const& name : order) {
     if (!root.isGroup(name)) continue;
     try {
-      Checkpoint c = readSlot(root, name, f, path);
+      Checkpoint c = readSlot(root, name, f);
       checkAgainstConfig(c, config);
       return c;
     } catch (Error const& e) {

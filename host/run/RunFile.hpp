@@ -140,7 +140,8 @@ public:
   bool hasCheckpoint() const;
   /// The physics keys written with every checkpoint (physicsToml of the run's configuration).
   void setPhysics(std::string physics_toml) { _physics = std::move(physics_toml); }
-  /// Renames `<path>.partial` to `<path>` (done by the first writeCheckpoint).
+  /// Renames `<path>.partial` to `<path>`: done by the first writeCheckpoint, or, for a run
+  /// that replaces an existing file, by the first one after loading steps.
   void promote();
   /// Shrinks every group to the lengths recorded in the checkpoint (rows written after it).
   void truncateTo(DriverState const& d);

@@ -165,14 +165,14 @@ def run_one(args, preset, seed, deadline):
             chunk = min(max(chunk, prepare_chunk), left)
             cmd = [args.gavel, "run", preset, "--out", str(path), "--overwrite",
                    "--set", f"run.seed={seed}", "--set", f"run.backend={args.backend}"]
-            if args.until_strain:
-                cmd += ["--until-strain", str(args.until_strain)]
+            if args.until_strain:  # the end of the run (--until-strain would be a stop)
+                cmd += ["--set", f"loading.until_strain={args.until_strain}"]
             for s in args.set:
                 cmd += ["--set", s]
         else:
             cmd = [args.gavel, "run", "--resume", str(path)]
             if args.until_strain:
-                cmd += ["--until-strain", str(args.until_strain)]
+                cmd += ["--set", f"loading.until_strain={args.until_strain}"]
         cmd += ["--max-wall-time", f"{chunk:.0f}"]
         start = time.time()
         before = _steps(path) if state == "running" else 0

@@ -16,8 +16,9 @@ Usage: faults.py GAVEL WORKDIR CASE
               while running and while resuming; then resume with room
   corrupt     damaged checkpoints: garbage, NaN, a broken current slot with a good older one,
               physics keys edited in /config/toml; resume must check before it writes
-  inputs      --until-strain nan/-1/-0.5, run.seed = 2^63 - 1, a 1 MB string, SIGTERM while
-              a large configuration is parsed, loading.strain_rate = 1e300 with --overwrite
+  inputs      --until-strain nan/-1/-0.5; --until-strain as a stop that resume continues;
+              an energy residual beyond its bound (contact.friction = 3); SIGTERM while a large
+              configuration is parsed; loading.strain_rate = 1e300 with --overwrite
 """
 import hashlib
 import os
@@ -452,6 +453,35 @@ def case_inputs(gavel, work):
                     "loading.strain_rate=1e300"])
     check(rc != 0 and digest(good) == before and not os.path.exists(good + ".partial"),
           "a run that fails before its first checkpoint leaves the file it would replace intact")
+    # --until-strain is a stop that a resume continues to loading.until_strain (README's promise)
+    stop = os.path.join(work, "until.h5")
+    for stale in (stop, stop + ".partial"):
+        if os.path.exists(stale):
+            os.remove(stale)
+    rc, text = run(base(gavel, stop, "--until-strain", "0.0004"), expect=0)
+    with h5py.File(stop, "r") as f:
+        stopped_at = float(f.attrs["final_strain_y"])
+        check(rc == 0 and int(f.attrs["finished"]) == 0 and 0.0004 <= stopped_at < 0.0005,
+              f"--until-strain 0.0004 stops at eps_y {stopped_at:.6f}, not finished")
+    rc, text = run([gavel, "run", "--resume", stop, "-q"], expect=0)
+    same_as_reference(work, stop, "--until-strain then --resume continues to loading.until_strain")
+    # a residual beyond the documented bound is said in the log, the file and gavel info
+    loose = os.path.join(work, "friction3.h5")
+    for stale in (loose, loose + ".partial"):
+        if os.path.exists(stale):
+            os.remove(stale)
+    rc, text = run(base(gavel, loose, "--set", "contact.friction=3"), expect=0)
+    check(rc == 0 and "energy balance does not close" in text,
+          "contact.friction = 3: the log warns that the energy balance does not close (--quiet)")
+    with h5py.File(loose, "r") as f:
+        check(int(f.attrs["energy_residual_bound_exceeded"]) == 1 and
+              float(f.attrs["energy_residual_max_relative"]) > float(f.attrs["energy_residual_bound"]),
+              "the file says so (energy_residual_bound_exceeded = 1)")
+    rc, info = run([gavel, "info", loose])
+    check(rc == 0 and "energy balance does not close" in info, "gavel info says so")
+    with h5py.File(os.path.join(work, "reference.h5"), "r") as f:
+        check(int(f.attrs["energy_residual_bound_exceeded"]) == 0,
+              "the reference run is within the bound")
     # SIGTERM while a large configuration is read: the process stops (it does not ignore it)
     big = os.path.join(work, "big.toml")
     with open(big, "w") as f:
