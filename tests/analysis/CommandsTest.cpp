@@ -59,15 +59,17 @@ const std::string& goodRun() {
 
 TEST_CASE("gavel analyze: a good run gives exit 0 and every report format", "[cli]") {
   const std::string json = scratch("cli_report.json");
-  CHECK(run({"analyze", goodRun(), "--format", "json", "--out", json, "--store", "none"}) == 0);
+  CHECK(run({"analyze", goodRun(), "--format", "json", "--out", json, "--overwrite", "--store",
+             "none"}) == 0);
   const std::string text = read(json);
   CHECK(text.find("\"runs\": [") != std::string::npos);
   CHECK(text.find("\"kappa_error\": 0.") != std::string::npos);
   const std::string csv = scratch("cli_report.csv");
-  CHECK(run({"analyze", goodRun(), "--format", "csv", "--out", csv, "--store", "none"}) == 0);
+  CHECK(run({"analyze", goodRun(), "--format", "csv", "--out", csv, "--overwrite", "--store",
+             "none"}) == 0);
   CHECK(read(csv).rfind("file,name,preset", 0) == 0);
   const std::string md = scratch("cli_report.md");
-  CHECK(run({"analyze", goodRun(), "--out", md, "--store", "sidecar"}) == 0);
+  CHECK(run({"analyze", goodRun(), "--out", md, "--overwrite", "--store", "sidecar"}) == 0);
   CHECK(read(md).find("## Interevent strains and Bi test") != std::string::npos);
   CHECK(std::filesystem::exists(scratch("cli_good_" + std::to_string(getpid()) + ".analysis.h5")));
 }
@@ -101,6 +103,7 @@ TEST_CASE("gavel analyze: options with negative numbers and the settable default
              "json",
              "--out",
              out,
+             "--overwrite",
              "--store",
              "none"}) == 0);
   const std::string text = read(out);
@@ -126,12 +129,25 @@ TEST_CASE("gavel analyze: partial reports exit 1, unreadable input exits 2", "[c
   const std::string empty_run = scratch("cli_empty.h5");
   gavel::analysis::writeSyntheticRun(empty_run, empty);
   const std::string out = scratch("cli_partial.md");
-  CHECK(run({"analyze", goodRun(), bad, "--out", out, "--store", "none"}) == 1);
+  CHECK(run({"analyze", goodRun(), bad, "--out", out, "--overwrite", "--store", "none"}) == 1);
   const std::string text = read(out);
   CHECK(text.find("| cli_good_" + std::to_string(getpid()) + " | 6374 |") != std::string::npos);
   CHECK(text.find("cli_bad: file not computed") != std::string::npos);
-  CHECK(run({"analyze", bad, "--out", out, "--store", "none"}) == 2);
-  CHECK(run({"analyze", empty_run, "--out", out, "--store", "none"}) == 1);
+  CHECK(run({"analyze", bad, "--out", out, "--overwrite", "--store", "none"}) == 2);
+  CHECK(run({"analyze", empty_run, "--out", out, "--overwrite", "--store", "none"}) == 1);
   CHECK(read(out).find("the catalog is empty") != std::string::npos);
   CHECK(run({"analyze", goodRun(), "--out", "/nonexistent-dir/report.md", "--store", "none"}) == 2);
+}
+
+TEST_CASE("gavel analyze: --out never replaces a run file, nor an existing file without "
+          "--overwrite (issue 14)",
+          "[cli]") {
+  const std::string out = scratch("cli_existing_" + std::to_string(getpid()) + ".md");
+  std::ofstream(out) << "precious\n";
+  CHECK(run({"analyze", goodRun(), "--out", out, "--store", "none"}) == 2);
+  CHECK(read(out) == "precious\n");
+  CHECK(run({"analyze", goodRun(), "--out", goodRun(), "--store", "none", "--overwrite"}) == 2);
+  CHECK(run({"analyze", goodRun(), "--out", out, "--store", "none", "--overwrite"}) == 0);
+  CHECK(read(out).find("precious") == std::string::npos);
+  std::filesystem::remove(out);
 }

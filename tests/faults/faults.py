@@ -242,6 +242,10 @@ def case_locking(gavel, work):
     same_as_reference(work, x, "the first run after the refused writers")
     rc, text = run([gavel, "info", x])
     check(rc == 0 and "resume with" in text, "info reads the file once the run has ended")
+    # a reader holding the file (h5py, HDF5's own shared lock) keeps a writer out
+    with h5py.File(x, "r"):
+        rc, text = run([gavel, "run", "--resume", x, "-q"])
+    check(rc != 0 and "in use" in text, "--resume while h5py has the file open is refused")
 
 
 # --------------------------------------------------------------------------------------------
@@ -482,6 +486,21 @@ def case_inputs(gavel, work):
     with h5py.File(os.path.join(work, "reference.h5"), "r") as f:
         check(int(f.attrs["energy_residual_bound_exceeded"]) == 0,
               "the reference run is within the bound")
+    # SIGTERM during preparation (no checkpoint yet): 143, and no file
+    early = os.path.join(work, "early.h5")
+    for stale in (early, early + ".partial"):
+        if os.path.exists(stale):
+            os.remove(stale)
+    p = subprocess.Popen(base(gavel, early), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                         text=True)
+    wait_for(early + ".partial", p)
+    time.sleep(0.5)
+    preparing = p.poll() is None and not os.path.exists(early)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate()
+    check(not preparing or (p.returncode == 143 and "interrupted during" in err and
+                            not os.path.exists(early) and not os.path.exists(early + ".partial")),
+          f"SIGTERM during preparation: status 143 (got {p.returncode}), no file left")
     # SIGTERM while a large configuration is read: the process stops (it does not ignore it)
     big = os.path.join(work, "big.toml")
     with open(big, "w") as f:

@@ -25,8 +25,9 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-const std::string all_presets =
-    "D20kSc5, L20kSc5, D5kSc5, L5kSc5, D2kSc5, D5kSc6, D5kFc5, D5kFc6, D5kFc7, demo, ci";
+const std::string all_presets = "D20kSc5, L20kSc5, D5kSc5, L5kSc5, D2kSc5, D5kSc6, D5kFc5, D5kFc6, "
+                                "D5kFc7, D2kFc5, D2kFc6, D2kFc7, "
+                                "demo, ci";
 
 /// A value just outside the key's lower or upper bound, as --set text.
 std::string outside(const KeyInfo& info, bool lower) {
