@@ -5,6 +5,8 @@
 #include "host/config/ConfigDetail.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -13,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string_view>
 #include <toml.hpp>
 
 namespace gavel {
@@ -50,11 +53,18 @@ std::string describe(const toml::value& v) {
   case toml::value_t::floating:
     return formatReal(v.as_floating(), true);
   case toml::value_t::string:
-    return detail::quoteString(v.as_string().str);
+    return detail::clipped(detail::quoteString(v.as_string().str));
   case toml::value_t::array: {
+    // stops once the text is past what a message shows
     std::string text = "[";
     const auto& array = v.as_array();
-    for (std::size_t i = 0; i < array.size(); ++i) text += (i ? ", " : "") + describe(array[i]);
+    for (std::size_t i = 0; i < array.size(); ++i) {
+      text += (i ? ", " : "") + describe(array[i]);
+      if (text.size() > 200) {
+        return detail::clipped(text) + ", an array of " + std::to_string(array.size()) +
+               " elements";
+      }
+    }
     return text + "]";
   }
   case toml::value_t::table:
@@ -64,6 +74,36 @@ std::string describe(const toml::value& v) {
   default:
     return "a date/time";
   }
+}
+
+/// Whether the source text of an integer value (decimal, 0x, 0o or 0b, with '_' separators)
+/// is exactly `value`.
+bool literalIs(const toml::value& v, std::int64_t value) {
+  const auto where = v.location();
+  const std::string& line = where.line_str();
+  if (where.column() < 1 || where.column() - 1 + where.region() > line.size()) return false;
+  std::string token;
+  for (char c : line.substr(where.column() - 1, where.region()))
+    if (c != '_') token += c;
+  bool negative = false;
+  if (!token.empty() && (token[0] == '+' || token[0] == '-')) {
+    negative = token[0] == '-';
+    token.erase(0, 1);
+  }
+  int base = 10;
+  if (token.size() > 2 && token[0] == '0' &&
+      (token[1] == 'x' || token[1] == 'o' || token[1] == 'b')) {
+    base = token[1] == 'x' ? 16 : token[1] == 'o' ? 8 : 2;
+    token.erase(0, 2);
+  }
+  if (token.empty() || token.size() > 70) return false;
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long magnitude = std::strtoull(token.c_str(), &end, base);
+  if (errno == ERANGE || end != token.c_str() + token.size()) return false;
+  const unsigned long long expected = value < 0 ? 0ULL - static_cast<unsigned long long>(value)
+                                                : static_cast<unsigned long long>(value);
+  return magnitude == expected && negative == (value < 0);
 }
 
 /// A TOML number as a double, when it is one exactly.
@@ -122,10 +162,13 @@ std::optional<Value> convert(const KeyInfo& info, const toml::value& v) {
 /// Checks type and range of one value and stores it; `where` ends the message
 /// (" (in file run.toml, line 3)", " (in --set a.b=c)").
 void assign(Config& config, const KeyEntry& entry, const toml::value& v, const std::string& where) {
-  // toml11 saturates integers that overflow 64 bits instead of failing.
+  // toml11 saturates integers that overflow 64 bits instead of failing; a literal that is the
+  // limit itself (run.seed = 9223372036854775807) is kept
   const auto saturated = [](const toml::value& x) {
-    return x.is_integer() && (x.as_integer() == std::numeric_limits<std::int64_t>::max() ||
-                              x.as_integer() == std::numeric_limits<std::int64_t>::min());
+    return x.is_integer() &&
+           (x.as_integer() == std::numeric_limits<std::int64_t>::max() ||
+            x.as_integer() == std::numeric_limits<std::int64_t>::min()) &&
+           !literalIs(x, x.as_integer());
   };
   bool overflow = saturated(v);
   if (v.is_array())
@@ -207,10 +250,194 @@ std::string suggestion(const std::string& key) {
 std::string tomlMessage(const std::string& what) {
   std::string text = what;
   if (text.rfind("[error] ", 0) == 0) text.erase(0, 8);
-  return text;
+  // its source excerpt is the whole line: each line of the message is cut to a readable length
+  std::string message;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    auto end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    message += (begin ? "\n" : "") + detail::clipped(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return message;
 }
 
-toml::value parseToml(const std::string& text, const std::string& origin) {
+/// A one-line array of numbers taken out of the text before toml11 parses it (see parseToml).
+struct LongArray {
+  std::vector<std::string> path; ///< section parts, then the key's parts
+  std::string elements;          ///< the text between the brackets
+};
+
+/// The number a TOML integer or float literal denotes (with '_' separators, 0x/0o/0b, inf,
+/// nan), or nothing when the token is not one.
+std::optional<toml::value> numberToken(std::string token) {
+  token.erase(std::remove(token.begin(), token.end(), '_'), token.end());
+  if (token.empty()) return std::nullopt;
+  const bool is_float = token.find_first_of(".eEn") != std::string::npos &&
+                        token.find_first_of("xob") == std::string::npos;
+  errno = 0;
+  char* end = nullptr;
+  if (is_float) {
+    const double x = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size()) return std::nullopt;
+    return toml::value(x);
+  }
+  std::size_t at = 0;
+  const bool negative = token[0] == '-';
+  if (token[0] == '+' || token[0] == '-') at = 1;
+  int base = 10;
+  if (token.size() > at + 2 && token[at] == '0' &&
+      (token[at + 1] == 'x' || token[at + 1] == 'o' || token[at + 1] == 'b')) {
+    if (at == 1) return std::nullopt; // TOML: no sign on 0x/0o/0b
+    base = token[at + 1] == 'x' ? 16 : token[at + 1] == 'o' ? 8 : 2;
+    at += 2;
+  }
+  const std::string digits = token.substr(at);
+  if (digits.empty() || digits[0] == '+' || digits[0] == '-') return std::nullopt;
+  const unsigned long long magnitude = std::strtoull(digits.c_str(), &end, base);
+  if (end != digits.c_str() + digits.size()) return std::nullopt;
+  // like toml11: beyond 64 bits saturates (and is then reported as outside the range)
+  const unsigned long long limit = negative ? 9223372036854775808ULL : 9223372036854775807ULL;
+  if (errno == ERANGE || magnitude > limit)
+    return toml::value(negative ? std::numeric_limits<std::int64_t>::min()
+                                : std::numeric_limits<std::int64_t>::max());
+  return toml::value(negative ? static_cast<std::int64_t>(0ULL - magnitude)
+                              : static_cast<std::int64_t>(magnitude));
+}
+
+/// toml11 3.7 looks for comments around every value over the whole line the value is on, so a
+/// one-line array of n elements costs O(n^2) (80k trace indices: 38 s). Each long line
+/// `key = [numbers]` (the list keys hold numbers) loses its elements here, and
+/// restoreLongArrays puts them back after parsing; line numbers stay as they were.
+std::vector<LongArray> extractLongArrays(std::string& text) {
+  constexpr std::size_t long_line = 4096;
+  std::vector<LongArray> found;
+  std::vector<std::string> section;
+  bool section_ok = true;
+  bool in_multiline = false;
+  const auto is_key_char = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+  };
+  const auto split = [](const std::string& dotted) {
+    std::vector<std::string> parts;
+    std::size_t begin = 0;
+    for (;;) {
+      const auto dot = dotted.find('.', begin);
+      parts.push_back(dotted.substr(begin, dot == std::string::npos ? dot : dot - begin));
+      if (dot == std::string::npos) return parts;
+      begin = dot + 1;
+    }
+  };
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + begin, end - begin);
+    // multi-line strings: toggled by each """ or ''' (a line with one is left alone)
+    std::size_t quotes = 0;
+    for (const char* fence : {"\"\"\"", "'''"})
+      for (auto at = line.find(fence); at != std::string_view::npos; at = line.find(fence, at + 3))
+        ++quotes;
+    const bool was_in_multiline = in_multiline;
+    if (quotes % 2 == 1) in_multiline = !in_multiline;
+    const auto first = line.find_first_not_of(" \t");
+    if (was_in_multiline || quotes > 0 || first == std::string_view::npos) {
+      begin = end + 1;
+      continue;
+    }
+    if (line[first] == '[') { // a table header
+      const auto close = line.find(']', first);
+      const std::string name(
+          line.substr(first + 1, close == std::string_view::npos ? 0 : close - first - 1));
+      section_ok = close != std::string_view::npos && !name.empty() &&
+                   std::all_of(name.begin(), name.end(), is_key_char);
+      section = section_ok ? split(name) : std::vector<std::string>();
+    } else if (line.size() > long_line && section_ok) {
+      std::size_t at = first;
+      while (at < line.size() && is_key_char(line[at])) ++at;
+      const std::string key(line.substr(first, at - first));
+      while (at < line.size() && (line[at] == ' ' || line[at] == '\t')) ++at;
+      bool ok = !key.empty() && at < line.size() && line[at] == '=';
+      if (ok) {
+        ++at;
+        while (at < line.size() && (line[at] == ' ' || line[at] == '\t')) ++at;
+        ok = at < line.size() && line[at] == '[';
+      }
+      const std::size_t open = at;
+      const std::size_t close = ok ? line.find(']', open) : std::string_view::npos;
+      ok = ok && close != std::string_view::npos;
+      if (ok) {
+        const auto rest = line.substr(close + 1);
+        const auto after = rest.find_first_not_of(" \t\r");
+        const auto inside = line.substr(open + 1, close - open - 1);
+        ok = (after == std::string_view::npos || rest[after] == '#') &&
+             inside.find_first_not_of("0123456789abcdefABCDEFxoinf+-._, \t") ==
+                 std::string_view::npos;
+      }
+      if (ok) {
+        LongArray array;
+        array.path = section;
+        for (auto& part : split(key)) array.path.push_back(part);
+        array.elements = std::string(line.substr(open + 1, close - open - 1));
+        const std::size_t removed = close - open - 1;
+        text.erase(begin + open + 1, removed);
+        end -= removed;
+        found.push_back(std::move(array));
+      }
+    }
+    begin = end + 1;
+  }
+  return found;
+}
+
+/// Puts the elements extractLongArrays took out back into the parsed tree; false when an
+/// element is no number (the original text is then parsed by toml11 for its message).
+bool restoreLongArrays(toml::value& root, const std::vector<LongArray>& arrays) {
+  for (const auto& array : arrays) {
+    toml::value* v = &root;
+    for (const auto& part : array.path) {
+      if (!v->is_table() || !v->as_table().count(part)) return false;
+      v = &v->as_table().at(part);
+    }
+    if (!v->is_array() || !v->as_array().empty()) return false;
+    toml::array elements;
+    const std::string& text = array.elements;
+    std::size_t begin = 0;
+    bool last_empty = false;
+    while (begin <= text.size()) {
+      auto comma = text.find(',', begin);
+      if (comma == std::string::npos) comma = text.size();
+      const auto token = trim(text.substr(begin, comma - begin));
+      if (token.empty()) {
+        if (comma != text.size() || last_empty) return false; // "1,,2", "[,1]"
+        last_empty = true;
+      } else if (const auto number = numberToken(token)) {
+        elements.push_back(*number);
+      } else {
+        return false;
+      }
+      if (comma == text.size()) break;
+      last_empty = token.empty();
+      begin = comma + 1;
+    }
+    v->as_array() = std::move(elements); // keeps the location of "[]" for messages
+  }
+  return true;
+}
+
+toml::value parseToml(const std::string& original, const std::string& origin) {
+  std::string text = original;
+  const auto arrays = extractLongArrays(text);
+  if (!arrays.empty()) {
+    try {
+      std::istringstream stream(text);
+      toml::value root = toml::parse(stream, origin);
+      if (restoreLongArrays(root, arrays)) return root;
+    } catch (const std::exception&) {
+      // the original text gives the message
+    }
+    text = original;
+  }
   std::istringstream stream(text);
   try {
     return toml::parse(stream, origin);
@@ -277,13 +504,14 @@ Config Config::fromToml(const std::string& text, const std::string& origin) {
   const toml::value root = parseToml(text, origin);
   const auto unknown = unknownKeys(root, origin);
   if (!unknown.empty()) {
-    std::string message = "unknown key '" + unknown[0].key + "' in file " + origin +
+    std::string message = "unknown key '" + detail::clipped(unknown[0].key) + "' in file " +
+                          origin +
                           (unknown[0].line > 0 ? ", line " + std::to_string(unknown[0].line) : "") +
                           suggestion(unknown[0].key);
     if (unknown.size() > 1) {
       message += "; also unknown:";
       for (std::size_t i = 1; i < unknown.size(); ++i)
-        message += (i > 1 ? "," : "") + std::string(" '") + unknown[i].key + "'" +
+        message += (i > 1 ? "," : "") + std::string(" '") + detail::clipped(unknown[i].key) + "'" +
                    suggestion(unknown[i].key);
     }
     fail(message);
@@ -307,9 +535,10 @@ Config Config::fromToml(const std::string& text, const std::string& origin) {
     const std::string& preset_name = name->as_string().str;
     if (!preset_name.empty()) {
       if (!isPreset(preset_name))
-        fail("key 'run.preset' must name a preset, got " + detail::quoteString(preset_name) +
-             " (in file " + origin + lineOf(*name) + ")" + presetSuggestion(preset_name) +
-             " (presets: " + presetList() + ")");
+        fail("key 'run.preset' must name a preset, got " +
+             detail::clipped(detail::quoteString(preset_name)) + " (in file " + origin +
+             lineOf(*name) + ")" + presetSuggestion(preset_name) + " (presets: " + presetList() +
+             ")");
       config = preset(preset_name);
     }
   }
@@ -328,7 +557,7 @@ Config Config::load(const std::string& preset_or_path) {
   std::ostringstream text;
   if (in) text << in.rdbuf();
   if (!is_file || !in || in.bad())
-    fail("'" + preset_or_path + "' is neither a preset nor a readable file" +
+    fail("'" + detail::clipped(preset_or_path) + "' is neither a preset nor a readable file" +
          presetSuggestion(preset_or_path) + " (presets: " + presetList() + ")");
   return fromToml(text.str(), preset_or_path);
 }
@@ -336,16 +565,18 @@ Config Config::load(const std::string& preset_or_path) {
 void Config::set(const std::string& assignment) {
   const auto equals = assignment.find('=');
   if (equals == std::string::npos)
-    fail("--set expects key=value, got " + detail::quoteString(assignment));
+    fail("--set expects key=value, got " + detail::clipped(detail::quoteString(assignment)));
   const std::string key = trim(assignment.substr(0, equals));
   const std::string text = trim(assignment.substr(equals + 1));
-  const std::string where = " (in --set " + assignment + ")";
+  const std::string where = " (in --set " + detail::clipped(assignment) + ")";
   const KeyEntry* entry = detail::findEntry(key);
-  if (!entry) fail("unknown key '" + key + "' in --set " + assignment + suggestion(key));
+  if (!entry)
+    fail("unknown key '" + detail::clipped(key) + "' in --set " + detail::clipped(assignment) +
+         suggestion(key));
   if (key == "run.preset")
     fail("key 'run.preset' cannot be set with --set: it records the preset the configuration "
          "started from; name the preset as the run's input instead (in --set " +
-         assignment + ")");
+         detail::clipped(assignment) + ")");
   assign(*this, *entry, setValue(entry->info, text), where);
 }
 
@@ -382,7 +613,7 @@ void Config::validate() const {
     if (strain > loading.until_strain)
       fail("key 'output.snapshot_strains' must hold strains in [0, loading.until_strain] = [0, " +
            real(loading.until_strain) + "], got " +
-           detail::formatValue(Value(output.snapshot_strains)));
+           detail::clipped(detail::formatValue(Value(output.snapshot_strains))));
 
   // A box too small for its disks.
   const double width = boxWidth();

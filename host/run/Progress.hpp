@@ -24,7 +24,7 @@ public:
     std::fprintf(stderr, "%s\n", line.c_str());
   }
 
-  /// A warning: printed also under --quiet.
+  /// A warning about the run's results or its file: printed with --quiet too.
   void warn(std::string const& line) {
     clear();
     std::fprintf(stderr, "%s\n", line.c_str());

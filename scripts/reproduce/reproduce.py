@@ -165,14 +165,14 @@ def run_one(args, preset, seed, deadline):
             chunk = min(max(chunk, prepare_chunk), left)
             cmd = [args.gavel, "run", preset, "--out", str(path), "--overwrite",
                    "--set", f"run.seed={seed}", "--set", f"run.backend={args.backend}"]
-            if args.until_strain:
-                cmd += ["--until-strain", str(args.until_strain)]
+            if args.until_strain:  # the end of the run (--until-strain would be a stop)
+                cmd += ["--set", f"loading.until_strain={args.until_strain}"]
             for s in args.set:
                 cmd += ["--set", s]
         else:
             cmd = [args.gavel, "run", "--resume", str(path)]
             if args.until_strain:
-                cmd += ["--until-strain", str(args.until_strain)]
+                cmd += ["--set", f"loading.until_strain={args.until_strain}"]
         cmd += ["--max-wall-time", f"{chunk:.0f}"]
         start = time.time()
         before = _steps(path) if state == "running" else 0
@@ -250,7 +250,7 @@ def command_reduce(args):
         reduced = into / f"{name}.h5"
         tmp = into / f"{name}.h5.tmp"
         subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out", str(tmp),
-                        "--timeseries-rows", str(args.timeseries_rows)],
+                        "--overwrite", "--timeseries-rows", str(args.timeseries_rows)],
                        check=True, stdout=subprocess.DEVNULL)
         os.replace(tmp, reduced)
         analyse(args.gavel, reduced, into / f"{name}.json", [])
@@ -329,7 +329,8 @@ def analyse(gavel, reduced, out, options):
     """gavel analyze on a reduced file (JSON); exit 1 (some statistic not computed) is expected."""
     tmp = out.with_name(out.name + ".partial")
     rc = subprocess.run([gavel, "analyze", str(reduced), "--format", "json", "--out", str(tmp),
-                         "--store", "none", *options], capture_output=True, text=True)
+                         "--overwrite", "--store", "none", *options], capture_output=True,
+                        text=True)
     if rc.returncode not in (0, 1):
         raise SystemExit(f"reproduce: gavel analyze {reduced} failed: {rc.stderr.strip()}")
     os.replace(tmp, out)

@@ -59,15 +59,17 @@ const std::string& goodRun() {
 
 TEST_CASE("gavel analyze: a good run gives exit 0 and every report format", "[cli]") {
   const std::string json = scratch("cli_report.json");
-  CHECK(run({"analyze", goodRun(), "--format", "json", "--out", json, "--store", "none"}) == 0);
+  CHECK(run({"analyze", goodRun(), "--format", "json", "--out", json, "--overwrite", "--store",
+             "none"}) == 0);
   const std::string text = read(json);
   CHECK(text.find("\"runs\": [") != std::string::npos);
   CHECK(text.find("\"kappa_error\": 0.") != std::string::npos);
   const std::string csv = scratch("cli_report.csv");
-  CHECK(run({"analyze", goodRun(), "--format", "csv", "--out", csv, "--store", "none"}) == 0);
+  CHECK(run({"analyze", goodRun(), "--format", "csv", "--out", csv, "--overwrite", "--store",
+             "none"}) == 0);
   CHECK(read(csv).rfind("file,name,preset", 0) == 0);
   const std::string md = scratch("cli_report.md");
-  CHECK(run({"analyze", goodRun(), "--out", md, "--store", "sidecar"}) == 0);
+  CHECK(run({"analyze", goodRun(), "--out", md, "--overwrite", "--store", "sidecar"}) == 0);
   CHECK(read(md).find("## Interevent strains and Bi test") != std::string::npos);
   CHECK(std::filesystem::exists(scratch("cli_good_" + std::to_string(getpid()) + ".analysis.h5")));
 }
@@ -101,6 +103,7 @@ TEST_CASE("gavel analyze: options with negative numbers and the settable default
              "json",
              "--out",
              out,
+             "--overwrite",
              "--store",
              "none"}) == 0);
   const std::string text = read(out);
@@ -126,12 +129,12 @@ TEST_CASE("gavel analyze: partial reports exit 1, unreadable input exits 2", "[c
   const std::string empty_run = scratch("cli_empty.h5");
   gavel::analysis::writeSyntheticRun(empty_run, empty);
   const std::string out = scratch("cli_partial.md");
-  CHECK(run({"analyze", goodRun(), bad, "--out", out, "--store", "none"}) == 1);
+  CHECK(run({"analyze", goodRun(), bad, "--out", out, "--overwrite", "--store", "none"}) == 1);
   const std::string text = read(out);
   CHECK(text.find("| cli_good_" + std::to_string(getpid()) + " | 6374 |") != std::string::npos);
   CHECK(text.find("cli_bad: file not computed") != std::string::npos);
-  CHECK(run({"analyze", bad, "--out", out, "--store", "none"}) == 2);
-  CHECK(run({"analyze", empty_run, "--out", out, "--store", "none"}) == 1);
+  CHECK(run({"analyze", bad, "--out", out, "--overwrite", "--store", "none"}) == 2);
+  CHECK(run({"analyze", empty_run, "--out", out, "--overwrite", "--store", "none"}) == 1);
   CHECK(read(out).find("the catalog is empty") != std::string::npos);
   CHECK(run({"analyze", goodRun(), "--out", "/nonexistent-dir/report.md", "--store", "none"}) == 2);
 }
@@ -142,13 +145,15 @@ TEST_CASE("gavel analyze: the run file is only read unless --store asks", "[cli]
   const std::string sidecar = scratch("cli_readonly_" + std::to_string(getpid()) + ".analysis.h5");
   std::filesystem::remove(sidecar);
   const std::string before = read(path);
-  CHECK(run({"analyze", path, "--out", scratch("readonly.md")}) == 0);
+  CHECK(run({"analyze", path, "--out", scratch("readonly.md"), "--overwrite"}) == 0);
   CHECK(read(path) == before); // byte for byte: no /analysis group, no metadata touched
   CHECK_FALSE(std::filesystem::exists(sidecar));
-  CHECK(run({"analyze", path, "--out", scratch("readonly.md"), "--store", "sidecar"}) == 0);
+  CHECK(run({"analyze", path, "--out", scratch("readonly.md"), "--store", "sidecar",
+             "--overwrite"}) == 0);
   CHECK(read(path) == before);
   CHECK(std::filesystem::exists(sidecar));
-  CHECK(run({"analyze", path, "--out", scratch("readonly.md"), "--store", "file"}) == 0);
+  CHECK(run({"analyze", path, "--out", scratch("readonly.md"), "--store", "file", "--overwrite"}) ==
+        0);
   CHECK(read(path) != before); // the /analysis group went in
   std::filesystem::remove(path);
   std::filesystem::remove(sidecar);
@@ -165,7 +170,7 @@ TEST_CASE("gavel analyze: a window with too few events says where the data lie",
   const std::string path = scratch("cli_thin_" + std::to_string(getpid()) + ".h5");
   gavel::analysis::writeSyntheticRun(path, spec);
   const std::string md = scratch("thin.md");
-  CHECK(run({"analyze", path, "--out", md}) == 1);
+  CHECK(run({"analyze", path, "--out", md, "--overwrite"}) == 1);
   const std::string text = read(md);
   const std::string key = "a window that holds them: --energy-window ";
   const auto at = text.find(key);
@@ -181,7 +186,8 @@ TEST_CASE("gavel analyze: a window with too few events says where the data lie",
   CHECK(upper >= -14.1);
   // the suggested window fits
   const std::string json = scratch("thin.json");
-  run({"analyze", path, "--energy-window", window, "--format", "json", "--out", json});
+  run({"analyze", path, "--energy-window", window, "--format", "json", "--out", json,
+       "--overwrite"});
   const std::string report = read(json);
   CHECK(report.find("\"statistic\": \"kappa\"") == std::string::npos);
   CHECK(report.find("\"events_in_window\": 60") != std::string::npos);
@@ -196,16 +202,29 @@ TEST_CASE("gavel analyze: the ci and demo presets carry their own windows", "[cl
   const std::string path = scratch("cli_preset_" + std::to_string(getpid()) + ".h5");
   gavel::analysis::writeSyntheticRun(path, spec);
   const std::string json = scratch("preset.json");
-  run({"analyze", path, "--format", "json", "--out", json});
+  run({"analyze", path, "--format", "json", "--out", json, "--overwrite"});
   std::string report = read(json);
   CHECK(report.find("\"windows_source\": \"preset ci\"") != std::string::npos);
   CHECK(report.find("\"window_log10\": [-15, -12.7]") != std::string::npos);
   CHECK(report.find("\"window_log10\": [-14.8, -11.3]") != std::string::npos);
   // a window on the command line wins
   run({"analyze", path, "--energy-window", "-14,-12", "--kinetic-window", "-12,-10", "--format",
-       "json", "--out", json});
+       "json", "--out", json, "--overwrite"});
   report = read(json);
   CHECK(report.find("\"windows_source\": \"options\"") != std::string::npos);
   CHECK(report.find("\"window_log10\": [-14, -12]") != std::string::npos);
   std::filesystem::remove(path);
+}
+
+TEST_CASE("gavel analyze: --out never replaces a run file, nor an existing file without "
+          "--overwrite (issue 14)",
+          "[cli]") {
+  const std::string out = scratch("cli_existing_" + std::to_string(getpid()) + ".md");
+  std::ofstream(out) << "precious\n";
+  CHECK(run({"analyze", goodRun(), "--out", out, "--store", "none"}) == 2);
+  CHECK(read(out) == "precious\n");
+  CHECK(run({"analyze", goodRun(), "--out", goodRun(), "--store", "none", "--overwrite"}) == 2);
+  CHECK(run({"analyze", goodRun(), "--out", out, "--store", "none", "--overwrite"}) == 0);
+  CHECK(read(out).find("precious") == std::string::npos);
+  std::filesystem::remove(out);
 }
