@@ -79,7 +79,7 @@ ExportedLaw exportedContactLaw(hdf5::File const& f, std::string const& from) {
   law.damping = config.damping.alpha;
   law.skin = config.neighbor.skin;
   if (from == "checkpoint") {
-    const SystemState s = readCheckpointState(f.fileName());
+    const SystemState s = readCheckpointState(f, f.fileName());
     law.friction = s.friction;
     law.damping = s.damping.translational;
     law.timestep = s.control.kinematics.dt;
