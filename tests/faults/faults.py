@@ -255,6 +255,7 @@ def case_kills(gavel, work):
     # 20 seeded kill times over the whole run: preparation (about its first half) and loading
     times = sorted(rng.uniform(0.05, 0.97) * total for _ in range(20))
     kills_in_loading = 0
+    restarted = False
     for seed, delay in enumerate(times):
         x = os.path.join(work, f"kill{seed}.h5")
         for stale in (x, x + ".partial"):
@@ -274,6 +275,13 @@ def case_kills(gavel, work):
             check(rc != 0 and "before its first checkpoint" in text,
                   f"kill {seed} at {delay:.2f} s (preparation): resume says there is nothing "
                   "to resume")
+            if not restarted:
+                # the same command again, over what the killed process left (its .partial):
+                # the uninterrupted run, bit for bit
+                restarted = True
+                rc, text = run(base(gavel, x), expect=0)
+                check(rc == 0, f"kill {seed} (preparation): the same command again finishes")
+                same_as_reference(work, x, f"kill {seed} (preparation), run again")
             continue
         kills_in_loading += 1
         rc, text = run([gavel, "run", "--resume", x, "-q"], expect=0)

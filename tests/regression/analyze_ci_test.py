@@ -24,7 +24,7 @@ def main():
     report = os.path.join(work, "ci.json")
     failures = []
     before = digest(path)
-    subprocess.run([gavel, "analyze", path, "--format", "json", "--out", report])
+    subprocess.run([gavel, "analyze", path, "--format", "json", "--out", report, "--overwrite"])
     if digest(path) != before:
         failures.append("gavel analyze changed the run file")
     if os.path.exists(os.path.splitext(path)[0] + ".analysis.h5"):
@@ -41,7 +41,7 @@ def main():
             print(f"{key}: window {fit['window_log10']}, {fit['events_in_window']} events, "
                   f"exponent {fit['exponent']:.3f} +- {fit['error']:.3f}")
     # the paper's window: too thin for 200 disks; the message says where the data lie
-    result = subprocess.run([gavel, "analyze", path, "--energy-window=-13.05,-12.05", "--out",
+    result = subprocess.run([gavel, "analyze", path, "--energy-window=-13.05,-12.05", "--overwrite", "--out",
                              os.devnull], capture_output=True, text=True)
     match = re.search(r"a window that holds them: --energy-window (\S+)", result.stderr)
     print(result.stderr.splitlines()[0] if result.stderr else "(no message)")
@@ -49,7 +49,7 @@ def main():
         failures.append("no data range and window in the thin-window message")
     else:
         subprocess.run([gavel, "analyze", path, "--energy-window=" + match.group(1), "--format",
-                        "json", "--out", report])
+                        "json", "--out", report, "--overwrite"])
         fit = json.load(open(report))["runs"][0].get("energy_exponent")
         if not fit or fit["events_in_window"] != 36:
             failures.append(f"the suggested window {match.group(1)} does not hold all 36 events")
