@@ -22,9 +22,12 @@ struct StepTally {
   /// additions are associative, so the total has the same bits whatever the order of the
   /// reduction (block size, team size, backend), and it is the exact sum of the contact forces
   /// down to 2^-64 N, rounded once. The servo acts on it; with a floating-point sum the host and
-  /// device trajectories would part at the last bit after one step. Range: |F_w| < 2^31 N.
-  std::int64_t wall_force_hi[kWallCount] = {0, 0, 0, 0};
-  std::int64_t wall_force_lo[kWallCount] = {0, 0, 0, 0};
+  /// device trajectories would part at the last bit after one step. Range: |F_w| < 2^32 N.
+  /// Unsigned, so that a sum beyond the range (a sample blown apart, e.g. a strain rate of
+  /// 1e300 /s, whose forces the kernel flags as an error in the same step) wraps instead of
+  /// being undefined behaviour; inside the range the bits are those of a signed sum.
+  std::uint64_t wall_force_hi[kWallCount] = {0, 0, 0, 0};
+  std::uint64_t wall_force_lo[kWallCount] = {0, 0, 0, 0};
   int wall_contacts[kWallCount] = {0, 0, 0, 0}; ///< contacts on wall w
   double max_displacement = 0.0;                ///< max |x - x_ref| + (r - r_ref) [m]
 
@@ -32,16 +35,16 @@ struct StepTally {
   KOKKOS_INLINE_FUNCTION void addWallForce(int w, double f) {
     // f 2^32, exact; clamped below 2^63 (a force that large has been flagged by the kernel)
     const double x = (f < 2147483647.0 ? f : 2147483647.0) * 4294967296.0;
-    const std::int64_t hi = static_cast<std::int64_t>(x); // integer part (x >= 0)
-    const double fraction = x - static_cast<double>(hi);  // exact, in [0, 1)
+    const std::uint64_t hi = static_cast<std::uint64_t>(x); // integer part (x >= 0)
+    const double fraction = x - static_cast<double>(hi);    // exact, in [0, 1)
     wall_force_hi[w] += hi;
-    wall_force_lo[w] += static_cast<std::int64_t>(fraction * 4294967296.0); // below 2^-64 N dropped
+    wall_force_lo[w] += static_cast<std::uint64_t>(fraction * 4294967296.0); // below 2^-64 N dropped
   }
   /// The wall force as a double [N].
   KOKKOS_INLINE_FUNCTION double wallForce(int w) const {
-    const std::int64_t carry = wall_force_lo[w] >> 32;
+    const std::uint64_t carry = wall_force_lo[w] >> 32;
     const double hi = static_cast<double>(wall_force_hi[w] + carry);
-    const double lo = static_cast<double>(wall_force_lo[w] - carry * 4294967296LL);
+    const double lo = static_cast<double>(wall_force_lo[w] & 0xffffffffULL);
     return (hi + lo * (1.0 / 4294967296.0)) * (1.0 / 4294967296.0);
   }
 

@@ -10,6 +10,7 @@ add_executable(gavel_unit_tests
   BackendConsistencyTest.cpp
   WavefrontTest.cpp
   InvariantTest.cpp
+  StepTallyTest.cpp
 )
 target_include_directories(gavel_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gavel_unit_tests PRIVATE gavel::kernels Catch2::Catch2)
