@@ -383,7 +383,8 @@ private:
     detail << "eps_y " << std::fixed << _d.last.strain_y << " / " << _config.loading.until_strain
            << " | avalanches " << _recorder.count() << (_d.last.driving ? "" : " (relaxing)");
     _progress.status("loading", detail.str(), static_cast<long long>(_system.control().step),
-                     _d.last.strain_y / _config.loading.until_strain);
+                     _d.last.strain_y / _config.loading.until_strain, _d.last.strain_y,
+                     static_cast<long long>(_recorder.count()));
   }
 
   Config const& _config;

@@ -154,6 +154,10 @@ void report(Progress& progress, Config const& config, RunOutcome const& o,
 
 } // namespace
 
+void requestRunStop(int signal) {
+  g_stop_requested = signal;
+}
+
 std::string availableBackends() {
   std::string s;
 #ifdef KOKKOS_ENABLE_SERIAL
@@ -194,6 +198,8 @@ void failingWith(RunFile& file, Body&& body) {
 } // namespace
 
 int runCommand(RunOptions const& options) {
+  // a stop that ended an earlier run of this process (the Python package runs several) is done
+  g_stop_requested = 0;
   if (!(options.max_wall_time > 0)) {
     std::ostringstream value;
     value << options.max_wall_time;
@@ -208,6 +214,8 @@ int runCommand(RunOptions const& options) {
     g_wall_deadline = std::chrono::steady_clock::time_point::max();
   }
   Progress progress(options.quiet);
+  if (options.on_progress)
+    progress.observe(options.on_progress, options.progress_interval, options.start);
   RunOutcome outcome;
   std::string path;
   if (options.until_strain_given) checkUntilStrain(options.until_strain);

@@ -1,8 +1,10 @@
 #pragma once
 /// \file RunCommand.hpp
 /// `gavel run`: configuration, backend dispatch, preparation, loading, run file, resume.
+#include "host/run/Progress.hpp"
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -24,6 +26,11 @@ struct RunOptions {
   double max_wall_time = std::numeric_limits<double>::infinity();
   /// when the command started (the process, for the gavel executable)
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  /// Receives the run's progress (preparation and loading, with quiet too) at most every
+  /// progress_interval seconds; called on the thread of runCommand between steps, so it may
+  /// call requestRunStop. Empty: none (the gavel executable). It must not throw.
+  std::function<void(ProgressReport const&)> on_progress;
+  double progress_interval = 0.5; ///< [s]
 };
 
 /// Exit status of a run stopped with a checkpoint because --max-wall-time ran out (sysexits.h's
@@ -35,6 +42,11 @@ constexpr int kExitOutOfWallTime = 75;
 /// SIGTERM (143) or SIGHUP (129) stopped it (after a checkpoint while loading). Errors throw
 /// gavel::Error.
 int runCommand(RunOptions const& options);
+
+/// Stops the runCommand in progress as the signal `signal` (e.g. SIGINT) would: loading
+/// checkpoints at its next safe point and runCommand returns 128 + signal; preparation (not
+/// checkpointed) stops at once. For on_progress (the Python package's KeyboardInterrupt).
+void requestRunStop(int signal);
 
 /// The Kokkos execution spaces compiled in, e.g. "serial openmp".
 std::string availableBackends();
