@@ -12,7 +12,8 @@ set -euo pipefail
 
 packages=(build-essential cmake git ca-certificates dpkg-dev xz-utils
           libeigen3-dev libhdf5-dev catch2 libcli11-dev libtoml11-dev libfmt-dev
-          python3 python3-h5py python3-matplotlib python3-numpy python3-scipy)
+          python3 python3-h5py python3-matplotlib python3-numpy python3-scipy
+          python3-dev pybind11-dev python3-pandas)
 for arg in "$@"; do
   case "$arg" in
     --with-bench) packages+=(lammps) ;;

@@ -29,9 +29,10 @@ echo "== Release build, warnings as errors"
 if [ "$sanitizers" -eq 1 ]; then
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build"
   # warnings as errors only in the Release build: GCC 12 reports false maybe-uninitialized
-  # warnings inside libstdc++ (std::regex, used by Catch2) when instrumented
+  # warnings inside libstdc++ (std::regex, used by Catch2) when instrumented. No Python package
+  # (python.* tests): ASan in an extension module needs its runtime preloaded into python3.
   "$here/build.sh" "$root/build-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGAVEL_WERROR=OFF \
-    -DGAVEL_SANITIZE=address,undefined -DGAVEL_BUILD_BENCH=OFF
+    -DGAVEL_SANITIZE=address,undefined -DGAVEL_BUILD_BENCH=OFF -DGAVEL_BUILD_PYTHON=OFF
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   # instrumented tests run longer: the unit tests' watchdog (tests/TestMain.cpp) below CTest's limit
   export GAVEL_TEST_WATCHDOG_S=2200
