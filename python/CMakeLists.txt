@@ -44,11 +44,13 @@ foreach(_file ${_package_sources})
   configure_file(${_file} ${PROJECT_BINARY_DIR}/python/${_file} COPYONLY)
 endforeach()
 
-# `cmake --install`: <prefix>/<GAVEL_PYTHON_INSTALL_DIR>/gavel, a site-packages directory.
+# `cmake --install`: <prefix>/<GAVEL_PYTHON_INSTALL_DIR>/gavel, a site-packages directory; the
+# package alone with `cmake --install <build> --component python`.
 set(GAVEL_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages"
     CACHE STRING "Where `cmake --install` puts the Python package gavel, relative to the prefix")
-install(TARGETS gavel_python_module LIBRARY DESTINATION ${GAVEL_PYTHON_INSTALL_DIR}/gavel)
-install(FILES ${_package_sources} DESTINATION ${GAVEL_PYTHON_INSTALL_DIR}/gavel)
+install(TARGETS gavel_python_module LIBRARY DESTINATION ${GAVEL_PYTHON_INSTALL_DIR}/gavel
+        COMPONENT python)
+install(FILES ${_package_sources} DESTINATION ${GAVEL_PYTHON_INSTALL_DIR}/gavel COMPONENT python)
 
 # Tests (ctest -R python): with pandas and h5py; ~15 s.
 if(GAVEL_BUILD_TESTS)
@@ -77,7 +79,13 @@ if(GAVEL_BUILD_TESTS)
            COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_read.py ${_tools}
                    --run-file ${_work}/run/run.h5 --work ${_work}/read)
   set_tests_properties(python.read PROPERTIES FIXTURES_REQUIRED python_run)
-  set_tests_properties(python.analysis python.run python.read PROPERTIES
+  # cmake --install --component python into a fresh prefix, imported from there
+  add_test(NAME python.install
+           COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_install.py
+                   --cmake ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR}
+                   --site-packages ${GAVEL_PYTHON_INSTALL_DIR} --work ${_work}/install)
+  file(MAKE_DIRECTORY ${_work}/install)
+  set_tests_properties(python.analysis python.run python.read python.install PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OMP_NUM_THREADS=1"
                        TIMEOUT 300)
 endif()
