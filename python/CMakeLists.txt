@@ -2,21 +2,25 @@
 # own libraries (analysis estimators, the `gavel run` driver, the run-file lock) and the pure
 # Python gavel/__init__.py and gavel/analysis.py, all placed in <build>/python/gavel so that
 # PYTHONPATH=<build>/python makes `import gavel` work. Built by default when the interpreter's
-# development files (python3-dev) and pybind11 (pybind11-dev) are found; not with sanitizers
-# (ASan in an extension module needs the runtime preloaded into the interpreter).
+# development files (python3-dev) and pybind11 (pybind11-dev) are found; not by default with
+# sanitizers (ASan in an extension module needs the runtime preloaded into the interpreter) nor
+# in a CUDA build (the module compiled by nvcc_wrapper is untested: -DGAVEL_BUILD_PYTHON=ON).
 set(Python3_EXECUTABLE ${GAVEL_PYTHON})
 find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
 if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
 set(_gavel_python_default OFF)
-if(Python3_FOUND AND pybind11_FOUND AND NOT GAVEL_SANITIZE)
+if(Python3_FOUND AND pybind11_FOUND AND NOT GAVEL_SANITIZE AND NOT "CUDA" IN_LIST GAVEL_BACKENDS)
   set(_gavel_python_default ON)
 endif()
 option(GAVEL_BUILD_PYTHON "Build the Python package gavel (pybind11)" ${_gavel_python_default})
 if(NOT GAVEL_BUILD_PYTHON)
-  if(NOT _gavel_python_default AND NOT GAVEL_SANITIZE)
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
     message(STATUS "gavel: the Python package is not built (needs python3-dev and pybind11-dev)")
+  else()
+    message(STATUS "gavel: the Python package is not built (GAVEL_BUILD_PYTHON=OFF; the default "
+                   "with GAVEL_SANITIZE or CUDA)")
   endif()
   return()
 endif()
