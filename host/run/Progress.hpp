@@ -26,7 +26,8 @@ struct ProgressReport {
   /// steps per second of wall time since the previous report of the same stage; NaN at the
   /// first report of a stage [steps/s]
   double steps_per_second = std::numeric_limits<double>::quiet_NaN();
-  /// part of the stage done, in [0, 1] (loading: eps_y / loading.until_strain); NaN: unknown
+  /// part of the stage done, in [0, 1] (loading: eps_y / loading.until_strain, at most 1); NaN:
+  /// unknown
   double fraction = std::numeric_limits<double>::quiet_NaN();
   double elapsed = 0.0; ///< wall time since the command started [s]
 };
@@ -136,7 +137,7 @@ private:
     r.avalanches = avalanches;
     if (_observer_called && stage == _observed_stage && since > 0)
       r.steps_per_second = static_cast<double>(steps - _observed_steps) / since;
-    r.fraction = fraction >= 0 && fraction <= 1 ? fraction : r.fraction;
+    if (fraction >= 0) r.fraction = fraction < 1 ? fraction : 1.0;
     r.elapsed = std::chrono::duration<double>(now - _observer_start).count();
     _observer_called = true;
     _observed = now;

@@ -23,6 +23,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <optional>
@@ -148,6 +149,14 @@ int run(std::string const& target, std::string const& out, std::vector<std::stri
       }
     };
   }
+  // runCommand keeps its stop request and deadline in process-wide state: one run at a time
+  // (another thread, or a progress callback, starting a second one is refused)
+  static std::atomic<bool> running{false};
+  if (running.exchange(true))
+    throw Error("gavel.run: another run is in progress in this process; one run at a time");
+  struct Done {
+    ~Done() { running = false; }
+  } done;
   ensureKokkos();
   int status = 0;
   {

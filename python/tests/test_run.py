@@ -9,7 +9,8 @@
 - SIGINT (Ctrl-C) during loading does the same (KeyboardInterrupt, resumable file), and
   Python's own SIGINT handling is back afterwards;
 - a bad key or value raises ValueError (gavel.Error) with the configuration's message; an
-  existing file without overwrite, or one open in gavel.open, is refused.
+  existing file without overwrite, or one open in gavel.open, is refused; a second run started
+  from the progress callback is refused (and its error stops the first).
 The run file of the first run is left in WORK/run.h5 for python.read.
 
 Usage: test_run.py --gavel GAVEL --synthetic GAVEL_SYNTHETIC_RUN --work DIR
@@ -158,6 +159,18 @@ def main():
             check(False, "a file open in gavel.open was overwritten")
         except gavel.Error as error:
             check("in use" in str(error), f"a file open in gavel.open: {error}")
+    # one run at a time: a second one from the callback is refused, which stops the first
+    def nested(report):
+        gavel.run("ci", out=os.path.join(args.work, "nested.h5"), quiet=True)
+
+    try:
+        gavel.run("ci", out=os.path.join(args.work, "outer.h5"), progress=nested, quiet=True,
+                  overwrite=True)
+        check(False, "a run from the progress callback: no error")
+    except gavel.Error as error:
+        check("one run at a time" in str(error) and
+              not os.path.exists(os.path.join(args.work, "nested.h5")),
+              f"a run from the progress callback: {error}")
     print(f"{len(failures)} failures")
     return 1 if failures else 0
 
