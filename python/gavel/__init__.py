@@ -124,7 +124,10 @@ class RunFile:
     def config(self):
         """The resolved configuration of the run (/config/toml) as nested dicts:
         run.config["loading"]["until_strain"]; see docs/configuration.md for the keys."""
-        import tomllib
+        try:
+            import tomllib  # Python 3.11+
+        except ImportError:  # older Pythons: the same parser as the package tomli
+            import tomli as tomllib
         f = self._h5()
         if "config/toml" not in f:
             return {}
