@@ -6,7 +6,11 @@
 # sanitizers (ASan in an extension module needs the runtime preloaded into the interpreter) nor
 # in a CUDA build (the module compiled by nvcc_wrapper is untested: -DGAVEL_BUILD_PYTHON=ON).
 set(Python3_EXECUTABLE ${GAVEL_PYTHON})
-find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(CMAKE_VERSION VERSION_LESS 3.18) # no Development.Module component before CMake 3.18
+  find_package(Python3 COMPONENTS Interpreter Development QUIET)
+else()
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+endif()
 if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
