@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace gavel {
@@ -44,13 +45,32 @@ std::int64_t rows(hdf5::File const& f, std::string const& group, std::string con
   return f.isDataset(p) ? static_cast<std::int64_t>(f.openDataset(p).rows()) : 0;
 }
 
+/// The disk-disk contacts of an exported state, in (lower ID, higher ID) order.
+struct ExportedContacts {
+  std::vector<std::size_t> a, b;    ///< rows of the two disks in ExportedState (a < b)
+  std::vector<double> overlap;      ///< delta = r_a + r_b - |x_b - x_a| > 0 [m]
+  std::vector<double> normal_force; ///< F_n = k_n delta [N]
+  /// The stored tangential spring F_t on disk a along t = z x n [N]; empty when the state
+  /// holds no contact history (contacts found from the positions, see `stored`)
+  std::vector<double> tangential_force;
+  /// true: the state's own contact list (a snapshot's, or the checkpoint's neighbour rows);
+  /// false: every pair with delta > 0 found from positions and radii (/sample, and snapshots of
+  /// run files written before snapshots held contacts)
+  bool stored = false;
+  double normal_stiffness = 0; ///< k_n of /config [N/m]
+};
+
 /// What `gavel export` writes, sorted by global ID.
 struct ExportedState {
   std::vector<double> x, y, vx, vy, omega, radius, mass; ///< [m], [m/s], [rad/s], [m], [kg]
   std::vector<std::int64_t> id;                          ///< gavel's global IDs (0-based)
-  double walls[4] = {0, 0, 0, 0};                        ///< left, right, bottom, top [m]
-  bool walls_measured = true; ///< false: the disks' bounding box stands in for the walls
-  std::string source;         ///< file and state, for the headers
+  std::vector<std::int64_t> contact_count;               ///< disk-disk contacts per disk
+  ExportedContacts contacts;
+  double walls[4] = {0, 0, 0, 0}; ///< left, right, bottom, top [m]
+  bool walls_measured = true;     ///< false: the disks' bounding box stands in for the walls
+  std::int64_t step = 0;          ///< loading step of the state (0: the prepared sample)
+  double strain_y = std::numeric_limits<double>::quiet_NaN(); ///< eps_y [1]; NaN: not stored
+  std::string source;                                         ///< file and state, for the headers
 };
 
 /// The contact law and integration parameters a LAMMPS input deck needs.
@@ -189,21 +209,183 @@ void writeLammps(ExportedState const& s, ExportedLaw const& law, std::string con
   if (!o.flush()) throw Error("gavel export: writing " + deck + " failed");
 }
 
-/// Extended XYZ (OVITO): one frame, the box of the walls, IDs as in the LAMMPS export.
-void writeXyz(ExportedState const& s, std::string const& out) {
-  std::ofstream o(out);
-  if (!o) throw Error("gavel export: cannot write " + out);
-  o << std::setprecision(17);
+/// One per-disk quantity of the trajectory formats (extended XYZ, LAMMPS dump, VTU point data):
+/// its name in each format (nullptr: not in that format) and its values, space-separated. This
+/// table is the one place that maps the exported state to the formats' columns.
+struct DiskColumn {
+  char const* xyz;  ///< extended XYZ Properties entry (name:type:components)
+  char const* dump; ///< LAMMPS dump ATOMS keywords, one per component
+  char const* vtu;  ///< VTU PointData array name (nullptr: the points themselves, or none)
+  char const* vtu_type;
+  int components;
+  void (*write)(std::ostream&, ExportedState const&, std::size_t row);
+};
+
+constexpr DiskColumn kDiskColumns[] = {
+    {"id:I:1", "id", "id", "Int64", 1,
+     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << exportedId(s.id[i]); }},
+    {nullptr, "type", nullptr, "Int64", 1,
+     [](std::ostream& o, ExportedState const&, std::size_t) { o << 1; }},
+    {"pos:R:3", "x y z", nullptr, "Float64", 3,
+     [](std::ostream& o, ExportedState const& s, std::size_t i) {
+       o << s.x[i] << " " << s.y[i] << " 0";
+     }},
+    {"radius:R:1", "radius", "radius", "Float64", 1,
+     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << s.radius[i]; }},
+    {"velo:R:3", "vx vy vz", "velocity", "Float64", 3,
+     [](std::ostream& o, ExportedState const& s, std::size_t i) {
+       o << s.vx[i] << " " << s.vy[i] << " 0";
+     }},
+    {"omega:R:1", "omegaz", "angular_velocity", "Float64", 1,
+     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << s.omega[i]; }},
+    {"contacts:I:1", "contacts", "contacts", "Int64", 1,
+     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << s.contact_count[i]; }},
+};
+
+/// The row of one disk in a trajectory format: the columns that have a name there.
+void writeDiskRow(std::ostream& o, ExportedState const& s, std::size_t i,
+                  char const* DiskColumn::*name) {
+  bool first = true;
+  for (auto const& column : kDiskColumns) {
+    if (column.*name == nullptr) continue;
+    if (!first) o << " ";
+    column.write(o, s, i);
+    first = false;
+  }
+  o << "\n";
+}
+
+/// One frame of extended XYZ (OVITO): the box of the walls, IDs as in the LAMMPS export, and
+/// the step and eps_y as frame attributes.
+void writeXyzFrame(std::ostream& o, ExportedState const& s) {
   const std::size_t n = s.radius.size();
   o << n << "\n"
     << "Lattice=\"" << s.walls[1] - s.walls[0] << " 0 0 0 " << s.walls[3] - s.walls[2]
-    << " 0 0 0 0.002\" Origin=\"" << s.walls[0] << " " << s.walls[2]
-    << " -0.001\" Properties=id:I:1:pos:R:3:radius:R:1:velo:R:3:omega:R:1"
-    << " pbc=\"F F F\" Comment=\"gavel " << s.source << "; id = gavel global ID + 1\"\n";
-  for (std::size_t i = 0; i < n; ++i)
-    o << exportedId(s.id[i]) << " " << s.x[i] << " " << s.y[i] << " 0 " << s.radius[i] << " "
-      << s.vx[i] << " " << s.vy[i] << " 0 " << s.omega[i] << "\n";
+    << " 0 0 0 0.002\" Origin=\"" << s.walls[0] << " " << s.walls[2] << " -0.001\" Properties=";
+  bool first = true;
+  for (auto const& column : kDiskColumns) {
+    if (column.xyz == nullptr) continue;
+    o << (first ? "" : ":") << column.xyz;
+    first = false;
+  }
+  o << " pbc=\"F F F\" Timestep=" << s.step;
+  if (!std::isnan(s.strain_y)) o << " strain_y=" << s.strain_y;
+  o << " Comment=\"gavel " << s.source << "; id = gavel global ID + 1\"\n";
+  for (std::size_t i = 0; i < n; ++i) writeDiskRow(o, s, i, &DiskColumn::xyz);
+}
+
+/// One frame of a LAMMPS text dump (dump custom): the loading step as TIMESTEP, the walls as a
+/// fixed box, the disks in ID order.
+void writeDumpFrame(std::ostream& o, ExportedState const& s) {
+  o << "ITEM: TIMESTEP\n"
+    << s.step << "\nITEM: NUMBER OF ATOMS\n"
+    << s.radius.size() << "\nITEM: BOX BOUNDS ff ff pp\n"
+    << s.walls[0] << " " << s.walls[1] << "\n"
+    << s.walls[2] << " " << s.walls[3] << "\n"
+    << "-0.5 0.5\nITEM: ATOMS";
+  for (auto const& column : kDiskColumns)
+    if (column.dump != nullptr) o << " " << column.dump;
+  o << "\n";
+  for (std::size_t i = 0; i < s.radius.size(); ++i) writeDiskRow(o, s, i, &DiskColumn::dump);
+}
+
+/// A text file written whole, or an error naming it.
+template <class Body>
+void writeText(std::string const& out, Body&& body) {
+  std::ofstream o(out);
+  if (!o) throw Error("gavel export: cannot write " + out);
+  o << std::setprecision(17);
+  body(o);
   if (!o.flush()) throw Error("gavel export: writing " + out + " failed");
+}
+
+/// Text for an XML comment, which may not hold "--".
+std::string xmlCommentText(std::string text) {
+  for (std::size_t at = text.find("--"); at != std::string::npos; at = text.find("--", at))
+    text.replace(at, 2, "- -");
+  return text;
+}
+
+/// VTK XML unstructured grid (ParaView), ASCII: the disk centres as points with the point data
+/// of kDiskColumns, and the contacts as line cells (VTK_LINE = 3) between the two centres
+/// with their normal force, overlap and (when stored) tangential force as cell data.
+void writeVtu(std::ostream& o, ExportedState const& s) {
+  const std::size_t n = s.radius.size();
+  const auto& c = s.contacts;
+  const std::size_t m = c.a.size();
+  const auto array = [&o](char const* type, char const* name, int components, auto&& values) {
+    o << "        <DataArray type=\"" << type << "\" Name=\"" << name << "\" NumberOfComponents=\""
+      << components << "\" format=\"ascii\">\n";
+    values();
+    o << "        </DataArray>\n";
+  };
+  const auto doubles = [&o](std::vector<double> const& v) {
+    for (double x : v) o << x << "\n";
+  };
+  o << "<?xml version=\"1.0\"?>\n"
+    << "<!-- gavel " << xmlCommentText(s.source)
+    << ". Points: disk centres [m] in ID order (id = gavel global ID "
+    << "+ 1). Cells: disk-disk contacts as lines, normal_force = k_n overlap with k_n = "
+    << c.normal_stiffness << " N/m, "
+    << (c.stored ? "from the contact list stored with the state (tangential_force: the stored "
+                   "tangential spring on the lower-ID disk along t = z x n [N])"
+                 : "found from positions and radii (overlap > 0): the state stores no contacts, "
+                   "so there is no tangential force")
+    << ". SI units, disks of unit thickness. -->\n"
+    << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+       "header_type=\"UInt64\">\n"
+    << "  <UnstructuredGrid>\n    <FieldData>\n";
+  array("Int64", "step", 1, [&] { o << s.step << "\n"; });
+  if (!std::isnan(s.strain_y)) array("Float64", "strain_y", 1, [&] { o << s.strain_y << "\n"; });
+  array("Float64", "walls", 4, [&] {
+    o << s.walls[0] << " " << s.walls[1] << " " << s.walls[2] << " " << s.walls[3] << "\n";
+  });
+  o << "    </FieldData>\n"
+    << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << m << "\">\n"
+    << "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+  for (auto const& column : kDiskColumns) {
+    if (column.vtu == nullptr) continue;
+    array(column.vtu_type, column.vtu, column.components, [&] {
+      for (std::size_t i = 0; i < n; ++i) {
+        column.write(o, s, i);
+        o << "\n";
+      }
+    });
+  }
+  o << "      </PointData>\n      <CellData Scalars=\"normal_force\">\n";
+  array("Float64", "normal_force", 1, [&] { doubles(c.normal_force); });
+  if (c.stored) array("Float64", "tangential_force", 1, [&] { doubles(c.tangential_force); });
+  array("Float64", "overlap", 1, [&] { doubles(c.overlap); });
+  o << "      </CellData>\n      <Points>\n";
+  array("Float64", "position", 3, [&] {
+    for (std::size_t i = 0; i < n; ++i) o << s.x[i] << " " << s.y[i] << " 0\n";
+  });
+  o << "      </Points>\n      <Cells>\n";
+  array("Int64", "connectivity", 1, [&] {
+    for (std::size_t k = 0; k < m; ++k) o << c.a[k] << " " << c.b[k] << "\n";
+  });
+  array("Int64", "offsets", 1, [&] {
+    for (std::size_t k = 0; k < m; ++k) o << 2 * (k + 1) << "\n";
+  });
+  array("UInt8", "types", 1, [&] {
+    for (std::size_t k = 0; k < m; ++k) o << "3\n";
+  });
+  o << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+}
+
+/// A ParaView collection (.pvd) of VTU frames, each at its eps_y (or step) as the time value.
+void writePvd(std::ostream& o, std::vector<ExportedState> const& frames,
+              std::vector<std::string> const& files) {
+  o << "<?xml version=\"1.0\"?>\n"
+    << "<!-- gavel snapshots; timestep = eps_y of each snapshot -->\n"
+    << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+    << "  <Collection>\n";
+  for (std::size_t k = 0; k < frames.size(); ++k)
+    o << "    <DataSet timestep=\""
+      << (std::isnan(frames[k].strain_y) ? static_cast<double>(frames[k].step) : frames[k].strain_y)
+      << "\" group=\"\" part=\"0\" file=\"" << std::filesystem::path(files[k]).filename().string()
+      << "\"/>\n";
+  o << "  </Collection>\n</VTKFile>\n";
 }
 
 /// An output that is not one of the inputs, and replaces an existing file only when asked to.
@@ -345,18 +527,99 @@ void exportReducedRun(std::string const& path, std::string const& out, std::int6
   std::filesystem::rename(partial, out);
 }
 
-void exportRun(std::string const& path, std::string const& format, std::string const& from,
-               std::string const& out, bool overwrite) {
-  if (format != "lammps-data" && format != "xyz")
-    throw Error("gavel export: --format must be lammps-data, xyz or catalog, got '" + format + "'");
-  checkExportTarget(path, out, overwrite);
-  FileLock lock;
-  auto f = openRun(path, "gavel export", lock);
+namespace {
+
+/// The rows (ID order) of the two disks of each contact given by global IDs, with F_n = k_n
+/// delta; sorted by (a, b). Throws for an ID outside the state or a non-finite value.
+void setContacts(ExportedState& s, std::vector<std::int64_t> const& pairs,
+                 std::vector<double> const& overlap, std::vector<double> const& tangential,
+                 std::string const& what) {
+  const std::size_t n = s.id.size();
+  std::vector<std::size_t> row_of(n, n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s.id[i] >= 0 && static_cast<std::size_t>(s.id[i]) < n)
+      row_of[static_cast<std::size_t>(s.id[i])] = i;
+  const std::size_t m = overlap.size();
+  if (pairs.size() != 2 * m || (!tangential.empty() && tangential.size() != m))
+    throw Error("gavel export: " + what + ": " + std::to_string(pairs.size() / 2) +
+                " contact pairs but " + std::to_string(m) + " overlaps and " +
+                std::to_string(tangential.size()) + " tangential forces");
+  std::vector<std::size_t> order(m);
+  std::vector<std::size_t> a(m), b(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    for (const std::int64_t id : {pairs[2 * k], pairs[2 * k + 1]})
+      if (id < 0 || static_cast<std::size_t>(id) >= n || row_of[static_cast<std::size_t>(id)] == n)
+        throw Error("gavel export: " + what + ": contact " + std::to_string(k) + " names disk ID " +
+                    std::to_string(id) + ", expected an ID in [0, " + std::to_string(n) + ")");
+    a[k] = row_of[static_cast<std::size_t>(pairs[2 * k])];
+    b[k] = row_of[static_cast<std::size_t>(pairs[2 * k + 1])];
+    if (a[k] > b[k]) std::swap(a[k], b[k]);
+    if (!std::isfinite(overlap[k]) || (!tangential.empty() && !std::isfinite(tangential[k])))
+      throw Error("gavel export: " + what + ": contact " + std::to_string(k) +
+                  " has a non-finite overlap or tangential force; nothing was written");
+    order[k] = k;
+  }
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t p, std::size_t q) { return a[p] != a[q] ? a[p] < a[q] : b[p] < b[q]; });
+  auto& c = s.contacts;
+  for (std::size_t k : order) {
+    c.a.push_back(a[k]);
+    c.b.push_back(b[k]);
+    c.overlap.push_back(overlap[k]);
+    c.normal_force.push_back(c.normal_stiffness * overlap[k]);
+    if (!tangential.empty()) c.tangential_force.push_back(tangential[k]);
+  }
+  s.contact_count.assign(n, 0);
+  for (std::size_t k = 0; k < c.a.size(); ++k) {
+    s.contact_count[c.a[k]] += 1;
+    s.contact_count[c.b[k]] += 1;
+  }
+}
+
+/// Every pair of disks that overlaps (delta = r_a + r_b - |x_b - x_a| > 0), for states that
+/// store no contacts: a sweep along x over the disks sorted by x, each disk against those
+/// within r_a + r_max of it.
+void findContacts(ExportedState& s, std::string const& what) {
+  const std::size_t n = s.radius.size();
+  double r_max = 0;
+  for (double r : s.radius) r_max = std::max(r_max, r);
+  std::vector<std::size_t> by_x(n);
+  for (std::size_t i = 0; i < n; ++i) by_x[i] = i;
+  std::sort(by_x.begin(), by_x.end(), [&](std::size_t p, std::size_t q) {
+    return s.x[p] != s.x[q] ? s.x[p] < s.x[q] : p < q;
+  });
+  std::vector<std::int64_t> pairs;
+  std::vector<double> overlap;
+  for (std::size_t u = 0; u < n; ++u) {
+    const std::size_t i = by_x[u];
+    for (std::size_t v = u + 1; v < n && s.x[by_x[v]] - s.x[i] < s.radius[i] + r_max; ++v) {
+      const std::size_t j = by_x[v];
+      const double dx = s.x[j] - s.x[i], dy = s.y[j] - s.y[i];
+      const double delta = s.radius[i] + s.radius[j] - std::sqrt(dx * dx + dy * dy);
+      if (delta <= 0) continue;
+      pairs.push_back(std::min(s.id[i], s.id[j]));
+      pairs.push_back(std::max(s.id[i], s.id[j]));
+      overlap.push_back(delta);
+    }
+  }
+  s.contacts.stored = false;
+  setContacts(s, pairs, overlap, {}, what);
+}
+
+/// The state named by `from` ("checkpoint", "sample" or "snapshot:K"), sorted by global ID,
+/// with its contacts; every value checked finite.
+ExportedState readState(hdf5::File const& f, std::string const& path, std::string const& from) {
   std::vector<double> x, y, vx, vy, omega, radius, mass;
   std::vector<std::int64_t> id;
   double walls[4] = {0, 0, 0, 0};
   bool walls_measured = true;
   std::string origin;
+  std::int64_t step = 0;
+  double strain_y = std::numeric_limits<double>::quiet_NaN();
+  // the contacts by global ID, when the state stores them
+  bool contacts_stored = false;
+  std::vector<std::int64_t> pairs;
+  std::vector<double> overlap, tangential;
   if (from == "checkpoint") {
     const SystemState s = readCheckpointState(f, path);
     const auto& p = s.particles;
@@ -369,7 +632,13 @@ void exportRun(std::string const& path, std::string const& format, std::string c
     mass = p.mass;
     id.assign(p.id.begin(), p.id.end());
     for (int k = 0; k < 4; ++k) walls[k] = s.control.kinematics.wall_position[k];
+    step = s.control.step;
     origin = "checkpoint at step " + std::to_string(s.control.step);
+    const ContactList c = touchingPairs(p, s);
+    contacts_stored = true;
+    pairs = c.pairs;
+    overlap = c.overlap;
+    tangential = c.tangential_force;
   } else if (from == "sample" || from.rfind("snapshot:", 0) == 0) {
     const bool sample = from == "sample";
     const std::string group = sample ? "sample" : "snapshots/" + from.substr(9);
@@ -395,10 +664,20 @@ void exportRun(std::string const& path, std::string const& format, std::string c
         vy[i] = vel[2 * i + 1];
       }
       omega = g.openDataset("angular_velocity").read<double>();
+      if (g.hasAttribute("step")) step = g.readAttribute<std::int64_t>("step");
+      if (g.hasAttribute("strain_y")) strain_y = g.readAttribute<double>("strain_y");
+      contacts_stored = g.isDataset("contacts") && g.isDataset("contact_overlap") &&
+                        g.isDataset("contact_tangential_force");
+      if (contacts_stored) {
+        pairs = g.openDataset("contacts").read<std::int64_t>();
+        overlap = g.openDataset("contact_overlap").read<double>();
+        tangential = g.openDataset("contact_tangential_force").read<double>();
+      }
     } else {
       vx.assign(n, 0.0);
       vy.assign(n, 0.0);
       omega.assign(n, 0.0);
+      strain_y = 0.0;
     }
     const auto s = f.openGroup("sample");
     const double mm = s.readAttribute<double>("mean_mass");
@@ -431,6 +710,11 @@ void exportRun(std::string const& path, std::string const& format, std::string c
                 "'");
   }
   const std::size_t count = radius.size();
+  if (x.size() != count || y.size() != count || vx.size() != count || vy.size() != count ||
+      omega.size() != count)
+    throw Error("gavel export: " + path + " (" + origin +
+                ") holds datasets of different lengths (radius: " + std::to_string(count) +
+                " disks); nothing was written");
   for (std::size_t i = 0; i < count; ++i) {
     const double values[] = {x[i], y[i], vx[i], vy[i], omega[i], radius[i], mass[i]};
     for (double v : values)
@@ -461,11 +745,119 @@ void exportRun(std::string const& path, std::string const& format, std::string c
   }
   for (int k = 0; k < 4; ++k) state.walls[k] = walls[k];
   state.walls_measured = walls_measured;
+  state.step = step;
+  state.strain_y = strain_y;
   state.source = path + " (" + origin + ")";
+  const Config config =
+      Config::fromToml(f.openDataset("config/toml").readString(), path + ":/config/toml");
+  state.contacts.normal_stiffness = config.contact.normal_stiffness;
+  state.contacts.stored = contacts_stored;
+  const std::string what = path + " (" + origin + ")";
+  if (contacts_stored)
+    setContacts(state, pairs, overlap, tangential, what);
+  else
+    findContacts(state, what);
+  return state;
+}
+
+/// The snapshot names of a run file (/snapshots/<k>), by k.
+std::vector<std::string> snapshotNames(hdf5::File const& f, std::string const& path) {
+  std::vector<std::string> names;
+  if (f.isGroup("snapshots")) names = f.openGroup("snapshots").members();
+  std::sort(names.begin(), names.end(), [](std::string const& a, std::string const& b) {
+    return a.size() != b.size() ? a.size() < b.size() : a < b;
+  });
+  if (names.empty())
+    throw Error("gavel export --all-snapshots: " + path +
+                " holds no snapshots (/snapshots is empty; a run takes them at the strains of "
+                "output.snapshot_intervals or output.snapshot_strains)");
+  return names;
+}
+
+void writeState(ExportedState const& state, std::string const& format, std::string const& out,
+                hdf5::File const& f, std::string const& from) {
   if (format == "lammps-data")
     writeLammps(state, exportedContactLaw(f, from), out);
+  else if (format == "xyz")
+    writeText(out, [&](std::ostream& o) { writeXyzFrame(o, state); });
+  else if (format == "lammps-dump")
+    writeText(out, [&](std::ostream& o) { writeDumpFrame(o, state); });
   else
-    writeXyz(state, out);
+    writeText(out, [&](std::ostream& o) { writeVtu(o, state); });
+}
+
+void checkFormat(std::string const& format) {
+  if (format != "lammps-data" && format != "lammps-dump" && format != "xyz" && format != "vtu")
+    throw Error("gavel export: --format must be lammps-data, lammps-dump, xyz, vtu or catalog, "
+                "got '" +
+                format + "'");
+}
+
+} // namespace
+
+void exportRun(std::string const& path, std::string const& format, std::string const& from,
+               std::string const& out, bool overwrite) {
+  checkFormat(format);
+  checkExportTarget(path, out, overwrite);
+  FileLock lock;
+  auto f = openRun(path, "gavel export", lock);
+  writeState(readState(f, path, from), format, out, f, from);
+}
+
+std::string snapshotFramePath(std::string const& pvd, std::size_t k) {
+  std::filesystem::path p(pvd);
+  if (p.extension() == ".pvd") p.replace_extension();
+  char index[32];
+  std::snprintf(index, sizeof index, "-%04zu.vtu", k);
+  return p.string() + index;
+}
+
+std::vector<std::string> exportSnapshots(std::string const& path,
+                                         std::vector<SnapshotExport> const& outputs,
+                                         bool overwrite) {
+  for (auto const& o : outputs) {
+    if (o.format == "lammps-data" || o.format == "catalog")
+      throw Error("gavel export --all-snapshots: --format " + o.format +
+                  " holds one state; for all snapshots use xyz, lammps-dump or vtu");
+    checkFormat(o.format);
+  }
+  FileLock lock;
+  auto f = openRun(path, "gavel export", lock);
+  const auto names = snapshotNames(f, path);
+  // every output checked before any is written
+  std::vector<std::string> written;
+  for (auto const& o : outputs) {
+    written.push_back(o.out);
+    if (o.format == "vtu")
+      for (auto const& name : names) written.push_back(snapshotFramePath(o.out, std::stoul(name)));
+  }
+  for (std::size_t i = 0; i < written.size(); ++i) {
+    checkExportTarget(path, written[i], overwrite);
+    for (std::size_t j = 0; j < i; ++j)
+      if (written[i] == written[j])
+        throw Error("gavel export --all-snapshots: two outputs are both " + written[i]);
+  }
+  std::vector<ExportedState> frames;
+  for (auto const& name : names) frames.push_back(readState(f, path, "snapshot:" + name));
+  for (auto const& o : outputs) {
+    if (o.format == "xyz") {
+      writeText(o.out, [&](std::ostream& s) {
+        for (auto const& frame : frames) writeXyzFrame(s, frame);
+      });
+    } else if (o.format == "lammps-dump") {
+      writeText(o.out, [&](std::ostream& s) {
+        for (auto const& frame : frames) writeDumpFrame(s, frame);
+      });
+    } else {
+      std::vector<std::string> files;
+      for (std::size_t k = 0; k < frames.size(); ++k) {
+        files.push_back(snapshotFramePath(o.out, std::stoul(names[k])));
+        writeText(files.back(), [&](std::ostream& s) { writeVtu(s, frames[k]); });
+      }
+      writeText(o.out, [&](std::ostream& s) { writePvd(s, frames, files); });
+    }
+  }
+  return written;
 }
 
 } // namespace host

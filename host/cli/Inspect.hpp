@@ -3,6 +3,7 @@
 /// `gavel info` and `gavel export`: read run files, never write them.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace gavel {
 namespace host {
@@ -10,13 +11,35 @@ namespace host {
 /// Prints what a run file holds; throws gavel::Error for a missing, foreign or corrupt file.
 void printRunInfo(std::string const& path);
 
-/// Writes the packing of a run file as a LAMMPS data file (atom_style sphere, 2D) with an input
-/// deck beside it (lammpsDeckPath), or as an extended XYZ file (OVITO). `from`: "checkpoint"
-/// (the latest state), "sample" (after preparation) or "snapshot:K". Every format numbers the
-/// disks gavel global ID + 1 and lists them in ID order. Refuses an output that is the input,
-/// an existing output unless overwrite, and a state with non-finite values.
+/// Writes one state of a run file: `format` "lammps-data" (a LAMMPS data file, atom_style
+/// sphere, 2D, with an input deck beside it, lammpsDeckPath), "xyz" (extended XYZ, OVITO),
+/// "lammps-dump" (a LAMMPS text dump, one frame) or "vtu" (VTK XML unstructured grid,
+/// ParaView: disks as points, contacts as lines with their forces). `from`: "checkpoint" (the
+/// latest state), "sample" (after preparation) or "snapshot:K". Every format numbers the disks
+/// gavel global ID + 1 and lists them in ID order. The contacts (vtu lines, the per-disk
+/// contact counts) are the state's stored ones (a snapshot's list, the checkpoint's neighbour
+/// rows), or for /sample, which stores none, every pair whose disks overlap. Refuses an output
+/// that is the input, an existing output unless overwrite, and a state with non-finite values.
 void exportRun(std::string const& path, std::string const& format, std::string const& from,
                std::string const& out, bool overwrite);
+
+/// One output of exportSnapshots.
+struct SnapshotExport {
+  std::string format; ///< "xyz", "lammps-dump" or "vtu"
+  std::string out;    ///< the file; for vtu the collection (.pvd)
+};
+
+/// `gavel export --all-snapshots`: every /snapshots/<k> of a run file in order of k, as one
+/// multi-frame extended XYZ file, one multi-frame LAMMPS dump, or a ParaView collection (.pvd)
+/// whose frames are snapshotFramePath(out, k), each at its eps_y. Every output is checked
+/// (not the input, not existing unless overwrite) before any is written. Returns the files
+/// written.
+std::vector<std::string> exportSnapshots(std::string const& path,
+                                         std::vector<SnapshotExport> const& outputs,
+                                         bool overwrite);
+
+/// The VTU file of snapshot k beside a collection: `x.pvd` -> `x-000k.vtu` (at least 4 digits).
+std::string snapshotFramePath(std::string const& pvd, std::size_t k);
 
 /// `gavel export --format catalog`: a reduced run file that `gavel analyze` and `gavel plot`
 /// read like the run itself: the root attributes, /config, /sample and /catalog copied whole,

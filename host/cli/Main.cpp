@@ -93,14 +93,16 @@ int main(int argc, char** argv) {
   std::string export_file, export_format = "lammps-data", export_from = "checkpoint", export_out;
   std::int64_t export_timeseries_rows = 20000;
   auto* export_cmd = app.add_subcommand(
-      "export", "write the packing of a run file for LAMMPS or OVITO, or its reduced catalog file");
+      "export", "write a state or every snapshot of a run file for LAMMPS, OVITO or ParaView, "
+                "or its reduced catalog file");
   export_cmd->add_option("file", export_file, "run file")->required();
   export_cmd
       ->add_option("--format", export_format,
-                   "lammps-data (atom_style sphere, 2D, with an input deck <stem>.in), xyz "
-                   "(extended XYZ); atom IDs are gavel global IDs + 1 in both; or catalog (a "
-                   "reduced run file for gavel analyze/plot: attributes, /config, /sample, "
-                   "/catalog, a thinned /timeseries)")
+                   "lammps-data (atom_style sphere, 2D, with an input deck <stem>.in), "
+                   "lammps-dump (LAMMPS text dump), xyz (extended XYZ, OVITO), vtu (ParaView: "
+                   "disks as points, contacts as lines with their forces); atom IDs are gavel "
+                   "global IDs + 1 in all; or catalog (a reduced run file for gavel "
+                   "analyze/plot: attributes, /config, /sample, /catalog, a thinned /timeseries)")
       ->capture_default_str();
   export_cmd
       ->add_option("--timeseries-rows", export_timeseries_rows,
@@ -111,19 +113,56 @@ int main(int argc, char** argv) {
       ->add_option("--from", export_from,
                    "checkpoint (latest state), sample (after preparation) or snapshot:K")
       ->capture_default_str();
+  bool export_all_snapshots = false;
+  export_cmd->add_flag("--all-snapshots", export_all_snapshots,
+                       "every snapshot as a trajectory: with --format xyz one multi-frame .xyz, "
+                       "lammps-dump one multi-frame .dump, vtu a ParaView .pvd with one .vtu per "
+                       "snapshot; without --format both the .xyz and the .dump");
   export_cmd->add_option("--out,-o", export_out,
-                         "output file (default: <file stem>.data, .xyz or -catalog.h5)");
+                         "output file (default: <file stem>.data, .dump, .xyz, .vtu, .pvd or "
+                         "-catalog.h5); with --all-snapshots and no --format the stem of the "
+                         ".xyz and .dump files");
   bool export_overwrite = false;
   export_cmd->add_flag("--overwrite", export_overwrite, "replace an existing output file");
   export_cmd->callback([&]() {
     guarded([&]() {
-      std::string out = export_out;
-      if (out.empty()) {
-        auto stem = export_file.substr(0, export_file.find_last_of('.'));
-        out = stem + (export_format == "xyz"       ? ".xyz"
-                      : export_format == "catalog" ? "-catalog.h5"
-                                                   : ".data");
+      const auto extension = [](std::string const& format) -> std::string {
+        return format == "xyz"           ? ".xyz"
+               : format == "catalog"     ? "-catalog.h5"
+               : format == "lammps-dump" ? ".dump"
+               : format == "vtu"         ? ".vtu"
+                                         : ".data";
+      };
+      const std::string file_stem = export_file.substr(0, export_file.find_last_of('.'));
+      if (export_all_snapshots) {
+        if (export_cmd->count("--from") > 0)
+          throw gavel::Error("gavel export: --from " + export_from +
+                             " and --all-snapshots exclude each other (--all-snapshots writes "
+                             "every snapshot)");
+        std::vector<gavel::host::SnapshotExport> outputs;
+        if (export_cmd->count("--format") == 0) {
+          std::string stem = export_out.empty() ? file_stem : export_out;
+          for (char const* ext : {".xyz", ".dump"}) {
+            const std::string e(ext);
+            if (stem.size() > e.size() && stem.compare(stem.size() - e.size(), e.size(), e) == 0)
+              stem.resize(stem.size() - e.size());
+          }
+          outputs = {{"xyz", stem + ".xyz"}, {"lammps-dump", stem + ".dump"}};
+        } else {
+          outputs = {{export_format, !export_out.empty() ? export_out
+                                     : export_format == "vtu"
+                                         ? file_stem + ".pvd"
+                                         : file_stem + extension(export_format)}};
+        }
+        const auto written = gavel::host::exportSnapshots(export_file, outputs, export_overwrite);
+        std::cout << "gavel export: wrote";
+        for (std::size_t i = 0; i < written.size(); ++i)
+          std::cout << (i == 0 ? " " : ", ") << written[i];
+        std::cout << "\n";
+        return 0;
       }
+      const std::string out =
+          export_out.empty() ? file_stem + extension(export_format) : export_out;
       if (export_format == "catalog")
         gavel::host::exportReducedRun(export_file, out, export_timeseries_rows, export_overwrite);
       else

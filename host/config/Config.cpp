@@ -669,6 +669,18 @@ std::string Config::toToml() const {
 
 // --- derived quantities ---
 
+std::vector<double> Config::snapshotStrains() const {
+  if (!output.snapshot_strains.empty()) return output.snapshot_strains;
+  std::vector<double> strains;
+  const std::int64_t n = output.snapshot_intervals;
+  for (std::int64_t k = 0; k <= n && n > 0; ++k)
+    // the last one is until_strain itself (u n / n may round away from u)
+    strains.push_back(k == n
+                          ? loading.until_strain
+                          : loading.until_strain * static_cast<double>(k) / static_cast<double>(n));
+  return strains;
+}
+
 double Config::preparationConfiningStress() const {
   return preparation.confining_stress.value_or(loading.confining_stress);
 }

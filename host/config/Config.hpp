@@ -121,8 +121,10 @@ struct OutputSection {
   int trace_stride = 5;                            ///< steps between trace samples [steps]
   std::int64_t trace_before = 2000;                ///< trace steps recorded before an onset [steps]
   std::vector<double> snapshot_strains;            ///< eps_y of particle snapshots [1], ascending
-  double checkpoint_interval = 600.0;              ///< wall-clock time between checkpoints [s]
-  double flush_interval = 30.0;                    ///< wall-clock time between file flushes [s]
+  /// n: without snapshot_strains, snapshots at eps_y = k until_strain / n, k = 0..n; 0: none [1]
+  std::int64_t snapshot_intervals = 10;
+  double checkpoint_interval = 600.0; ///< wall-clock time between checkpoints [s]
+  double flush_interval = 30.0;       ///< wall-clock time between file flushes [s]
 };
 
 class Config {
@@ -185,6 +187,11 @@ public:
   double solidDensity() const;
   /// S = strain_rate sqrt(<m> / k_n) [1]: the only dimensionless rate (method 4.3).
   double scaledStrainRate() const;
+  /// The strains eps_y [1] that get a snapshot (/snapshots), ascending: output.snapshot_strains
+  /// when it is not empty, else k loading.until_strain / n for k = 0..n with
+  /// n = output.snapshot_intervals (none for n = 0). BiaxialRun takes each at the first
+  /// time-series row step that reaches it while driving (docs/runs.md).
+  std::vector<double> snapshotStrains() const;
   /// K_D at the start of loading, (1/6) N <m> (h strain_rate)^2 with h = boxHeight() [J].
   double referenceKineticEnergy() const;
 };

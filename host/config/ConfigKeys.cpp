@@ -310,7 +310,16 @@ std::vector<KeyEntry> buildEntries() {
   e.push_back(realList("output.snapshot_strains", &Config::output, &OutputSection::snapshot_strains,
                        "1", ge(0),
                        "Strains eps_y at which particle snapshots are written (/snapshots); "
-                       "each in [0, loading.until_strain]."));
+                       "each in [0, loading.until_strain]. When not empty it replaces the "
+                       "schedule of output.snapshot_intervals."));
+  e.push_back(integer("output.snapshot_intervals", &Config::output,
+                      &OutputSection::snapshot_intervals, "1", ge(0),
+                      "Without output.snapshot_strains: n + 1 snapshots at eps_y = k "
+                      "loading.until_strain / n, k = 0..n (10: every 10 % of the loading); 0: "
+                      "none. A snapshot is taken at the first time-series row step (a multiple "
+                      "of output.timeseries_interval) at which the platens drive and eps_y has "
+                      "reached its strain, or at the run's last step if that comes first; "
+                      "strains reached together share one (docs/runs.md)."));
   e.push_back(real("output.checkpoint_interval", &Config::output,
                    &OutputSection::checkpoint_interval, "s", gt(0), none,
                    "Wall-clock time between checkpoints."));

@@ -58,7 +58,8 @@ public:
       , _system(system)
       , _file(file)
       , _progress(progress)
-      , _recorder(config.output.relaxation_interval, config.loading.restart_window) {}
+      , _recorder(config.output.relaxation_interval, config.loading.restart_window)
+      , _snapshot_strains(config.snapshotStrains()) {}
 
   /// Sets the walls, gate and references at the start of the deviatoric stage (5.5 step 4).
   void begin() {
@@ -112,6 +113,9 @@ public:
     _d = checkpoint.driver;
     _d.finished = 0;
     _trace_buffer.assign(checkpoint.trace_buffer.begin(), checkpoint.trace_buffer.end());
+    // the strains up to the last snapshot kept (RunFile::truncateTo) are done
+    _last_snapshot_strain = _d.snapshots > 0 ? _file.snapshotStrain(_d.snapshots - 1)
+                                             : -std::numeric_limits<double>::infinity();
     // a checkpoint from the start of loading precedes the first step, which sets U_0 and E_K0
     _reference_pending = checkpoint.driver.seen_any == 0;
   }
@@ -335,14 +339,27 @@ private:
     }
     for (auto const& row : _pending_rows) _file.appendTimeseries(row);
     _pending_rows.clear();
-    // snapshots at chosen strains, while driving
-    const auto& strains = _config.output.snapshot_strains;
-    while (_d.last.driving && _d.snapshots < static_cast<std::int64_t>(strains.size()) &&
-           _d.last.strain_y >= strains[static_cast<std::size_t>(_d.snapshots)]) {
-      _file.writeSnapshot(_d.snapshots, _d.last.strain_y, _d.last.step, _system.hostParticles(),
-                          _system.captureState());
-      _d.snapshots += 1;
-    }
+    takeSnapshot();
+  }
+
+  /// A snapshot (/snapshots/<k>) for the next strain of Config::snapshotStrains() not yet
+  /// taken, once eps_y has reached it. Only on a time-series row step (every multiple of
+  /// output.timeseries_interval ends a chunk, see run()) while the platens drive, or at the
+  /// step at which the run finishes: other chunk ends (gate transitions, --stop-at-step) would
+  /// depend on where a run was stopped and resumed, these steps do not. Several strains reached
+  /// at one step share its snapshot (attribute target_strain: the largest of them).
+  void takeSnapshot() {
+    if (!_d.seen_any || !_d.last.driving) return;
+    const bool row_step = _d.last.step % _config.output.timeseries_interval == 0;
+    if (!row_step && !finishedCondition()) return;
+    double target = std::numeric_limits<double>::quiet_NaN();
+    for (const double strain : _snapshot_strains)
+      if (strain > _last_snapshot_strain && _d.last.strain_y >= strain) target = strain;
+    if (std::isnan(target)) return;
+    _file.writeSnapshot(_d.snapshots, _d.last.strain_y, target, _d.last.step,
+                        _system.hostParticles(), _system.captureState());
+    _d.snapshots += 1;
+    _last_snapshot_strain = _d.last.strain_y;
   }
 
   void checkpoint() {
@@ -391,8 +408,11 @@ private:
   RunFile& _file;
   Progress& _progress;
   AvalancheRecorder _recorder;
+  std::vector<double> _snapshot_strains; ///< Config::snapshotStrains() [1]
   DriverState _d;
   bool _reference_pending = false;
+  /// eps_y of the last snapshot written [1]; the schedule's strains up to it are done
+  double _last_snapshot_strain = -std::numeric_limits<double>::infinity();
   std::vector<TimeseriesRow> _pending_rows;
   std::deque<TraceRow> _trace_buffer;
 };

@@ -442,8 +442,29 @@ void RunFile::endTrace() {
   _open_trace = -1;
 }
 
-void RunFile::writeSnapshot(std::int64_t k, double strain_y, std::int64_t step,
-                            HostParticles const& p, SystemState const& state) {
+ContactList touchingPairs(HostParticles const& p, SystemState const& state) {
+  ContactList c;
+  const std::size_t n = p.size();
+  const auto cap = static_cast<std::size_t>(state.capacity);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int s = 0; s < state.neighbor_count[i]; ++s) {
+      const std::size_t slot = i * cap + static_cast<std::size_t>(s);
+      const auto j = static_cast<std::size_t>(state.neighbor_partner[slot]);
+      if (p.id[i] >= state.neighbor_partner_id[slot]) continue;
+      const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
+      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy);
+      if (overlap <= 0) continue;
+      c.pairs.push_back(p.id[i]);
+      c.pairs.push_back(state.neighbor_partner_id[slot]);
+      c.overlap.push_back(overlap);
+      c.tangential_force.push_back(state.tangential_force[slot]);
+    }
+  }
+  return c;
+}
+
+void RunFile::writeSnapshot(std::int64_t k, double strain_y, double target_strain,
+                            std::int64_t step, HostParticles const& p, SystemState const& state) {
   _file.reserve(static_cast<std::uint64_t>(p.size()) * 6 * 8 +
                 static_cast<std::uint64_t>(state.tangential_force.size()) * 32);
   auto g = _file.requireGroup("snapshots").createGroup(std::to_string(k));
@@ -462,33 +483,28 @@ void RunFile::writeSnapshot(std::int64_t k, double strain_y, std::int64_t step,
   g.writeDataset2D("velocity", vel.data(), n, 2, "m/s", "half-step velocities by global ID");
   g.writeDataset("angular_velocity", omega, "rad/s", "half-step angular velocities by global ID");
   g.writeDataset("radius", rad, "m", "radii by global ID");
-  // contact list: pairs (lower ID, higher ID) that touch, with their normal and tangential forces
-  std::vector<std::int64_t> pairs;
-  std::vector<double> normal, tangential;
-  const int cap = state.capacity;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int s = 0; s < state.neighbor_count[i]; ++s) {
-      const std::size_t slot = i * cap + s;
-      const int j = state.neighbor_partner[slot];
-      if (p.id[i] >= state.neighbor_partner_id[slot]) continue;
-      const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
-      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(dx * dx + dy * dy);
-      if (overlap <= 0) continue;
-      pairs.push_back(p.id[i]);
-      pairs.push_back(state.neighbor_partner_id[slot]);
-      normal.push_back(overlap);
-      tangential.push_back(state.tangential_force[slot]);
-    }
-  }
-  g.writeDataset2D("contacts", pairs.data(), pairs.size() / 2, 2, "1",
+  // contact list: pairs (lower ID, higher ID) that touch, with their overlap and tangential force
+  const ContactList c = touchingPairs(p, state);
+  g.writeDataset2D("contacts", c.pairs.data(), c.pairs.size() / 2, 2, "1",
                    "touching pairs (lower global ID, higher global ID)");
-  g.writeDataset("contact_overlap", normal, "m", "overlap delta of each contact (F_n = k_n delta)");
-  g.writeDataset("contact_tangential_force", tangential, "N",
+  g.writeDataset("contact_overlap", c.overlap, "m",
+                 "overlap delta of each contact (F_n = k_n delta)");
+  g.writeDataset("contact_tangential_force", c.tangential_force, "N",
                  "stored tangential force on the lower-ID disk along t = z x n");
   g.writeAttribute("strain_y", strain_y);
+  g.writeAttribute("target_strain", target_strain);
   g.writeAttribute("step", step);
   writeWalls(g, state.control.kinematics.wall_position);
   _file.flush();
+}
+
+double RunFile::snapshotStrain(std::int64_t k) const {
+  const std::string group = "snapshots/" + std::to_string(k);
+  if (!_file.isGroup(group) || !_file.openGroup(group).hasAttribute("strain_y"))
+    throw Error("gavel run --resume: " + _path + " has no /" + group +
+                " with attribute strain_y, which its checkpoint counts (driver snapshots = " +
+                std::to_string(k + 1) + ")");
+  return _file.openGroup(group).readAttribute<double>("strain_y");
 }
 
 namespace {

@@ -127,9 +127,13 @@ public:
   void appendTrace(TraceRow const& row) { _trace.push_back(row); }
   void endTrace();
   bool traceOpen() const { return _open_trace >= 0; }
-  /// Particle state at a chosen strain (format.md /snapshots/<k>).
-  void writeSnapshot(std::int64_t k, double strain_y, std::int64_t step, HostParticles const& p,
-                     SystemState const& state);
+  /// Particle state at a strain of the snapshot schedule (/snapshots/<k>): disks by global ID,
+  /// the walls, the step, eps_y and the schedule's strain it stands for (target_strain), and
+  /// the contacts of touchingPairs().
+  void writeSnapshot(std::int64_t k, double strain_y, double target_strain, std::int64_t step,
+                     HostParticles const& p, SystemState const& state);
+  /// eps_y of /snapshots/<k> (attribute strain_y); throws gavel::Error when it is missing.
+  double snapshotStrain(std::int64_t k) const;
 
   /// Appends buffered rows to the file and flushes it to disk.
   void flush();
@@ -184,6 +188,18 @@ private:
 /// Reads the stored state of a run file (for `gavel export`); the current slot, checked for
 /// shapes and finite values.
 SystemState readCheckpointState(hdf5::File const& file, std::string const& path);
+
+/// The disk-disk contacts of a state, from its neighbour rows: each touching pair once.
+struct ContactList {
+  std::vector<std::int64_t> pairs;      ///< per contact (lower global ID, higher global ID)
+  std::vector<double> overlap;          ///< delta = r_a + r_b - |x_b - x_a| > 0 [m]
+  std::vector<double> tangential_force; ///< stored F_t on the lower-ID disk along t = z x n [N]
+};
+/// The pairs of `state`'s neighbour rows whose disks overlap at the positions of `p` (the
+/// state's particles in the same memory order), in row order of the lower-ID disk. Their
+/// normal force is F_n = k_n delta (kernels/ContactLaw.hpp); F_t is the stored tangential
+/// spring of the pair after the last step.
+ContactList touchingPairs(HostParticles const& p, SystemState const& state);
 
 } // namespace host
 } // namespace gavel

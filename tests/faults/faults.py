@@ -3,7 +3,8 @@
 
 Every case runs the real program on the small `ci` preset (Serial) and checks what a careful
 user would: the exit status, a message naming the problem, which files changed, and that a
-resumed run gives the uninterrupted run's catalog, time series and traces bit for bit.
+resumed run gives the uninterrupted run's catalog, time series, traces and snapshots bit for
+bit.
 
 Usage: faults.py GAVEL WORKDIR CASE
   reference   the uninterrupted run the other cases compare with (a CTest fixture)
@@ -68,6 +69,18 @@ def digest(path):
         return hashlib.sha256(f.read()).hexdigest()
 
 
+def snapshot_attributes_equal(a, b):
+    """The step, eps_y, target strain and walls of every snapshot, bit for bit."""
+    differences = []
+    for k in a["snapshots"]:
+        if k in b["snapshots"]:
+            x, y = dict(a["snapshots"][k].attrs), dict(b["snapshots"][k].attrs)
+            if sorted(x) != sorted(y) or any(np.asarray(x[n]).tobytes() !=
+                                             np.asarray(y[n]).tobytes() for n in x):
+                differences.append(f"/snapshots/{k} attributes: {x} vs {y}")
+    return differences
+
+
 def groups_equal(a, b, name):
     differences = []
     if sorted(a[name]) != sorted(b[name]):
@@ -84,13 +97,15 @@ def groups_equal(a, b, name):
 
 
 def same_as_reference(work, other, label):
-    """The catalog, time series and traces of `other` equal the reference run's, bit for bit."""
+    """The catalog, time series, traces and snapshots of `other` equal the reference run's, bit
+    for bit."""
     reference = os.path.join(work, "reference.h5")
     try:
         with h5py.File(reference, "r") as a, h5py.File(other, "r") as b:
             differences = []
-            for g in ["catalog", "timeseries", "traces"]:
+            for g in ["catalog", "timeseries", "traces", "snapshots"]:
                 differences += groups_equal(a, b, g)
+            differences += snapshot_attributes_equal(a, b)
             finished = int(b.attrs.get("finished", 0))
     except OSError as e:
         return check(False, f"{label}: {other} readable ({e})")

@@ -79,3 +79,24 @@ TEST_CASE("sigma_0 follows sigma_x unless given") {
   c.preparation.confining_stress = 2e6;
   CHECK(c.preparationConfiningStress() == 2e6);
 }
+
+TEST_CASE("snapshot schedule: every until_strain / n, or the strains listed") {
+  Config c = gavel::host::preset("ci");
+  c.set("loading.until_strain=0.003");
+  // the default n = 10: eps_y = 0, 3e-4, 6e-4, ..., 3e-3 (11 snapshots, the last exactly u)
+  const auto every_tenth = c.snapshotStrains();
+  REQUIRE(every_tenth.size() == 11);
+  for (int k = 0; k < 10; ++k) CHECK(every_tenth[k] == 0.003 * k / 10.0);
+  CHECK(every_tenth[10] == 0.003);
+  c.set("output.snapshot_intervals=3"); // 0, 1e-3, 2e-3, 3e-3
+  const auto thirds = c.snapshotStrains();
+  REQUIRE(thirds.size() == 4);
+  CHECK(thirds[1] == 0.003 / 3.0);
+  CHECK(thirds[3] == 0.003);
+  c.set("output.snapshot_intervals=0");
+  CHECK(c.snapshotStrains().empty());
+  // a list replaces the schedule, whatever n is
+  c.set("output.snapshot_intervals=10");
+  c.set("output.snapshot_strains=[0.001, 0.0025]");
+  CHECK(c.snapshotStrains() == std::vector<double>{0.001, 0.0025});
+}

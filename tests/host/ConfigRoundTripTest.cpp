@@ -75,6 +75,7 @@ Config everyKeyChanged() {
   c.output.trace_stride = 1;
   c.output.trace_before = 0;
   c.output.snapshot_strains = {0.0, 0.1 * 0.1, 0.05};
+  c.output.snapshot_intervals = 4;
   c.output.checkpoint_interval = 3600.5;
   c.output.flush_interval = 1.0 / 7.0;
   return c;

@@ -100,13 +100,14 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
       equal = bits(a.output.snapshot_strains[i]) == bits(b.output.snapshot_strains[i]);
     same("output.snapshot_strains", equal);
   }
+  same("output.snapshot_intervals", a.output.snapshot_intervals == b.output.snapshot_intervals);
   real("output.checkpoint_interval", a.output.checkpoint_interval, b.output.checkpoint_interval);
   real("output.flush_interval", a.output.flush_interval, b.output.flush_interval);
   return out;
 }
 
 /// The number of members fieldDifferences() compares.
-inline constexpr std::size_t field_count = 56;
+inline constexpr std::size_t field_count = 57;
 
 /// The message of the gavel::Error that `action` throws, or "" when it throws none.
 inline std::string errorOf(const std::function<void()>& action) {

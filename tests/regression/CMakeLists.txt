@@ -75,6 +75,23 @@ else()
   message(WARNING "gavel: no lmp (LAMMPS); export.lammps is not registered (apt-get install lammps)")
 endif()
 
+# Snapshots and trajectories (issue 15): a short ci run with the default snapshot schedule, its
+# snapshot steps against /timeseries, `gavel export --all-snapshots` as extended XYZ and LAMMPS
+# dump (read back with LAMMPS' read_dump when lmp is there) and as VTU, parsed back in Python.
+set(_trajectories ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/trajectories_test.py
+    $<TARGET_FILE:gavel> ${_work}/trajectories)
+add_test(NAME export.trajectories.run COMMAND ${_trajectories} run)
+set_tests_properties(export.trajectories.run PROPERTIES FIXTURES_SETUP trajectories_run TIMEOUT 300)
+set(_lmp_option)
+if(GAVEL_LMP)
+  set(_lmp_option --lmp ${GAVEL_LMP})
+endif()
+foreach(_case schedule xyz_dump vtu)
+  add_test(NAME export.trajectories.${_case} COMMAND ${_trajectories} ${_case} ${_lmp_option})
+  set_tests_properties(export.trajectories.${_case} PROPERTIES FIXTURES_REQUIRED trajectories_run
+                       TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
+endforeach()
+
 # `gavel analyze` on the ci run: the file's bytes unchanged, the preset's windows, the thin-window
 # message with a window that fits.
 add_test(NAME run.ci.analyze

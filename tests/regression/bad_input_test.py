@@ -72,7 +72,8 @@ def main():
         g.write(f.read()[:600])
     expect_error([gavel, "info", truncated], truncated)
     expect_error([gavel, "info", os.path.join(work, "missing.h5")], "missing.h5")
-    expect_error([gavel, "export", foreign, "--format", "pdb"], "--format", "lammps-data, xyz or catalog")
+    expect_error([gavel, "export", foreign, "--format", "pdb"], "--format",
+                 "lammps-data, lammps-dump, xyz, vtu or catalog")
     print(f"{failures} failure(s)")
     return 1 if failures else 0
 

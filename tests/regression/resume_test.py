@@ -3,7 +3,8 @@
 
 Runs `gavel run ci` three times with the same configuration: once straight through; once
 stopped with --stop-at-step and resumed; once interrupted by SIGTERM while loading (wherever
-the signal lands) and resumed. The catalogs, time series and traces must be bitwise equal.
+the signal lands) and resumed. The catalogs, time series, traces and snapshots must be bitwise
+equal.
 
 Usage: resume_test.py GAVEL WORKDIR [--until-strain X] [--stop-at-step N]
 """
@@ -20,6 +21,18 @@ import numpy as np
 def run(cmd, **kw):
     print("+", " ".join(cmd), flush=True)
     return subprocess.run(cmd, check=True, **kw)
+
+
+def snapshot_attributes_equal(a, b):
+    """The step, eps_y, target strain and walls of every snapshot, bit for bit."""
+    differences = []
+    for k in a["snapshots"]:
+        if k in b["snapshots"]:
+            x, y = dict(a["snapshots"][k].attrs), dict(b["snapshots"][k].attrs)
+            if sorted(x) != sorted(y) or any(np.asarray(x[n]).tobytes() !=
+                                             np.asarray(y[n]).tobytes() for n in x):
+                differences.append(f"/snapshots/{k} attributes: {x} vs {y}")
+    return differences
 
 
 def groups_equal(a, b, name):
@@ -40,8 +53,9 @@ def groups_equal(a, b, name):
 def compare(reference, other):
     with h5py.File(reference, "r") as a, h5py.File(other, "r") as b:
         differences = []
-        for g in ["catalog", "timeseries", "traces"]:
+        for g in ["catalog", "timeseries", "traces", "snapshots"]:
             differences += groups_equal(a, b, g)
+        differences += snapshot_attributes_equal(a, b)
         events = len(a["catalog/index"])
         rows = len(a["timeseries/step"])
     return differences, events, rows
