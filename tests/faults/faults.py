@@ -387,7 +387,10 @@ def two_slot_file(gavel, work, name):
         if os.path.exists(stale):
             os.remove(stale)
     run(base(gavel, x, "--stop-at-step", "100000"), expect=0)
-    run([gavel, "run", "--resume", x, "-q", "--stop-at-step", "150000"], expect=0)
+    # the resume writes one checkpoint, at its stop: a timed one (every 0.25 s) could land on its
+    # last chunk and leave both slots at step 150000
+    run([gavel, "run", "--resume", x, "-q", "--stop-at-step", "150000", "--set",
+         "output.checkpoint_interval=600"], expect=0)
     return x
 
 
