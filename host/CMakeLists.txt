@@ -22,3 +22,9 @@ target_include_directories(gavel PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(gavel gavel_version_header)
 gavel_target_options(gavel KERNELS)
 install(TARGETS gavel RUNTIME DESTINATION bin)
+
+# Prints (or, with --update FILE, writes; with --check FILE, compares) docs/format.md, generated
+# from the run-file writer's column tables; the test docs.format runs --check.
+add_executable(gavel_format_reference run/FormatReferenceMain.cpp)
+target_link_libraries(gavel_format_reference PRIVATE gavel_run)
+gavel_target_options(gavel_format_reference KERNELS)

@@ -998,6 +998,25 @@ void RunFile::writeSummary(std::string const& name, std::int64_t value) {
   _file.writeAttribute(name, value);
 }
 
+namespace {
+template <class Row, std::size_t D, std::size_t I>
+std::vector<ColumnDescription> describeColumns(DoubleColumn<Row> const (&doubles)[D],
+                                               IntegerColumn<Row> const (&integers)[I]) {
+  std::vector<ColumnDescription> columns; // in makeColumns' order
+  for (auto const& c : integers) columns.push_back({c.name, "int64", c.unit, c.description});
+  for (auto const& c : doubles) columns.push_back({c.name, "float64", c.unit, c.description});
+  return columns;
+}
+} // namespace
+
+std::vector<ColumnDescription> runFileColumns(std::string const& group) {
+  if (group == "timeseries") return describeColumns(kTimeseriesDoubles, kTimeseriesIntegers);
+  if (group == "catalog") return describeColumns(kCatalogDoubles, kCatalogIntegers);
+  if (group == "traces") return describeColumns(kTraceDoubles, kTraceIntegers);
+  throw Error("gavel::runFileColumns: no column table for group '" + group +
+              "' (expected timeseries, catalog or traces)");
+}
+
 SystemState readCheckpointState(hdf5::File const& f, std::string const& path) {
   if (!(f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")))
     throw Error("gavel: " + path + " holds no checkpoint");

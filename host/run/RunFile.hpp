@@ -27,6 +27,19 @@ class Config;
 
 constexpr std::int64_t kRunFormatVersion = 1;
 
+/// One column of a run-file table as the writer creates it: docs/format.md is generated from
+/// these (gavel_format_reference), so the document and the writer cannot drift apart.
+struct ColumnDescription {
+  std::string name;
+  std::string type; ///< "int64" or "float64"
+  std::string unit; ///< "1" for dimensionless
+  std::string description;
+};
+
+/// The columns of /timeseries, /catalog or /traces/<k> ("timeseries", "catalog", "traces"), in
+/// the order the writer creates them; throws Error for another name.
+std::vector<ColumnDescription> runFileColumns(std::string const& group);
+
 /// Root attributes (format.md conventions).
 struct RunIdentity {
   std::string gavel_version, git_commit, created, backend, preset;
