@@ -1,7 +1,7 @@
 #pragma once
 /// \file AnalysisOptions.hpp
 /// Everything `gavel analyze` and `gavel plot` let the user set, with the paper's values as
-/// defaults (shared/spec/statistics.md section 0).
+/// defaults (docs/statistics.md section 0).
 #include "analysis/Autocorrelation.hpp"
 #include "analysis/BiTest.hpp"
 #include "analysis/FiniteSizeScaling.hpp"
@@ -13,7 +13,7 @@
 
 namespace gavel::analysis {
 
-/// A fitting window in log10 of a rescaled variable x~ (statistics.md section 0).
+/// A fitting window in log10 of a rescaled variable x~ (docs/statistics.md section 0).
 struct LogWindow {
   double log10_lower = 0.0;
   double log10_upper = 0.0;

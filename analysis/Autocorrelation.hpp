@@ -1,6 +1,6 @@
 #pragma once
 /// \file Autocorrelation.hpp
-/// Autocorrelation function of an event sequence s_1 ... s_n (statistics.md section 6):
+/// Autocorrelation function of an event sequence s_1 ... s_n (docs/statistics.md section 6):
 ///   standard (default): C(j) = sum_{k=1}^{n-j} (s_k - s)(s_{k+j} - s) / sum_k (s_k - s)^2,
 ///   unbiased:           the numerator divided by (n - j) and the denominator by n,
 ///   pearson:            the Pearson coefficient of (s_1..s_{n-j}) and (s_{1+j}..s_n).

@@ -1,7 +1,7 @@
 #pragma once
 /// \file BiTest.hpp
-/// The Bi test for Poisson rejection (statistics.md section 5; Bi, Börner & Chu 1989; the 'S'/'Z'
-/// reading of Baró et al. 2014). For event i at times (strains) t:
+/// The Bi test for Poisson rejection (docs/statistics.md section 5; Bi, Börner & Chu 1989; the
+/// 'S'/'Z' reading of Baró et al. 2014). For event i at times (strains) t:
 ///   delta1_i = min(t_{i+1} - t_i, t_i - t_{i-1})  (ties go backward),
 ///   delta2_i = t_{i-1} - t_{i-2} if delta1 is the backward interval, t_{i+2} - t_{i+1} otherwise,
 ///   h_i = delta1_i / (delta1_i + delta2_i/2),
@@ -10,7 +10,7 @@
 /// the exact finite-n Kolmogorov distribution (KolmogorovDistribution). Sign: F_n below the
 /// diagonal at the largest deviation (a deficit of small h) is the regular 'S' profile; above it
 /// (an excess of small h) the clustered 'Z'. The h_i share intervals, so the critical values are
-/// approximate (statistics.md section 5).
+/// approximate (docs/statistics.md section 5).
 #include <cstddef>
 #include <limits>
 #include <string>

@@ -1,5 +1,5 @@
-# Avalanche analysis (issue 4): plain host C++17 over run files (shared/spec/format.md), with the
-# statistics of shared/spec/statistics.md. Never includes Kokkos or kernels/.
+# Avalanche analysis (issue 4): plain host C++17 over run files (docs/format.md), with the
+# statistics of docs/statistics.md. Never includes Kokkos or kernels/.
 add_library(gavel_analysis
   detail/Numerics.cpp
   detail/SpecialFunctions.cpp

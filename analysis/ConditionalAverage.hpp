@@ -1,7 +1,7 @@
 #pragma once
 /// \file ConditionalAverage.hpp
-/// Conditional averages <y | x> in log bins of x (statistics.md section 3): the arithmetic mean
-/// of y over the events whose x falls in bin k, with the sample standard deviation of y in the
+/// Conditional averages <y | x> in log bins of x (docs/statistics.md section 3): the arithmetic
+/// mean of y over the events whose x falls in bin k, with the sample standard deviation of y in the
 /// bin (the paper's error bars, Figs. 3 and S7: "std. deviation") and the standard error
 /// std/sqrt(n). Bins with one event have no spread (NaN standard deviation and error).
 #include "analysis/LogBins.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 /// \file ExponentMap.hpp
-/// Baró-Vives maximum-likelihood exponent maps (statistics.md section 1a): the truncated MLE
+/// Baró-Vives maximum-likelihood exponent maps (docs/statistics.md section 1a): the truncated MLE
 /// alpha_hat(x_min, x_max) on a grid of both cut-offs, and alpha_hat(x_min) with x_max = inf
 /// (the untruncated estimator), to look for a plateau where the exponent is stable. Cells with
 /// x_max <= x_min, fewer than minimum_events events or no finite maximum hold NaN.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file FiniteSizeScaling.hpp
 /// Finite-size-scaling rescaling of avalanche sizes, paper Eq. (scaleX) as used in practice
-/// (statistics.md section 2): x~ = x / (N^gamma_N sigma_x^gamma_sigma), with the constant x~*
+/// (docs/statistics.md section 2): x~ = x / (N^gamma_N sigma_x^gamma_sigma), with the constant x~*
 /// absorbed and gamma_eps = 0. Densities transform with the Jacobian, P~(x~) = x* P(x); binning
 /// x~ directly does that. The paper's exponents (section 0): Delta U gamma_N = 0.50,
 /// gamma_sigma = 1.85; K gamma_N = 0, gamma_sigma = 1.50.

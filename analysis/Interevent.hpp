@@ -1,6 +1,6 @@
 #pragma once
 /// \file Interevent.hpp
-/// Interevent strains above an energy threshold (statistics.md section 4):
+/// Interevent strains above an energy threshold (docs/statistics.md section 4):
 /// events ordered by onset strain eps_y(t0); keep those with K >= K_th ([convention]: inclusive);
 /// Delta eps = diff(eps_y) of the kept events; x = Delta eps/<Delta eps>, the mean taken over the
 /// same set. First-quartile fraction (Fig. S6): f = #{x < ln(4/3)}/n, ln(4/3) = 0.287682 being the

@@ -1,7 +1,7 @@
 #pragma once
 /// \file KolmogorovDistribution.hpp
 /// Exact finite-n distribution of the two-sided one-sample Kolmogorov-Smirnov statistic
-/// D_n = sup |F_n - F| (statistics.md section 5), following the algorithm choice of
+/// D_n = sup |F_n - F| (docs/statistics.md section 5), following the algorithm choice of
 /// R. Simard & P. L'Ecuyer, "Computing the two-sided Kolmogorov-Smirnov distribution",
 /// J. Stat. Softw. 39(11) (2011), which scipy.stats.kstwo also follows:
 ///   - Ruben-Gambino closed forms for n d <= 1 and n d >= n - 1;

@@ -1,6 +1,6 @@
 #pragma once
 /// \file LeastSquaresExponent.hpp
-/// Least-squares exponent of a conditional average (statistics.md section 3):
+/// Least-squares exponent of a conditional average (docs/statistics.md section 3):
 ///   log10 <y|x>_k = c + gamma log10 x_k
 /// over the bins whose geometric centre x_k lies in [x_lower, x_upper] and whose mean is
 /// positive. Unweighted OLS (the default, [convention]) gives gamma's error as the OLS standard

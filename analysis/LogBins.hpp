@@ -1,6 +1,6 @@
 #pragma once
 /// \file LogBins.hpp
-/// Logarithmic bin geometry (statistics.md section 2, [convention]): edges
+/// Logarithmic bin geometry (docs/statistics.md section 2, [convention]): edges
 /// b_k = anchor 10^(k/m) for integer k, m bins per decade, half-open bins [b_k, b_{k+1}),
 /// plotted at the geometric centre sqrt(b_k b_{k+1}). Anchoring every run at the same anchor
 /// (default 1) puts all histograms on one grid; anchoring at a fitting window's lower edge makes

@@ -1,6 +1,6 @@
 #pragma once
 /// \file PearsonCorrelation.hpp
-/// Pearson correlation coefficient (statistics.md section 7):
+/// Pearson correlation coefficient (docs/statistics.md section 7):
 ///   r = sum (x - x)(y - y) / sqrt(sum (x - x)^2 sum (y - y)^2),
 /// its two-sided p-value from t = r sqrt((n-2)/(1-r^2)) ~ Student t_{n-2} (via the regularized
 /// incomplete beta function), and the confidence interval from Fisher's z:

@@ -24,13 +24,13 @@ std::string toString(PowerLawMethod method) {
 namespace detail {
 
 double truncatedExponentialMeanFraction(double s) {
-  // Series 1/2 - s/12 + s^3/720 near s = 0 (statistics.md 1a) avoids the cancellation.
+  // Series 1/2 - s/12 + s^3/720 near s = 0 (docs/statistics.md section 1a) avoids the cancellation.
   if (std::fabs(s) < 1e-3) return 0.5 - s / 12.0 + s * s * s / 720.0;
   return 1.0 / s - 1.0 / std::expm1(s);
 }
 
 double truncatedExponentialVarianceFraction(double s) {
-  // Series 1/12 - s^2/240 + s^4/6048 near s = 0 (statistics.md 1a).
+  // Series 1/12 - s^2/240 + s^4/6048 near s = 0 (docs/statistics.md section 1a).
   const double s2 = s * s;
   if (std::fabs(s) < 1e-2) return 1.0 / 12.0 - s2 / 240.0 + s2 * s2 / 6048.0;
   const double half_sinh = std::sinh(0.5 * s);
@@ -78,7 +78,8 @@ double logTruncatedExponentialNormaliser(double s) {
 
 double truncatedPowerLawLogLikelihood(double alpha, std::size_t n, double sum_log_x, double a,
                                       double b) {
-  // ln L = n ln[beta/(1 - e^-beta U)] + n (alpha-1) ln a - alpha sum ln x_i (statistics.md 1a).
+  // ln L = n ln[beta/(1 - e^-beta U)] + n (alpha-1) ln a - alpha sum ln x_i (docs/statistics.md
+  // section 1a).
   const double range = std::log(b / a);
   const double beta = alpha - 1.0;
   const double count = static_cast<double>(n);

@@ -1,6 +1,6 @@
 #pragma once
 /// \file PowerLawFit.hpp
-/// Maximum-likelihood power-law exponents (shared/spec/statistics.md section 1).
+/// Maximum-likelihood power-law exponents (docs/statistics.md section 1).
 ///
 /// Truncated (doubly bounded) continuous power law on [a, b] (section 1a, the paper's estimator,
 /// Baró & Vives 2012):

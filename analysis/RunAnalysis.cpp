@@ -40,7 +40,7 @@ void attempt(RunReport& report, const std::string& statistic, Function&& functio
 /// The catalog columns the analysis reads, restricted to the selected events.
 class Catalog {
 public:
-  /// Columns that may be read (format.md /catalog).
+  /// Columns that may be read (docs/format.md /catalog).
   static const std::vector<std::string>& names() {
     static const std::vector<std::string> list = {
         "strain_y0",    "stress_y_minus", "stress_y_plus", "stress_x0",   "energy_drop",
@@ -194,7 +194,8 @@ void loadCatalog(const RunFile& run, const AnalysisOptions& options, RunReport& 
   for (const std::string& name : Catalog::names()) {
     if (run.hasColumn("catalog", name)) raw[name] = run.column("catalog", name);
   }
-  // Selection: restart artefacts (format.md, method spec 8.2) and the strain range.
+  // Selection: restart artefacts (docs/format.md section 6, docs/method.md section 8.2) and the
+  // strain range.
   std::vector<char> keep(report.catalog_rows, 1);
   if (options.exclude_restart_artefacts && run.hasColumn("catalog", "restart_artefact")) {
     const std::vector<double> artefact = run.column("catalog", "restart_artefact");
@@ -231,7 +232,7 @@ void loadCatalog(const RunFile& run, const AnalysisOptions& options, RunReport& 
     catalog.columns()[name] = std::move(selected);
   }
   report.events = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
-  // Events in onset order (format.md); repair and say so if the file is not.
+  // Events in onset order (docs/format.md); repair and say so if the file is not.
   if (catalog.has("strain_y0")) {
     const std::vector<double>& strain = catalog["strain_y0"];
     bool ordered = true;
@@ -788,7 +789,7 @@ RunReport analyzeRun(const std::string& path, const AnalysisOptions& options) {
       report.warnings.push_back("format_version " + std::to_string(report.format_version) +
                                 " is newer than this reader (" +
                                 std::to_string(RunFile::supported_format_version) +
-                                "); columns are read by their format.md names");
+                                "); columns are read by their docs/format.md names");
     }
   } catch (const std::exception& error) {
     report.errors.push_back({"file", error.what()});

@@ -25,7 +25,7 @@ RunFile::RunFile(const std::string& path)
     , _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
   if (!_file.hasAttribute("format")) {
     throw Error(path + ": not a gavel run file (the root attribute 'format' is missing; "
-                       "expected \"gavel-run\", shared/spec/format.md)");
+                       "expected \"gavel-run\", docs/format.md)");
   }
   std::string format;
   try {

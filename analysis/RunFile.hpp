@@ -1,6 +1,6 @@
 #pragma once
 /// \file RunFile.hpp
-/// Read access to a gavel run file (shared/spec/format.md): root and /sample attributes, the
+/// Read access to a gavel run file (docs/format.md): root and /sample attributes, the
 /// column groups /timeseries and /catalog (read to their common, i.e. minimum, length, since a
 /// run that stopped early may leave columns of unequal length), the /traces/<k> groups and
 /// /config/toml. Columns are read on demand and converted to double.
@@ -17,7 +17,7 @@ namespace gavel::analysis {
 
 class RunFile {
 public:
-  /// The format this reader knows (format.md); newer files are read with a warning.
+  /// The format this reader knows (docs/format.md); newer files are read with a warning.
   static constexpr std::int64_t supported_format_version = 1;
 
   /// Opens read-only under a shared lock; throws gavel::Error when the file is missing, is not

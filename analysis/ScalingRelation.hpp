@@ -1,6 +1,6 @@
 #pragma once
 /// \file ScalingRelation.hpp
-/// The scaling relation between the exponents, paper Eq. (gamma) (statistics.md section 3):
+/// The scaling relation between the exponents, paper Eq. (gamma) (docs/statistics.md section 3):
 ///   gamma = (1 - kappa)/(1 - epsilon),
 /// with first-order propagated errors, d gamma/d kappa = -1/(1-epsilon) and
 /// d gamma/d epsilon = (1-kappa)/(1-epsilon)^2 (kappa and epsilon taken as independent), and its

@@ -1,7 +1,7 @@
 #pragma once
 /// \file SmftFit.hpp
 /// The SMFT macroscopic curve, paper Eq. (critSMFT) sigma(eps) ~ sigma_c (1 - exp(-eps)) in
-/// scaled units; in physical units (statistics.md section 8)
+/// scaled units; in physical units (docs/statistics.md section 8)
 ///   sigma(eps) = sigma_c [1 - exp(-(eps - eps_origin)/eps0)],
 /// fitted by unweighted nonlinear least squares over (sigma_c, eps0), with eps_origin fixed or
 /// fitted too. Start: sigma_c = max sigma; eps0 = the strain at which sigma first reaches

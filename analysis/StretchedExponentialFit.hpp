@@ -1,13 +1,13 @@
 #pragma once
 /// \file StretchedExponentialFit.hpp
 /// Stretched-exponential fits of an autocorrelation function on lags j in [j_min, j_max]
-/// (statistics.md section 6; the paper fits j in [1, 30]), by unweighted nonlinear least squares
-/// (LevenbergMarquardt, [convention]):
+/// (docs/statistics.md section 6; the paper fits j in [1, 30]), by unweighted nonlinear least
+/// squares (LevenbergMarquardt, [convention]):
 ///   literal (paper):  C(j) = A exp(-j^xi)
 ///   scaled:           C(j) = A exp(-(j/tau)^xi)
 /// With the literal form a larger xi decays faster, which contradicts the paper's persistence
-/// statement for its xi values (statistics.md section 6, caveat); the scaled form has the decay
-/// scale tau free (C = exp(-a j^xi) is the scaled form with A = 1, a = tau^-xi).
+/// statement for its xi values (docs/statistics.md section 6, caveat); the scaled form has the
+/// decay scale tau free (C = exp(-a j^xi) is the scaled form with A = 1, a = tau^-xi).
 #include <cstddef>
 #include <limits>
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file WindowedMacro.hpp
 /// Macroscopic quantities over consecutive strain windows of width Delta eps (paper section
-/// "Stress correlations", Delta eps = 0.005; statistics.md section 7 for the conventions):
+/// "Stress correlations", Delta eps = 0.005; docs/statistics.md section 7 for the conventions):
 ///   rate            r = N_aval / Delta eps  (events with onset strain in the window)
 ///   effective modulus  E_y = [sigma_y(t+) of the last event - sigma_y(t-) of the first]
 ///                          / [eps_y of the last - eps_y of the first]           [N/m]

@@ -26,10 +26,10 @@ namespace host {
 struct SystemParameters {
   kernels::LinearContactParameters contact; ///< k_n, k_t, mu, k_n^bw
   kernels::DampingParameters damping;       ///< local damping alpha
-  double skin = 2.0e-4;                     ///< Verlet skin s [m] (method spec 10.1 default)
-  int neighbor_capacity = 16;               ///< initial slots per row [1]
-  bool reorder = true;                      ///< sort particles into cell order at rebuilds
-  int batch_steps = 1000;                   ///< steps between host synchronisations [1]
+  double skin = 2.0e-4;       ///< Verlet skin s [m] (docs/method.md section 10.2 default)
+  int neighbor_capacity = 16; ///< initial slots per row [1]
+  bool reorder = true;        ///< sort particles into cell order at rebuilds
+  int batch_steps = 1000;     ///< steps between host synchronisations [1]
   /// Host backends: segments of the fused step (kernels/Wavefront.hpp). 0: one per thread
   /// (two passes when a thread would get fewer than 8 blocks); -1: always two passes. The
   /// trajectory has the same bits for every choice. Ignored on CUDA (two passes).
@@ -55,7 +55,7 @@ struct HostParticles {
   }
 };
 
-/// Observables of method spec 9 and the internal stress tensor (6.1).
+/// Observables of docs/method.md section 9 and the internal stress tensor (section 6.1).
 struct Observables {
   double stress_xx = 0, stress_xy = 0, stress_yx = 0, stress_yy = 0; ///< internal stress [N/m]
   double fabric_xx = 0, fabric_xy = 0, fabric_yy = 0;                ///< Satake fabric, trace 1 [1]
@@ -377,7 +377,7 @@ public:
   }
 
   /// Scales every position, radius, wall position and stored F_t by `factor` and the masses to
-  /// keep the density (method spec 5.5 step 2): stresses and porosity are unchanged.
+  /// keep the density (docs/method.md section 5.5 step 2): stresses and porosity are unchanged.
   void scaleGeometry(double factor, double mass_factor) {
     auto pos = _particles.position;
     auto ref = _particles.reference_position;

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Timestep.hpp
-/// Critical-timestep bound of method spec 4.1 (O3), static form with the 2D maximum
+/// Critical-timestep bound of docs/method.md section 4.1, static form with the 2D maximum
 /// coordination Z = 6:
 ///   dt = safety * min_i min( sqrt(m_i / K_t), sqrt(I_i / K_r) ),
 ///   K_t = Z max(k_n, k_t), K_r = Z k_t a^2 with a ~ r (lever arm), I = m r^2 / 2,

@@ -1,13 +1,14 @@
 #pragma once
 /// \file ContactLaw.hpp
 /// Per-contact laws, apart from the loops that apply them (HOOMD-style evaluators).
-/// Method spec sections 2.1-2.3; units in Units.hpp.
+/// docs/method.md sections 2.1-2.3; units in Units.hpp.
 #include "kernels/Math.hpp"
 
 namespace gavel {
 namespace kernels {
 
-/// Parameters of the PFC linear contact model without dashpots (method spec 2, O4: contact values).
+/// Parameters of the PFC linear contact model without dashpots (docs/method.md section 2: contact
+/// values).
 struct LinearContactParameters {
   double normal_stiffness = 1.0e9;     ///< k_n, ball-ball [N/m]
   double tangential_stiffness = 1.0e9; ///< k_t, ball-ball [N/m]
@@ -21,17 +22,18 @@ struct PairContact {
   double force_x = 0.0;          ///< f_a, force on a [N]; force on b is -f_a
   double force_y = 0.0;          ///< [N]
   double torque_a = 0.0;         ///< tau_a = a_a F_t [N m]
-  double torque_b = 0.0;         ///< tau_b = a_b F_t [N m] (same sign, method spec 2.1)
+  double torque_b = 0.0;         ///< tau_b = a_b F_t [N m] (same sign, docs/method.md section 2.1)
   double tangential_force = 0.0; ///< F_t after the update, on a along t [N]
   double elastic_energy = 0.0;   ///< (1/2)(F_n^2/k_n + F_t^2/k_t) [J]
-  double slip_dissipation = 0.0; ///< dD_f = (1/2)(F_t_old + F_t) dxi_slip [J] (method spec 7.2)
-  double overlap = 0.0;          ///< delta = r_a + r_b - L [m]
+  double slip_dissipation =
+      0.0;              ///< dD_f = (1/2)(F_t_old + F_t) dxi_slip [J] (docs/method.md section 7.2)
+  double overlap = 0.0; ///< delta = r_a + r_b - L [m]
   bool touching = false;
 };
 
-/// Linear spring, incremental tangential spring with Coulomb cap (method spec 2.1):
+/// Linear spring, incremental tangential spring with Coulomb cap (docs/method.md section 2.1):
 ///   n = (x_b - x_a)/L, t = (-n_y, n_x), delta = r_a + r_b - L (contact iff delta > 0),
-///   a_a = r_a - delta/2, a_b = r_b - delta/2 (lever arms, O19),
+///   a_a = r_a - delta/2, a_b = r_b - delta/2 (lever arms),
 ///   F_n = k_n delta,
 ///   xi_dot = (v_b - v_a).t' - (w_a a_a' + w_b a_b'), dxi = xi_dot dt,
 ///   F_t* = F_t_old + k_t dxi, F_t = clamp(F_t*, -mu F_n, mu F_n),
@@ -102,9 +104,9 @@ struct LinearSpringCoulomb {
   }
 };
 
-/// Frictionless rigid wall (method spec 2.2): a line with inward unit normal n_w through p_w;
-/// dist = (x - p_w).n_w, delta = r - dist; F_n = k_n^bw delta on the ball along n_w, no torque.
-/// Returns the normal force magnitude F_n >= 0 [N] (0 without contact).
+/// Frictionless rigid wall (docs/method.md section 2.2): a line with inward unit normal n_w through
+/// p_w; dist = (x - p_w).n_w, delta = r - dist; F_n = k_n^bw delta on the ball along n_w, no
+/// torque. Returns the normal force magnitude F_n >= 0 [N] (0 without contact).
 KOKKOS_INLINE_FUNCTION double wallNormalForce(double distance_to_wall, double radius,
                                               double wall_stiffness) {
   const double overlap = radius - distance_to_wall;

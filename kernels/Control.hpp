@@ -4,7 +4,7 @@
 /// step's reductions, books the energies, measures wall stresses, runs the servo and the
 /// kinetic-energy gate, moves the walls and writes one StepRecord. Keeping it on the device
 /// lets the host read state back in batches while the gate still acts on the exact step where
-/// E_K crosses a threshold (method spec 8.2, 13).
+/// E_K crosses a threshold (docs/method.md sections 8.2 and 13).
 #include "kernels/Math.hpp"
 #include "kernels/StepTally.hpp"
 #include <Kokkos_Core.hpp>
@@ -13,7 +13,7 @@
 namespace gavel {
 namespace kernels {
 
-/// Neumaier-compensated sum, for accumulators over ~1e8 steps (method spec 10.5).
+/// Neumaier-compensated sum, for accumulators over ~1e8 steps (docs/method.md section 10.5).
 struct CompensatedSum {
   double sum = 0.0;
   double compensation = 0.0;
@@ -30,8 +30,9 @@ struct CompensatedSum {
 
 enum class WallMode : int {
   Prescribed = 0, ///< moves at wall_prescribed_velocity
-  Servo = 1,      ///< servo-controlled at wall_target_stress (method spec 6.2)
-  Platen = 2      ///< driving platen: +-platen_speed while driving, 0 while halted (6.3)
+  Servo = 1,      ///< servo-controlled at wall_target_stress (docs/method.md section 6.2)
+  Platen = 2      ///< driving platen: +-platen_speed while driving, 0 while halted (docs/method.md
+                  ///< section 6.3)
 };
 
 enum StopReason : int {
@@ -63,13 +64,13 @@ struct ControlState {
   int wall_contacts[kWallCount] = {0, 0, 0, 0};
   int have_previous_force = 0;          ///< 0 until one step has measured wall forces
   double wall_stiffness = 1e9;          ///< k_n^bw [N/m]
-  double servo_relaxation = 0.5;        ///< alpha of the servo gain (O9) [1]
+  double servo_relaxation = 0.5;        ///< alpha of the servo gain [1]
   double servo_reference_overlap = 0.0; ///< delta_ref = (sigma/k_n) <d> [m]
   double servo_cap = 0.1;               ///< |v| dt <= servo_cap delta_ref [1]
   double servo_search = 0.01;           ///< inward step without contacts, in delta_ref [1]
   std::int64_t servo_cap_hits = 0;      ///< steps on which the cap bound
 
-  // gate (method spec 8)
+  // gate (docs/method.md section 8)
   int gate_enabled = 0;
   int gate_network = 1;           ///< 1: the gate uses E_K of disks with contacts, 0: all disks
   int driving = 1;                ///< platens move
@@ -83,7 +84,7 @@ struct ControlState {
   double kinetic_reference = 0.0; ///< K_D at step n [J]
   std::int64_t gate_transitions = 0;
 
-  // energies (method spec 7)
+  // energies (docs/method.md section 7)
   CompensatedSum work[kWallCount];     ///< boundary work of each wall, W = W_x + W_y [J]
   CompensatedSum friction_dissipation; ///< D_f [J]
   CompensatedSum damping_dissipation;  ///< D_d [J]
@@ -141,7 +142,7 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   c.kinetic_energy_onstep = t.kinetic_energy - 0.5 * dt * t.power;
   c.friction_dissipation.add(t.friction_increment);
   c.damping_dissipation.add(t.damping_increment);
-  // boundary work of the move n-1 -> n, trapezoid (method spec 7.5):
+  // boundary work of the move n-1 -> n, trapezoid (docs/method.md section 7.5):
   // dW_w = -(F_w^{n-1} + F_w^n)/2 . dp_w; particles push left/bottom walls towards -axis.
   for (int w = 0; w < kWallCount; ++w) {
     c.wall_force[w] = t.wallForce(w);
@@ -155,7 +156,7 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   const double lx = p[kRight] - p[kLeft];
   const double ly = p[kTop] - p[kBottom];
 
-  // the gate (method spec 8.2), on this step's E_K^{n+1/2}
+  // the gate (docs/method.md section 8.2), on this step's E_K^{n+1/2}
   int transition = 0;
   c.kinetic_reference =
       c.particle_count * c.mean_mass * (ly * c.strain_rate) * (ly * c.strain_rate) / 6.0;
@@ -201,7 +202,7 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
       v = c.wall_prescribed_velocity[w];
     } else if (mode == static_cast<int>(WallMode::Platen)) {
       v = c.driving ? inward * c.platen_speed : 0.0;
-    } else { // servo (method spec 6.2, O9): per step the wall closes half the force error
+    } else { // servo (docs/method.md section 6.2): per step the wall closes half the force error
       const double length = (w == kLeft || w == kRight) ? ly : lx;
       const double target_force = c.wall_target_stress[w] * length;
       const double cap = c.servo_cap * c.servo_reference_overlap;

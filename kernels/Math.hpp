@@ -41,7 +41,7 @@ KOKKOS_INLINE_FUNCTION double sind(double x) {
 }
 #endif
 
-/// sign(x) with sign(0) = 0 (method spec 3.1, O5); 0 for NaN. Written without branches: the
+/// sign(x) with sign(0) = 0 (docs/method.md section 3.1); 0 for NaN. Written without branches: the
 /// sign of a velocity is random from particle to particle and would defeat branch prediction.
 KOKKOS_INLINE_FUNCTION double signOrZero(double x) {
   return static_cast<double>(static_cast<int>(x > 0.0) - static_cast<int>(x < 0.0));

@@ -1,6 +1,6 @@
 #pragma once
 /// \file NeighborList.hpp
-/// Cell list and full Verlet list with skin and size-aware cutoff (method spec 10).
+/// Cell list and full Verlet list with skin and size-aware cutoff (docs/method.md section 10).
 ///
 /// - Cell (bin) list: uniform grid with cell size >= 2 r_max + s; particles counted into cells,
 ///   then each cell sorted by global ID, so the binning is deterministic although it uses atomics.
@@ -9,9 +9,9 @@
 ///   particle sums its contact forces does not depend on memory order or on the build.
 /// - Tangential history: one F_t per row slot, in the canonical frame of the pair (lower ID first),
 ///   so both copies of a contact hold bitwise the same value. At a rebuild the new row of a
-///   particle looks each partner up by ID in its old row (method spec 10.3). Between rebuilds
-///   the step keeps the history in the half list and writes it back to the slots after each
-///   batch (syncSlotHistory).
+///   particle looks each partner up by ID in its old row (docs/method.md section 10.3). Between
+///   rebuilds the step keeps the history in the half list and writes it back to the slots after
+///   each batch (syncSlotHistory).
 /// - Half list: each pair once (lower ID first) with the slot of each row that holds it, so the
 ///   step evaluates a contact once and both particles read the result (StepKernel.hpp).
 /// - Capacity: rows have a fixed number of slots; a row that needs more sets the returned count

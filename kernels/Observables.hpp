@@ -1,6 +1,6 @@
 #pragma once
 /// \file Observables.hpp
-/// State observables of method spec 9 and 6.1, reduced per block in fixed order:
+/// State observables of docs/method.md sections 9 and 6.1, reduced per block in fixed order:
 /// internal stress tensor (Love-Weber, ball-ball and ball-wall contacts), Satake fabric tensor,
 /// contact counts for Z and Thornton's Z_m, mean overlap, solid area, unbalanced-force ratio.
 #include "kernels/ContactLaw.hpp"

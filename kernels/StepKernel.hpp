@@ -1,23 +1,22 @@
 #pragma once
 /// \file StepKernel.hpp
-/// One fused DEM step per particle (method spec 11): ball-ball contacts from the Verlet list
-/// (2.1), ball-wall contacts (2.2), Cundall local damping (3.1), leapfrog kick and drift (3.2),
-/// and the step's tallies (7), then the controller (Control.hpp).
+/// One fused DEM step per particle (docs/method.md section 11): ball-ball contacts from the
+/// Verlet list (section 2.1 there), ball-wall contacts (2.2), Cundall local damping (3.1),
+/// leapfrog kick and drift (3.2), and the step's tallies (7), then the controller (Control.hpp).
 ///
-/// Layout and determinism (method spec 10.4): full neighbour rows plus a half list of the same
-/// pairs (NeighborList.hpp). A step is two passes. The pair pass evaluates every listed pair once,
-/// in its canonical frame (a = lower global ID), stores the new F_t (kept per pair between
-/// rebuilds) and the energies per pair, and writes the forces and torques into both slots of the
-/// pair in the compact rows (f_a to a's slot, f_b = -f_a to b's). The particle pass reads its own
-/// row in slot order, with no indirection, and integrates; after each batch the host writes F_t
-/// back into both slots of the rows. Each particle
-/// accumulates only its own force and torque, in the order of its row, with no atomics; the sums
-/// are the same IEEE operations, in the same order, as when each particle evaluated its contacts
-/// itself. Particles are processed in fixed blocks (one team each); the block tallies are reduced
-/// in block order by the controller, so results do not depend on the thread count. Positions and
-/// velocities are updated in place by the particle pass (no pair still to be evaluated reads
-/// them, and each particle writes only its own); a step skipped because the batch was stopped
-/// writes nothing.
+/// Layout and determinism (docs/method.md section 10.4): full neighbour rows plus a half list of
+/// the same pairs (NeighborList.hpp). A step is two passes. The pair pass evaluates every listed
+/// pair once, in its canonical frame (a = lower global ID), stores the new F_t (kept per pair
+/// between rebuilds) and the energies per pair, and writes the forces and torques into both slots
+/// of the pair in the compact rows (f_a to a's slot, f_b = -f_a to b's). The particle pass reads
+/// its own row in slot order, with no indirection, and integrates; after each batch the host writes
+/// F_t back into both slots of the rows. Each particle accumulates only its own force and torque,
+/// in the order of its row, with no atomics; the sums are the same IEEE operations, in the same
+/// order, as when each particle evaluated its contacts itself. Particles are processed in fixed
+/// blocks (one team each); the block tallies are reduced in block order by the controller, so
+/// results do not depend on the thread count. Positions and velocities are updated in place by the
+/// particle pass (no pair still to be evaluated reads them, and each particle writes only its own);
+/// a step skipped because the batch was stopped writes nothing.
 ///
 /// On CUDA the two passes are two launches over all pairs and all particles. On the host
 /// backends they are fused (WavefrontStep, plan in Wavefront.hpp): each thread walks its
@@ -411,7 +410,8 @@ struct StepFunctor {
       const double xi = x(i, 0), yi = x(i, 1);
       const double vxi = v(i, 0), vyi = v(i, 1), wi = w(i);
       const double fxi = fx[l], fyi = fy[l], taui = tau[l];
-      // Cundall local damping with the sign of the predicted on-step velocity (3.1, O5)
+      // Cundall local damping with the sign of the predicted on-step velocity (docs/method.md
+      // section 3.1)
       const double mi = mass(i), inertia_i = inertia(i);
       const double dt_over_m = dt / mi, dt_over_inertia = dt / inertia_i;
       const double dfx =
@@ -420,13 +420,14 @@ struct StepFunctor {
           -damping.translational * fabsd(fyi) * signOrZero(vyi + 0.5 * dt_over_m * fyi);
       const double dtau =
           -damping.rotational * fabsd(taui) * signOrZero(wi + 0.5 * dt_over_inertia * taui);
-      // leapfrog kick and drift (3.2)
+      // leapfrog kick and drift (docs/method.md section 3.2)
       const double vx_new = vxi + dt_over_m * (fxi + dfx);
       const double vy_new = vyi + dt_over_m * (fyi + dfy);
       const double w_new = wi + dt_over_inertia * (taui + dtau);
       const double x_new = xi + dt * vx_new;
       const double y_new = yi + dt * vy_new;
-      // damping dissipation, exact for the discrete kinetic-energy theorem (7.3)
+      // damping dissipation, exact for the discrete kinetic-energy theorem (docs/method.md
+      // section 7.3)
       damping_term[l] = dt * (dfx * 0.5 * (vxi + vx_new) + dfy * 0.5 * (vyi + vy_new) +
                               dtau * 0.5 * (wi + w_new));
       kinetic[l] = 0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;

@@ -2,7 +2,7 @@
 # The main job on a fresh Debian 12 machine: installs what is missing, builds gavel, runs the
 # `demo` preset (a small dense sample under biaxial loading with kinetic-energy-gated driving),
 # then analyses the run file and draws the figures.
-#   out/demo.h5        the run file (shared/spec/format.md)
+#   out/demo.h5        the run file (docs/format.md)
 #   out/demo-report.md the statistics (Table II-like)
 #   out/figures/       PNG figures in the manner of the paper
 # Usage: scripts/demo.sh [extra `gavel run` arguments, e.g. --set loading.until_strain=0.005]

@@ -140,7 +140,7 @@ void finishOptions(CommandLine& line) {
 void addAnalysisOptions(CLI::App* command, CommandLine& line) {
   // No CLI11 existence check: a missing file is reported like any unreadable one and the other
   // files are still analysed.
-  command->add_option("files", line.files, "Run files (shared/spec/format.md)")->required();
+  command->add_option("files", line.files, "Run files (docs/format.md)")->required();
   const auto pair = [&](const std::string& name, std::vector<double>& target,
                         const std::string& help) {
     command->add_option(name, target, help)->expected(2)->delimiter(',')->allow_extra_args(false);

@@ -16,7 +16,7 @@ namespace hdf5 = host::hdf5;
 
 namespace {
 
-/// One column of a group: values, unit and description as format.md names them.
+/// One column of a group: values, unit and description as docs/format.md names them.
 struct ColumnData {
   std::string unit;
   std::string description;

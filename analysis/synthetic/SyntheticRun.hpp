@@ -1,6 +1,6 @@
 #pragma once
 /// \file SyntheticRun.hpp
-/// Synthetic run files of the shared/spec/format.md contract with known statistics, for the
+/// Synthetic run files of the docs/format.md contract with known statistics, for the
 /// analysis tests, the benchmark and demonstrations of the figures. Not a simulation: every
 /// quantity is drawn from the model the analysis is meant to recover.
 ///

@@ -54,24 +54,23 @@ void readVector(std::ifstream& in, std::vector<T>& v, std::size_t n) {
 struct PreparationOptions {
   double sigma = 1.0e5;     ///< target wall stress [N/m]
   double friction = 0.5;    ///< mu of the final equilibration [1]
-  double damping = 0.7;     ///< local damping during the preparation (O21 override) [1]
+  double damping = 0.7;     ///< local damping during the preparation (overrides alpha = 0.05) [1]
   double density = 1.96e15; ///< rho, as tests/unit/Fixtures.hpp: <m> = 6.25 k_n s^2 [kg/m^3]
   double stiffness = 1.0e9; ///< k_n = k_t [N/m]; the tile's walls have twice this (see above)
   long max_steps = 2000000; ///< give up beyond this [1]
 };
 
-/// A jammed tile (method spec 5.3-5.5 with the preparation overrides above): random sequential
-/// placement of radii r/1.5 (r uniform in [0.8, 1.2] mm) in a box of aspect 1:2 sized for packing
-/// fraction 0.84; frictionless inflation with fixed walls by YADE's rule (every 10 steps
-/// r *= 1 + (sigma - sigma_mean)/sigma * 2 sigma/k_n) until the mean wall stress first reaches
-/// sigma; positions, radii and walls scaled so that <r> = 1 mm (stress-invariant); frictionless
-/// servo walls until the unbalanced-force ratio is below 2e-3 (at least 20000, at most 150000
-/// steps: 5000 disks were still at R_u ~ 1.4e-2 after 2.2e5 steps); then
-/// friction `friction` and servo walls until every wall is
-/// within 1 % of sigma, the unbalanced-force ratio is below 1e-4 and E_K/U below 1e-5 (checked
-/// every 2000 steps). Frictionless disks alone creep for a long time near jamming (tried:
-/// 2e5 steps for 1000 disks without settling); the final friction arrests them.
-/// The tile's walls have stiffness 2 k_n: a disk touching a wall with overlap delta then
+/// A jammed tile (docs/method.md sections 5.3-5.5 with the preparation overrides above): random
+/// sequential placement of radii r/1.5 (r uniform in [0.8, 1.2] mm) in a box of aspect 1:2 sized
+/// for packing fraction 0.84; frictionless inflation with fixed walls by YADE's rule (every 10
+/// steps r *= 1 + (sigma - sigma_mean)/sigma * 2 sigma/k_n) until the mean wall stress first
+/// reaches sigma; positions, radii and walls scaled so that <r> = 1 mm (stress-invariant);
+/// frictionless servo walls until the unbalanced-force ratio is below 2e-3 (at least 20000, at most
+/// 150000 steps: 5000 disks were still at R_u ~ 1.4e-2 after 2.2e5 steps); then friction `friction`
+/// and servo walls until every wall is within 1 % of sigma, the unbalanced-force ratio is below
+/// 1e-4 and E_K/U below 1e-5 (checked every 2000 steps). Frictionless disks alone creep for a long
+/// time near jamming (tried: 2e5 steps for 1000 disks without settling); the final friction arrests
+/// them. The tile's walls have stiffness 2 k_n: a disk touching a wall with overlap delta then
 /// carries 2 k_n delta, exactly what it carries against its mirror image (overlap 2 delta,
 /// stiffness k_n) when tilePacking mirrors the copies across the seams.
 inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& o, bool verbose) {
@@ -133,7 +132,7 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
     if (step % 10000 == 0) report("inflation");
   }
   report("inflated");
-  // <r> = 1 mm exactly (method spec 5.5 step 2)
+  // <r> = 1 mm exactly (docs/method.md section 5.5 step 2)
   {
     const auto h = s.hostParticles();
     double r_sum = 0;
@@ -191,7 +190,9 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
   for (int k = 0; k < kernels::kWallCount; ++k) tile.walls[k] = c.kinematics.wall_position[k];
   m_min = 1e300;
   for (double m : tile.particles.mass) m_min = std::min(m_min, m);
-  tile.dt = 0.8 * std::sqrt(m_min / (12.0 * o.stiffness)); // method spec 4.1, static bound, Z = 6
+  tile.dt =
+      0.8 *
+      std::sqrt(m_min / (12.0 * o.stiffness)); // docs/method.md section 4.1, static bound, Z = 6
   auto& p = tile.particles;
   for (auto* v : {&p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque}) v->assign(n, 0.0);
   return tile;

@@ -27,7 +27,7 @@ using detail::KeyEntry;
 using detail::Value;
 
 constexpr double pi = 3.14159265358979323846;
-/// 2D random sequential addition saturates near 0.547 area fraction (method 5.2).
+/// 2D random sequential addition saturates near 0.547 area fraction (docs/method.md section 5.2).
 constexpr double max_placement_fraction = 0.5;
 /// The smallest box side, in r_max (the cross-check of a box too small for its disks).
 constexpr double min_box_side_in_r_max = 4.0;
@@ -628,7 +628,7 @@ void Config::validate() const {
          real(sample.radius_min) + ", " + real(sample.radius_max) +
          "] m); both sides must be >= 4 sample.radius_max = " + approx(min_side) + " m");
 
-  // Random sequential placement of disks r_i / lambda_0 in the box (method 5.2).
+  // Random sequential placement of disks r_i / lambda_0 in the box (docs/method.md section 5.2).
   const double fraction = placementSolidFraction();
   if (!(fraction <= max_placement_fraction))
     fail("initial placement impossible: solid fraction (1 - sample.porosity) / "

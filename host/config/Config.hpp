@@ -35,19 +35,21 @@ struct RunSection {
   std::string backend = "default"; ///< Kokkos backend: "default" | "serial" | "openmp" | "cuda"
 };
 
-/// [sample]: the disks and the box (method spec 0, 5.1, 4.3).
+/// [sample]: the disks and the box (docs/method.md sections 0, 5.1 and 4.3).
 struct SampleSection {
-  int particles = 0;             ///< N [1], >= 2; required (no default)
-  double radius_min = 0.8e-3;    ///< r_min of the uniform radius distribution [m]
-  double radius_max = 1.2e-3;    ///< r_max [m], >= r_min
-  double mean_radius = 1.0e-3;   ///< <r> after the exact-size rescale (method 5.5, O22) [m]
-  double aspect_ratio = 2.0;     ///< box height / width (O6) [1]
+  int particles = 0;          ///< N [1], >= 2; required (no default)
+  double radius_min = 0.8e-3; ///< r_min of the uniform radius distribution [m]
+  double radius_max = 1.2e-3; ///< r_max [m], >= r_min
+  double mean_radius =
+      1.0e-3;                ///< <r> after the exact-size rescale (docs/method.md section 5.5) [m]
+  double aspect_ratio = 2.0; ///< box height / width [1]
   double porosity = unset_real;  ///< phi_0, target porosity [1], in [0, 1); required
   std::string packing = "dense"; ///< "dense" | "loose": informational label
-  double mean_mass_over_stiffness = 6.25; ///< <m>/k_n [s^2]: density scaling (4.3, O2)
+  double mean_mass_over_stiffness =
+      6.25; ///< <m>/k_n [s^2]: density scaling (docs/method.md section 4.3)
 };
 
-/// [contact]: linear contact law (method spec 2, O4).
+/// [contact]: linear contact law (docs/method.md section 2).
 struct ContactSection {
   double normal_stiffness = 1.0e9;     ///< k_n, ball-ball [N/m]
   double tangential_stiffness = 1.0e9; ///< k_t, ball-ball [N/m]
@@ -55,19 +57,19 @@ struct ContactSection {
   double friction = 0.5;               ///< mu, deviatoric stage [1]
 };
 
-/// [damping]: local (Cundall) damping (method spec 3.1, O21).
+/// [damping]: local (Cundall) damping (docs/method.md section 3.1).
 struct DampingSection {
   double alpha = 0.05;             ///< alpha, deviatoric stage [1], in [0, 1)
   double alpha_preparation = 0.05; ///< alpha during compaction [1], in [0, 1)
 };
 
-/// [timestep]: the critical-timestep rule (method spec 4.1, O3).
+/// [timestep]: the critical-timestep rule (docs/method.md section 4.1).
 struct TimestepSection {
   double safety = 0.8;       ///< safety factor s_f [1], in (0, 1]
   double coordination = 6.0; ///< Z of the static bound [1], > 0
 };
 
-/// [neighbor]: Verlet lists and host batching (method spec 10).
+/// [neighbor]: Verlet lists and host batching (docs/method.md section 10).
 struct NeighborSection {
   double skin = 2.0e-4;   ///< Verlet skin [m]
   int capacity = 16;      ///< initial neighbour slots per particle [slots]
@@ -75,7 +77,8 @@ struct NeighborSection {
   int batch_steps = 1000; ///< steps between host synchronisations [steps]
 };
 
-/// [preparation]: placement, radius inflation, friction calibration, equilibration (method 5).
+/// [preparation]: placement, radius inflation, friction calibration, equilibration (docs/method.md
+/// section 5).
 struct PreparationSection {
   /// sigma_0 [N/m]; empty: the same as loading.confining_stress (see preparationConfiningStress).
   std::optional<double> confining_stress;
@@ -96,7 +99,7 @@ struct PreparationSection {
   std::int64_t max_steps = 20000000;    ///< safety cap per preparation stage [steps]
 };
 
-/// [loading]: the deviatoric stage and its kinetic-energy gate (method spec 6, 8).
+/// [loading]: the deviatoric stage and its kinetic-energy gate (docs/method.md sections 6 and 8).
 struct LoadingSection {
   double confining_stress = unset_real; ///< sigma_x, lateral servo target [N/m]; required
   double strain_rate = unset_real;      ///< eps_dot_y per scaled second (4.3) [1/s]; required
@@ -104,19 +107,21 @@ struct LoadingSection {
   double resume_factor = 0.15;          ///< K_r / K_D [1], < halt_factor
   double until_strain = unset_real;     ///< stop when eps_y reaches it [1]; required
   std::int64_t max_avalanches = 0;      ///< stop after this many avalanches; 0 = no limit [1]
-  double servo_gain = 0.5;              ///< alpha of the wall servo gain (6.2, O9) [1], in (0, 1]
-  double servo_cap = 0.1;               ///< |v_w| dt <= servo_cap delta_ref [1]
-  double servo_search = 0.01;           ///< inward step of a contactless wall, in delta_ref [1]
-  std::int64_t restart_window = 1000;   ///< restart-artefact window after a restart (8.2) [steps]
+  double servo_gain =
+      0.5; ///< alpha of the wall servo gain (docs/method.md section 6.2) [1], in (0, 1]
+  double servo_cap = 0.1;             ///< |v_w| dt <= servo_cap delta_ref [1]
+  double servo_search = 0.01;         ///< inward step of a contactless wall, in delta_ref [1]
+  std::int64_t restart_window = 1000; ///< restart-artefact window after a restart (8.2) [steps]
   /// E_K the gate compares with K_h and K_r: "network" (disks with at least one contact) or
   /// "total" (all disks, the paper's literal E_K); see docs/method-notes.md
   std::string gate_energy = "network";
 };
 
-/// [output]: what the run file receives and how often (format.md).
+/// [output]: what the run file receives and how often (docs/format.md).
 struct OutputSection {
   std::int64_t timeseries_interval = 1000; ///< time-series row interval while driving [steps]
-  int relaxation_interval = 10;            ///< n_s, sampling while relaxing (8.3, O11) [steps]
+  int relaxation_interval =
+      10; ///< n_s, sampling while relaxing (docs/method.md section 8.3) [steps]
   std::vector<std::int64_t> traces{0, 1, 2, 3, 4}; ///< avalanche indices with a high-rate trace
   int trace_stride = 5;                            ///< steps between trace samples [steps]
   std::int64_t trace_before = 2000;                ///< trace steps recorded before an onset [steps]
@@ -139,10 +144,10 @@ public:
   LoadingSection loading;
   OutputSection output;
 
-  /// The spec's defaults (method.md section 14). The sample-defining keys without a default
-  /// (sample.particles, sample.porosity, loading.confining_stress, loading.strain_rate,
-  /// loading.until_strain) are left unset (N = 0, the reals `unset_real` = NaN): validate()
-  /// rejects them until given.
+  /// gavel's defaults (docs/method.md section 14 lists the choices among them). The sample-defining
+  /// keys without a default (sample.particles, sample.porosity, loading.confining_stress,
+  /// loading.strain_rate, loading.until_strain) are left unset (N = 0, the reals `unset_real` =
+  /// NaN): validate() rejects them until given.
   static Config defaults();
 
   /// Parses TOML text over defaults(), or over the preset that `[run] preset = "..."` names.
@@ -185,7 +190,7 @@ public:
   double meanMass() const;
   /// rho_s = <m> / (pi <r^2>) [kg/m^2] (per metre of thickness, numerically kg/m^3).
   double solidDensity() const;
-  /// S = strain_rate sqrt(<m> / k_n) [1]: the only dimensionless rate (method 4.3).
+  /// S = strain_rate sqrt(<m> / k_n) [1]: the only dimensionless rate (docs/method.md section 4.3).
   double scaledStrainRate() const;
   /// The strains eps_y [1] that get a snapshot (/snapshots), ascending: output.snapshot_strains
   /// when it is not empty, else k loading.until_strain / n for k = 0..n with

@@ -130,8 +130,9 @@ std::vector<KeyEntry> buildEntries() {
                         "The preset this configuration started from (\"\" = none). In a file: "
                         "start from this preset, then apply the file's keys. Informational in a "
                         "run file; not settable with --set."));
-  e.push_back(integer("run.seed", &Config::run, &RunSection::seed, "-", ge(0),
-                      "Random seed of the sample generator (radii and placement, method 5.1)."));
+  e.push_back(integer(
+      "run.seed", &Config::run, &RunSection::seed, "-", ge(0),
+      "Random seed of the sample generator (radii and placement, docs/method.md section 5.1)."));
   e.push_back(stringKey("run.backend", &Config::run, &RunSection::backend,
                         {"default", "serial", "openmp", "cuda"},
                         "Kokkos backend the run uses; \"default\" is Kokkos' default execution "
@@ -140,17 +141,19 @@ std::vector<KeyEntry> buildEntries() {
   e.push_back(integer("sample.particles", &Config::sample, &SampleSection::particles, "1", ge(2),
                       "N, number of disks (Table I)."));
   e.push_back(real("sample.radius_min", &Config::sample, &SampleSection::radius_min, "m", gt(0),
-                   none, "r_min of the uniform radius distribution, final sizes (method 0, 5.1)."));
+                   none,
+                   "r_min of the uniform radius distribution, final sizes (docs/method.md sections "
+                   "0 and 5.1)."));
   e.push_back(real("sample.radius_max", &Config::sample, &SampleSection::radius_max, "m", gt(0),
                    none,
                    "r_max of the uniform radius distribution; must be >= "
-                   "sample.radius_min (method 0: r_max/r_min = 1.5)."));
-  e.push_back(real("sample.mean_radius", &Config::sample, &SampleSection::mean_radius, "m", gt(0),
-                   none,
-                   "<r>: radii are rescaled to exactly this mean after compaction "
-                   "(method 5.5, O22); must lie in [sample.radius_min, sample.radius_max]."));
+                   "sample.radius_min (docs/method.md section 0: r_max/r_min = 1.5)."));
+  e.push_back(
+      real("sample.mean_radius", &Config::sample, &SampleSection::mean_radius, "m", gt(0), none,
+           "<r>: radii are rescaled to exactly this mean after compaction "
+           "(docs/method.md section 5.5); must lie in [sample.radius_min, sample.radius_max]."));
   e.push_back(real("sample.aspect_ratio", &Config::sample, &SampleSection::aspect_ratio, "1", gt(0),
-                   none, "Box height / width (method 5.1, O6)."));
+                   none, "Box height / width (docs/method.md section 5.1)."));
   e.push_back(real("sample.porosity", &Config::sample, &SampleSection::porosity, "1", ge(0), lt(1),
                    "phi_0, target porosity after compaction (Table I); sets the box: "
                    "A = N pi <r^2> / (1 - phi_0)."));
@@ -158,67 +161,74 @@ std::vector<KeyEntry> buildEntries() {
                         {"dense", "loose"}, "Informational label of the packing (Table I D/L)."));
   e.push_back(real("sample.mean_mass_over_stiffness", &Config::sample,
                    &SampleSection::mean_mass_over_stiffness, "s^2", gt(0), none,
-                   "<m>/k_n, density scaling (method 4.3, O2): <m> = this k_n (1 s)^2, "
+                   "<m>/k_n, density scaling (docs/method.md section 4.3): <m> = this k_n (1 s)^2, "
                    "PFC-like scaled time; S = strain_rate sqrt(this)."));
   // [contact]
   e.push_back(real("contact.normal_stiffness", &Config::contact, &ContactSection::normal_stiffness,
-                   "N/m", gt(0), none, "k_n, ball-ball normal contact stiffness (method 2)."));
+                   "N/m", gt(0), none,
+                   "k_n, ball-ball normal contact stiffness (docs/method.md section 2)."));
   e.push_back(real("contact.tangential_stiffness", &Config::contact,
                    &ContactSection::tangential_stiffness, "N/m", gt(0), none,
-                   "k_t, ball-ball tangential contact stiffness (method 2)."));
+                   "k_t, ball-ball tangential contact stiffness (docs/method.md section 2)."));
   e.push_back(real("contact.wall_stiffness", &Config::contact, &ContactSection::wall_stiffness,
-                   "N/m", gt(0), none, "k_n^bw, ball-wall normal stiffness (method 2.2, O4)."));
-  e.push_back(real("contact.friction", &Config::contact, &ContactSection::friction, "1", ge(0),
-                   none, "mu, Coulomb friction of the deviatoric stage (method 0, 5.5)."));
+                   "N/m", gt(0), none,
+                   "k_n^bw, ball-wall normal stiffness (docs/method.md section 2.2)."));
+  e.push_back(
+      real("contact.friction", &Config::contact, &ContactSection::friction, "1", ge(0), none,
+           "mu, Coulomb friction of the deviatoric stage (docs/method.md sections 0 and 5.5)."));
   // [damping]
   e.push_back(real("damping.alpha", &Config::damping, &DampingSection::alpha, "1", ge(0), lt(1),
-                   "alpha, local damping of the deviatoric stage (method 3.1)."));
+                   "alpha, local damping of the deviatoric stage (docs/method.md section 3.1)."));
   e.push_back(real("damping.alpha_preparation", &Config::damping,
                    &DampingSection::alpha_preparation, "1", ge(0), lt(1),
-                   "alpha during preparation (method 5.5, O21)."));
+                   "alpha during preparation (docs/method.md section 5.5)."));
   // [timestep]
   e.push_back(real("timestep.safety", &Config::timestep, &TimestepSection::safety, "1", gt(0),
-                   le(1), "Safety factor of the critical timestep (method 4.1, O3)."));
+                   le(1), "Safety factor of the critical timestep (docs/method.md section 4.1)."));
   e.push_back(real("timestep.coordination", &Config::timestep, &TimestepSection::coordination, "1",
-                   gt(0), none, "Coordination Z of the static timestep bound (method 4.1)."));
+                   gt(0), none,
+                   "Coordination Z of the static timestep bound (docs/method.md section 4.1)."));
   // [neighbor]
   e.push_back(real("neighbor.skin", &Config::neighbor, &NeighborSection::skin, "m", gt(0), none,
-                   "Verlet skin (method 10.2)."));
+                   "Verlet skin (docs/method.md section 10.2)."));
   e.push_back(integer("neighbor.capacity", &Config::neighbor, &NeighborSection::capacity, "slots",
                       ge(1), "Initial neighbour slots per particle; grown on overflow."));
-  e.push_back(boolean("neighbor.reorder", &Config::neighbor, &NeighborSection::reorder,
-                      "Sort particles into cell order at list rebuilds (method 10.4)."));
+  e.push_back(
+      boolean("neighbor.reorder", &Config::neighbor, &NeighborSection::reorder,
+              "Sort particles into cell order at list rebuilds (docs/method.md section 10.4)."));
   e.push_back(integer("neighbor.batch_steps", &Config::neighbor, &NeighborSection::batch_steps,
                       "steps", ge(1), "Steps between host synchronisations."));
   // [preparation]
   {
-    KeyEntry sigma0 = makeEntry("preparation.confining_stress", KeyKind::Real, "N/m", gt(0), none,
-                                "sigma_0, isotropic target stress of compaction (method 5.3); "
-                                "the same as loading.confining_stress when not given.");
+    KeyEntry sigma0 =
+        makeEntry("preparation.confining_stress", KeyKind::Real, "N/m", gt(0), none,
+                  "sigma_0, isotropic target stress of compaction (docs/method.md section 5.3); "
+                  "the same as loading.confining_stress when not given.");
     sigma0.get = [](const Config& c) -> Value { return c.preparationConfiningStress(); };
     sigma0.put = [](Config& c, const Value& v) {
       c.preparation.confining_stress = std::get<double>(v);
     };
     e.push_back(std::move(sigma0));
   }
-  e.push_back(real("preparation.initial_scale", &Config::preparation,
-                   &PreparationSection::initial_scale, "1", ge(1), none,
-                   "lambda_0: disks are placed with radii r_i / lambda_0 (method 5.2)."));
+  e.push_back(
+      real("preparation.initial_scale", &Config::preparation, &PreparationSection::initial_scale,
+           "1", ge(1), none,
+           "lambda_0: disks are placed with radii r_i / lambda_0 (docs/method.md section 5.2)."));
   e.push_back(integer("preparation.growth_interval", &Config::preparation,
                       &PreparationSection::growth_interval, "steps", ge(1),
-                      "n_g, steps between radius multiplications (method 5.3)."));
+                      "n_g, steps between radius multiplications (docs/method.md section 5.3)."));
   e.push_back(real("preparation.growth_fast", &Config::preparation,
                    &PreparationSection::growth_fast, "1", gt(0), none,
                    "g_fast: M_max - 1 = g_fast sigma_0 / k_n until sigma_0 is first reached "
-                   "(method 5.3, O8)."));
-  e.push_back(real("preparation.growth_slow", &Config::preparation,
-                   &PreparationSection::growth_slow, "1", gt(0), none,
-                   "g_slow: M_max - 1 = g_slow sigma_0 / k_n afterwards (method 5.3, O8)."));
-  e.push_back(integer("preparation.taps", &Config::preparation, &PreparationSection::taps, "1",
-                      ge(0),
-                      "Taps once the inflation has settled (densification, our addition to "
-                      "method 5.4): each gives every disk the speed of preparation.tap_energy in "
-                      "a random direction, then the inflation goes on until it settles again."));
+                   "(docs/method.md section 5.3)."));
+  e.push_back(real(
+      "preparation.growth_slow", &Config::preparation, &PreparationSection::growth_slow, "1", gt(0),
+      none, "g_slow: M_max - 1 = g_slow sigma_0 / k_n afterwards (docs/method.md section 5.3)."));
+  e.push_back(integer(
+      "preparation.taps", &Config::preparation, &PreparationSection::taps, "1", ge(0),
+      "Taps once the inflation has settled (densification, our addition to "
+      "docs/method.md section 5.4): each gives every disk the speed of preparation.tap_energy in "
+      "a random direction, then the inflation goes on until it settles again."));
   e.push_back(real("preparation.tap_energy", &Config::preparation, &PreparationSection::tap_energy,
                    "1", gt(0), none,
                    "Kinetic energy of a tap per disk, in units of sigma_0 <r>^2 (the work of "
@@ -227,7 +237,7 @@ std::vector<KeyEntry> buildEntries() {
   {
     KeyEntry friction =
         makeEntry("preparation.friction", KeyKind::RealOrCalibrate, "1", ge(0), none,
-                  "mu_comp, compaction friction (method 5.4, O7): a number, or "
+                  "mu_comp, compaction friction (docs/method.md section 5.4): a number, or "
                   "\"calibrate\" (bisection on mu_comp to hit sample.porosity).");
     friction.get = [](const Config& c) -> Value {
       if (c.preparation.friction) return *c.preparation.friction;
@@ -243,64 +253,70 @@ std::vector<KeyEntry> buildEntries() {
   }
   e.push_back(real("preparation.friction_start", &Config::preparation,
                    &PreparationSection::friction_start, "1", ge(0), none,
-                   "First guess of mu_comp for the calibration (method 5.4)."));
-  e.push_back(real("preparation.calibration_tolerance", &Config::preparation,
-                   &PreparationSection::calibration_tolerance, "1", gt(0), none,
-                   "Porosity tolerance of the friction calibration (method 5.4: +-0.003)."));
+                   "First guess of mu_comp for the calibration (docs/method.md section 5.4)."));
+  e.push_back(real(
+      "preparation.calibration_tolerance", &Config::preparation,
+      &PreparationSection::calibration_tolerance, "1", gt(0), none,
+      "Porosity tolerance of the friction calibration (docs/method.md section 5.4: +-0.003)."));
   e.push_back(integer("preparation.calibration_iterations", &Config::preparation,
                       &PreparationSection::calibration_iterations, "1", ge(1),
                       "Most preparations the friction calibration tries."));
   e.push_back(real("preparation.stress_tolerance", &Config::preparation,
                    &PreparationSection::stress_tolerance, "1", gt(0), none,
-                   "Stop criterion |sigma_wall - sigma_0| / sigma_0 on all walls (method 5.3)."));
-  e.push_back(real("preparation.unbalanced_tolerance", &Config::preparation,
-                   &PreparationSection::unbalanced_tolerance, "1", gt(0), none,
-                   "Stop criterion on the unbalanced-force ratio R_u (method 5.3)."));
+                   "Stop criterion |sigma_wall - sigma_0| / sigma_0 on all walls (docs/method.md "
+                   "section 5.3)."));
+  e.push_back(
+      real("preparation.unbalanced_tolerance", &Config::preparation,
+           &PreparationSection::unbalanced_tolerance, "1", gt(0), none,
+           "Stop criterion on the unbalanced-force ratio R_u (docs/method.md section 5.3)."));
   e.push_back(integer("preparation.max_steps", &Config::preparation, &PreparationSection::max_steps,
                       "steps", ge(1), "Safety cap on the steps of each preparation stage."));
   // [loading]
-  e.push_back(real("loading.confining_stress", &Config::loading, &LoadingSection::confining_stress,
-                   "N/m", gt(0), none,
-                   "sigma_x, lateral stress held by the servo (Table I; method 6.2)."));
-  e.push_back(real("loading.strain_rate", &Config::loading, &LoadingSection::strain_rate, "1/s",
-                   gt(0), none,
-                   "eps_dot_y per scaled second (Table I; method 4.3, O2): platens move at "
-                   "+-strain_rate h_0 / 2 (O10)."));
+  e.push_back(real(
+      "loading.confining_stress", &Config::loading, &LoadingSection::confining_stress, "N/m", gt(0),
+      none, "sigma_x, lateral stress held by the servo (Table I; docs/method.md section 6.2)."));
+  e.push_back(real(
+      "loading.strain_rate", &Config::loading, &LoadingSection::strain_rate, "1/s", gt(0), none,
+      "eps_dot_y per scaled second (Table I; docs/method.md section 4.3): platens move at "
+      "+-strain_rate h_0 / 2."));
   e.push_back(real("loading.halt_factor", &Config::loading, &LoadingSection::halt_factor, "1",
-                   gt(0), none, "K_h / K_D: driving halts when E_K >= K_h (method 8.1)."));
-  e.push_back(real("loading.resume_factor", &Config::loading, &LoadingSection::resume_factor, "1",
                    gt(0), none,
-                   "K_r / K_D: driving resumes when E_K < K_r (method 8.1); must be < "
-                   "loading.halt_factor."));
+                   "K_h / K_D: driving halts when E_K >= K_h (docs/method.md section 8.1)."));
+  e.push_back(real(
+      "loading.resume_factor", &Config::loading, &LoadingSection::resume_factor, "1", gt(0), none,
+      "K_r / K_D: driving resumes when E_K < K_r (docs/method.md section 8.1); must be < "
+      "loading.halt_factor."));
   e.push_back(real("loading.until_strain", &Config::loading, &LoadingSection::until_strain, "1",
                    gt(0), lt(1), "The run stops when eps_y reaches this strain."));
   e.push_back(integer("loading.max_avalanches", &Config::loading, &LoadingSection::max_avalanches,
                       "1", ge(0), "The run stops after this many avalanches; 0 = no limit."));
   e.push_back(real("loading.servo_gain", &Config::loading, &LoadingSection::servo_gain, "1", gt(0),
-                   le(1), "alpha of the per-wall servo gain (method 6.2, O9)."));
-  e.push_back(real("loading.servo_cap", &Config::loading, &LoadingSection::servo_cap, "1", gt(0),
-                   none, "Servo safety cap: |v_w| dt <= servo_cap delta_ref (method 6.2)."));
+                   le(1), "alpha of the per-wall servo gain (docs/method.md section 6.2)."));
+  e.push_back(
+      real("loading.servo_cap", &Config::loading, &LoadingSection::servo_cap, "1", gt(0), none,
+           "Servo safety cap: |v_w| dt <= servo_cap delta_ref (docs/method.md section 6.2)."));
   e.push_back(real("loading.servo_search", &Config::loading, &LoadingSection::servo_search, "1",
                    gt(0), none,
-                   "Inward step per step of a wall without contact, in delta_ref (method 6.2)."));
+                   "Inward step per step of a wall without contact, in delta_ref (docs/method.md "
+                   "section 6.2)."));
   e.push_back(integer("loading.restart_window", &Config::loading, &LoadingSection::restart_window,
                       "steps", ge(0),
                       "Avalanches within this many steps of a restart with DeltaU <= 0 are "
-                      "flagged as possible restart artefacts (method 8.2)."));
-  e.push_back(stringKey("loading.gate_energy", &Config::loading, &LoadingSection::gate_energy,
-                        {"network", "total"},
-                        "Kinetic energy the gate compares with K_h and K_r (method 8.2): "
-                        "\"network\" sums the disks that touch a disk or a wall at the step; "
-                        "\"total\" all disks (the paper's E_K). Rattlers in free flight feel no "
-                        "local damping, so under \"total\" their energy alone can hold E_K above "
-                        "K_r for 1e5 steps and more; the energy balance always uses all disks."));
+                      "flagged as possible restart artefacts (docs/method.md section 8.2)."));
+  e.push_back(stringKey(
+      "loading.gate_energy", &Config::loading, &LoadingSection::gate_energy, {"network", "total"},
+      "Kinetic energy the gate compares with K_h and K_r (docs/method.md section 8.2): "
+      "\"network\" sums the disks that touch a disk or a wall at the step; "
+      "\"total\" all disks (the paper's E_K). Rattlers in free flight feel no "
+      "local damping, so under \"total\" their energy alone can hold E_K above "
+      "K_r for 1e5 steps and more; the energy balance always uses all disks."));
   // [output]
   e.push_back(integer("output.timeseries_interval", &Config::output,
                       &OutputSection::timeseries_interval, "steps", ge(1),
-                      "Time-series row interval while driving (method 8.3)."));
-  e.push_back(integer("output.relaxation_interval", &Config::output,
-                      &OutputSection::relaxation_interval, "steps", ge(1),
-                      "n_s, sampling interval while relaxing: T, dU/dt (method 8.3, O11)."));
+                      "Time-series row interval while driving (docs/method.md section 8.3)."));
+  e.push_back(integer(
+      "output.relaxation_interval", &Config::output, &OutputSection::relaxation_interval, "steps",
+      ge(1), "n_s, sampling interval while relaxing: T, dU/dt (docs/method.md section 8.3)."));
   e.push_back(integerList("output.traces", &Config::output, &OutputSection::traces, "1", ge(0),
                           "Avalanche indices that get a high-rate trace (/traces/<k>)."));
   e.push_back(integer("output.trace_stride", &Config::output, &OutputSection::trace_stride, "steps",
@@ -678,16 +694,18 @@ std::string markdownCell(std::string text) {
 
 std::string sectionIntro(const std::string& section) {
   if (section == "run") return "What the run is and where it runs.";
-  if (section == "sample") return "The disks and the box (method 0, 4.3, 5.1).";
-  if (section == "contact") return "The linear contact law (method 2).";
-  if (section == "damping") return "Local (Cundall) damping (method 3.1).";
-  if (section == "timestep") return "The critical-timestep rule (method 4.1).";
-  if (section == "neighbor") return "Verlet lists and host batching (method 10).";
+  if (section == "sample") return "The disks and the box (docs/method.md sections 0, 4.3 and 5.1).";
+  if (section == "contact") return "The linear contact law (docs/method.md section 2).";
+  if (section == "damping") return "Local (Cundall) damping (docs/method.md section 3.1).";
+  if (section == "timestep") return "The critical-timestep rule (docs/method.md section 4.1).";
+  if (section == "neighbor") return "Verlet lists and host batching (docs/method.md section 10).";
   if (section == "preparation")
-    return "Placement, radius inflation, compaction friction and equilibration (method 5).";
+    return "Placement, radius inflation, compaction friction and equilibration (docs/method.md "
+           "section 5).";
   if (section == "loading")
-    return "The deviatoric stage: servo, driving and the kinetic-energy gate (method 6, 8).";
-  if (section == "output") return "What the run file receives and how often (format.md).";
+    return "The deviatoric stage: servo, driving and the kinetic-energy gate (docs/method.md "
+           "sections 6 and 8).";
+  if (section == "output") return "What the run file receives and how often (docs/format.md).";
   return "";
 }
 

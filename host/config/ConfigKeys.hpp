@@ -35,7 +35,7 @@ struct KeyInfo {
   std::vector<std::string> choices; ///< the allowed strings (String kind); empty: any string
   bool required = false;            ///< no default: a preset, the file or --set must give it
   std::string default_text; ///< the default as written in docs ("required", "= ...", a value)
-  std::string meaning;      ///< one sentence, with the spec section
+  std::string meaning;      ///< one sentence, with the docs/method.md section
 
   /// What a value must be: "a number in (0, 1]", "an integer >= 2", `one of "a", "b"`...
   std::string expectation() const;

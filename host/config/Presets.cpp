@@ -183,7 +183,8 @@ std::string formatPresetTable() {
   };
   line(table.header);
   for (const auto& row : table.rows) line(row);
-  out << "\nS = strain_rate * sqrt(<m>/k_n): strain per characteristic contact time (method 4.3); "
+  out << "\nS = strain_rate * sqrt(<m>/k_n): strain per characteristic contact time "
+         "(docs/method.md section 4.3); "
          "strain rates are per scaled second, <m>/k_n = sample.mean_mass_over_stiffness.\n";
   return out.str();
 }

@@ -1,7 +1,7 @@
 #pragma once
 /// \file Hdf5.hpp
 /// A small RAII wrapper over the HDF5 C API (1.10+), shared by the run-file writer (host/) and
-/// the run-file reader (analysis/). It covers what shared/spec/format.md needs: files, groups,
+/// the run-file reader (analysis/). It covers what docs/format.md needs: files, groups,
 /// scalar attributes (string, int64, double), fixed 1-D/2-D numeric datasets, a scalar string
 /// dataset, and extendible chunked 1-D column datasets with `append` and `truncate`.
 ///
@@ -140,7 +140,7 @@ protected:
   using Object::Object;
 };
 
-/// An extendible chunked 1-D dataset (a column of format.md): created empty, grown by append.
+/// An extendible chunked 1-D dataset (a column of docs/format.md): created empty, grown by append.
 template <class T>
 class Column : public Dataset {
 public:

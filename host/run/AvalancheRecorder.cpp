@@ -88,7 +88,8 @@ void AvalancheRecorder::close(StepState const& s) {
     r.stress_y_plus = _s.previous_stress;
     r.stress_drop = r.stress_y_minus - _s.previous_stress;
   }
-  // sigma_y(t+) is taken at t0 + T (from U), as the paper defines the stress drop (O12)
+  // sigma_y(t+) and the stress drop were taken in sample() at t0 + T_sigma, the first rebound of
+  // sigma_y itself (docs/method.md section 8.3); sigma_y(t_r) is kept beside them
   r.stress_y_resume = s.stress_y;
   r.kinetic_peak = r.kinetic_max - r.kinetic_reference;
   r.friction_dissipation = s.friction_dissipation - _s.friction0;

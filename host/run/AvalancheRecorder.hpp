@@ -1,19 +1,19 @@
 #pragma once
 /// \file AvalancheRecorder.hpp
-/// Builds the avalanche catalog from the per-step states (method spec 8.2-8.3): the gate on the
-/// device marks the onset (E_K first >= K_h) and the resume (E_K < K_r); this class measures
-/// the avalanche between them.
+/// Builds the avalanche catalog from the per-step states (docs/method.md sections 8.2-8.3): the
+/// gate on the device marks the onset (E_K first >= K_h) and the resume (E_K < K_r); this class
+/// measures the avalanche between them.
 ///
 /// - U and sigma_y are sampled every n_s steps from the onset; with forward differences
 ///   dU/dt_s = (U_{s+1} - U_s)/(n_s dt), T is the time of the first sample whose dU/dt >= 0
-///   (the end of the first release, O11); T_sigma likewise from sigma_y.
-/// - Delta U = U(t0) - U(t0 + T), Delta sigma_y = sigma_y(t0) - sigma_y(t0 + T),
+///   (the end of the first release); T_sigma likewise from sigma_y.
+/// - Delta U = U(t0) - U(t0 + T), Delta sigma_y = sigma_y(t0) - sigma_y(t0 + T_sigma),
 ///   Delta(U^2) = sum over samples before T of (dU/dt)^2 n_s dt, W_x over [t0, t0 + T].
 /// - D_f, D_d, W_x (relax) over [t0, t_r]; K = max E_K over [t0, t_r] - K_D(t0), with the
 ///   E_K the gate uses (loading.gate_energy).
 /// - If U has not rebounded when driving resumes, T ends at the resume.
 /// - restart_artefact: the onset lies within restart_window steps of the previous resume and
-///   Delta U <= 0 (8.2).
+///   Delta U <= 0 (docs/method.md section 8.2).
 /// Its whole state is one trivially copyable struct, stored in checkpoints.
 #include "host/run/Rows.hpp"
 #include <cstdint>

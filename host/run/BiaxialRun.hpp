@@ -1,8 +1,8 @@
 #pragma once
 /// \file BiaxialRun.hpp
-/// The deviatoric stage (method spec 6, 8): platens driven at the strain rate, lateral walls
-/// servo-controlled at sigma_x (also while the driving is halted), the kinetic-energy gate on
-/// the device, and on the host the catalog, time series, traces, snapshots, checkpoints.
+/// The deviatoric stage (docs/method.md sections 6 and 8): platens driven at the strain rate,
+/// lateral walls servo-controlled at sigma_x (also while the driving is halted), the kinetic-energy
+/// gate on the device, and on the host the catalog, time series, traces, snapshots, checkpoints.
 #include "host/System.hpp"
 #include "host/config/Config.hpp"
 #include "host/run/AvalancheRecorder.hpp"
@@ -61,7 +61,8 @@ public:
       , _recorder(config.output.relaxation_interval, config.loading.restart_window)
       , _snapshot_strains(config.snapshotStrains()) {}
 
-  /// Sets the walls, gate and references at the start of the deviatoric stage (5.5 step 4).
+  /// Sets the walls, gate and references at the start of the deviatoric stage (docs/method.md
+  /// section 5.5 step 4).
   void begin() {
     auto& c = _system.control();
     const auto& k = c.kinematics;

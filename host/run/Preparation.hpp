@@ -1,8 +1,8 @@
 #pragma once
 /// \file Preparation.hpp
-/// Sample preparation (method spec 5): random placement of shrunken disks, radius inflation to
-/// the isotropic stress with the compaction friction, calibration of that friction to the target
-/// porosity, then friction 0.5, exact mean radius, equilibration with four servo walls.
+/// Sample preparation (docs/method.md section 5): random placement of shrunken disks, radius
+/// inflation to the isotropic stress with the compaction friction, calibration of that friction to
+/// the target porosity, then friction 0.5, exact mean radius, equilibration with four servo walls.
 #include "host/Error.hpp"
 #include "host/System.hpp"
 #include "host/Timestep.hpp"
@@ -53,7 +53,8 @@ private:
 };
 
 /// The initial state: final radii by global ID, disks of radius r_i / lambda_0 placed at random
-/// without overlaps in the box of the target porosity (5.1, 5.2). Deterministic in the seed.
+/// without overlaps in the box of the target porosity (docs/method.md sections 5.1 and 5.2).
+/// Deterministic in the seed.
 struct InitialSample {
   std::vector<double> radius;   ///< final (nominal) radii [m]
   std::vector<double> x, y;     ///< centres [m], box centred at the origin
@@ -243,11 +244,11 @@ private:
     return true;
   }
 
-  /// The stop criteria of 5.3: wall stresses within tolerance, E_K below K_r of the loading
-  /// stage, unbalanced-force ratio below tolerance. Rattlers (disks without contacts) keep
-  /// their speed under local damping, which acts on forces only; once the stresses are reached
-  /// and E_K is still above K_r, the velocities are zeroed (at most every `quench` steps) and
-  /// the packing settles again from rest (counted in `quenches`).
+  /// The stop criteria of docs/method.md section 5.3: wall stresses within tolerance, E_K below K_r
+  /// of the loading stage, unbalanced-force ratio below tolerance. Rattlers (disks without
+  /// contacts) keep their speed under local damping, which acts on forces only; once the stresses
+  /// are reached and E_K is still above K_r, the velocities are zeroed (at most every `quench`
+  /// steps) and the packing settles again from rest (counted in `quenches`).
   bool settled(SystemType& system, Walls const& w, bool per_wall, double height, double mean_mass,
                std::int64_t step, std::int64_t& last_quench, std::int64_t& quenches) const {
     if (!stressReached(w, per_wall)) return false;
@@ -282,7 +283,8 @@ private:
                                           PreparationReport& report) {
     const auto n = initial.radius.size();
     const double lambda = _config.preparation.initial_scale;
-    // density scaling (4.3): <m> = mean_mass_over_stiffness k_n with the final radii
+    // density scaling (docs/method.md section 4.3): <m> = mean_mass_over_stiffness k_n with the
+    // final radii
     double sum2 = 0;
     for (double r : initial.radius) sum2 += r * r;
     const double rho = _config.sample.mean_mass_over_stiffness * _config.contact.normal_stiffness *
@@ -310,7 +312,7 @@ private:
     const double s0 = sigma0();
     const double mean_mass_final = rho * 3.14159265358979323846 * sum2 / n;
 
-    // radius inflation with fixed walls (5.3)
+    // radius inflation with fixed walls (docs/method.md section 5.3)
     kernels::StepRecord last{};
     auto keep = [&](kernels::StepRecord const* rows, std::size_t count) { last = rows[count - 1]; };
     const int interval = _config.preparation.growth_interval;
@@ -336,9 +338,10 @@ private:
           settled(*system, w, false, initial.height, mean_mass_final, steps, last_quench,
                   report.quenches)) {
         if (tap == taps) break;
-        // a tap (5.4, our densification): every disk gets a speed in a random direction with
-        // kinetic energy tap_energy sigma_0 <r>^2; the packing rearranges, and the inflation,
-        // which goes on, restores sigma_0 in whatever denser state it settles into
+        // a tap (docs/method.md section 5.4, our densification): every disk gets a speed in a
+        // random direction with kinetic energy tap_energy sigma_0 <r>^2; the packing rearranges,
+        // and the inflation, which goes on, restores sigma_0 in whatever denser state it settles
+        // into
         ++tap;
         tapPacking(*system, kicks);
         std::ostringstream detail;
@@ -362,7 +365,8 @@ private:
             std::to_string(mean) + " N/m, target " + std::to_string(s0) + ")");
     }
 
-    // end of compaction (5.5): friction, exact mean radius, equilibration with servo walls
+    // end of compaction (docs/method.md section 5.5): friction, exact mean radius, equilibration
+    // with servo walls
     system->setFriction(_config.contact.friction);
     auto h = system->hostParticles();
     double radius_sum = 0;
@@ -428,7 +432,8 @@ private:
     return system;
   }
 
-  /// Bisection/secant on mu_comp: porosity grows with the compaction friction (5.4).
+  /// Bisection/secant on mu_comp: porosity grows with the compaction friction (docs/method.md
+  /// section 5.4).
   std::unique_ptr<SystemType> calibrate(InitialSample const& initial, PreparationReport& report) {
     const double target = _config.sample.porosity;
     const double tolerance = _config.preparation.calibration_tolerance;

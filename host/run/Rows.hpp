@@ -1,6 +1,6 @@
 #pragma once
 /// \file Rows.hpp
-/// The rows the biaxial run produces (shared/spec/format.md): one time-series row per sample
+/// The rows the biaxial run produces (docs/format.md): one time-series row per sample
 /// interval, one catalog row per avalanche, one trace row every few steps. Plain host data.
 #include <cstdint>
 #include <limits>
@@ -43,7 +43,7 @@ struct TimeseriesRow {
   double anisotropy = kNotObserved;              ///< a_s = 2 (Phi_yy - Phi_xx) [1]
 };
 
-/// One avalanche (method spec 8.3, format.md /catalog).
+/// One avalanche (docs/method.md section 8.3, docs/format.md section 6).
 struct CatalogRow {
   std::int64_t index = 0;
   std::int64_t step0 = 0;
@@ -80,7 +80,7 @@ struct CatalogRow {
   std::int64_t restart_artefact = 0;
 };
 
-/// High-rate trace row around an avalanche (format.md /traces/<k>).
+/// High-rate trace row around an avalanche (docs/format.md section 7).
 struct TraceRow {
   std::int64_t step = 0;
   double time = 0, kinetic_energy = 0, kinetic_energy_gate = 0, elastic_energy = 0,

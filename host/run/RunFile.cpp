@@ -76,7 +76,7 @@ const DoubleColumn<CatalogRow> kCatalogDoubles[] = {
     {"strain_x0", "1", "lateral strain at onset", GAVEL_CAT(strain_x0)},
     {"strain_v0", "1", "volumetric strain at onset", GAVEL_CAT(strain_v0)},
     {"stress_y_minus", "N/m", "sigma_y(t-) = sigma_y(t0)", GAVEL_CAT(stress_y_minus)},
-    {"stress_y_plus", "N/m", "sigma_y(t+) = sigma_y(t0 + T)", GAVEL_CAT(stress_y_plus)},
+    {"stress_y_plus", "N/m", "sigma_y(t+) = sigma_y(t0 + T_sigma)", GAVEL_CAT(stress_y_plus)},
     {"stress_y_resume", "N/m", "sigma_y when driving resumes (t_r)", GAVEL_CAT(stress_y_resume)},
     {"stress_x0", "N/m", "sigma_x at onset", GAVEL_CAT(stress_x0)},
     {"duration", "s", "T: first rebound of U (dU/dt >= 0, samples every n_s steps)",
@@ -120,7 +120,8 @@ const IntegerColumn<CatalogRow> kCatalogIntegers[] = {
     {"step_resume", "1", "step at which driving resumes",
      [](CatalogRow const& r) { return r.step_resume; }},
     {"restart_artefact", "1",
-     "1: onset within restart_window steps of a resume with Delta U <= 0 (method spec 8.2)",
+     "1: onset within restart_window steps of a resume with Delta U <= 0 (docs/method.md section "
+     "8.2)",
      [](CatalogRow const& r) { return r.restart_artefact; }},
 };
 

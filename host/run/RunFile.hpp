@@ -1,6 +1,6 @@
 #pragma once
 /// \file RunFile.hpp
-/// The HDF5 run file of shared/spec/format.md, written as the run goes: rows are buffered and
+/// The HDF5 run file of docs/format.md, written as the run goes: rows are buffered and
 /// appended to extendible columns at every flush, so a killed run leaves a readable file whose
 /// groups hold the rows of the last flush; the complete state goes to /checkpoint in two
 /// alternating slots, the valid one named by the attribute /checkpoint:current, so a crash
@@ -40,7 +40,7 @@ struct ColumnDescription {
 /// the order the writer creates them; throws Error for another name.
 std::vector<ColumnDescription> runFileColumns(std::string const& group);
 
-/// Root attributes (format.md conventions).
+/// Root attributes (docs/format.md section 2).
 struct RunIdentity {
   std::string gavel_version, git_commit, created, backend, preset;
   std::int64_t seed = 0;
@@ -140,7 +140,7 @@ public:
   void appendTrace(TraceRow const& row) { _trace.push_back(row); }
   void endTrace();
   bool traceOpen() const { return _open_trace >= 0; }
-  /// Particle state at a strain of the snapshot schedule (/snapshots/<k>): disks by global ID,
+  /// Particle state at a strain of the snapshot schedule (docs/format.md section 8): disks by global ID,
   /// the walls, the step, eps_y and the schedule's strain it stands for (target_strain), and
   /// the contacts of touchingPairs().
   void writeSnapshot(std::int64_t k, double strain_y, double target_strain, std::int64_t step,

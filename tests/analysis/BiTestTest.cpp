@@ -1,4 +1,5 @@
-// The exact Kolmogorov distribution and the Bi test for Poisson rejection (statistics.md 5).
+// The exact Kolmogorov distribution and the Bi test for Poisson rejection (docs/statistics.md
+// section 5).
 #include "analysis/BiTest.hpp"
 #include "analysis/KolmogorovDistribution.hpp"
 #include "analysis/Sampling.hpp"
@@ -13,12 +14,13 @@
 
 using namespace gavel::analysis;
 
-TEST_CASE("Kolmogorov distribution: critical values of the statistics.md table", "[bitest]") {
+TEST_CASE("Kolmogorov distribution: critical values of the table in docs/statistics.md section 5",
+          "[bitest]") {
   struct Row {
     std::size_t n;
     double exact95, asymptotic95, exact9995, asymptotic9995;
   };
-  // statistics.md section 5 (exact values from scipy.stats.kstwo.isf).
+  // docs/statistics.md section 5 (exact values from scipy.stats.kstwo.isf).
   const Row table[] = {
       {50, 0.1884, 0.1921, 0.2827, 0.2880},   {100, 0.1340, 0.1358, 0.2013, 0.2036},
       {200, 0.0952, 0.0960, 0.1429, 0.1440},  {500, 0.0604, 0.0607, 0.0907, 0.0911},
@@ -40,7 +42,7 @@ TEST_CASE("Kolmogorov distribution: critical values of the statistics.md table",
     CHECK(KolmogorovDistribution::asymptoticCriticalValue(row.n, 0.0005) ==
           Approx(row.asymptotic9995).margin(0.6e-4));
   }
-  // K_0.95 = 1.3581, K_0.9995 = 2.0364 (statistics.md 5).
+  // K_0.95 = 1.3581, K_0.9995 = 2.0364 (docs/statistics.md section 5).
   CHECK(KolmogorovDistribution::asymptoticCriticalValue(1, 0.05) == Approx(1.3581).margin(1e-4));
   CHECK(KolmogorovDistribution::asymptoticCriticalValue(1, 0.0005) == Approx(2.0364).margin(1e-4));
 }
@@ -180,7 +182,7 @@ TEST_CASE("Bi test: Weibull theta = 1 renewals are rejected in every seed with a
     CHECK(test.sign == 'S');
     deviation_sum += test.ks.signed_deviation;
   }
-  // statistics.md: signed maximum deviation about -0.22 (at H ~ 0.36).
+  // docs/statistics.md section 5: signed maximum deviation about -0.22 (at H ~ 0.36).
   CHECK(deviation_sum / seeds == Approx(-0.22).margin(0.03));
 }
 

@@ -1,5 +1,5 @@
 // Log-binned densities, finite-size scaling, conditional averages and their least-squares
-// exponent, and the scaling relation (statistics.md sections 2 and 3).
+// exponent, and the scaling relation (docs/statistics.md sections 2 and 3).
 #include "analysis/BinnedDensity.hpp"
 #include "analysis/ConditionalAverage.hpp"
 #include "analysis/FiniteSizeScaling.hpp"
@@ -135,7 +135,7 @@ TEST_CASE("least-squares exponent: exact on noiseless data, too few bins is an e
 }
 
 TEST_CASE("scaling relation: gamma = (1-kappa)/(1-epsilon) and its propagated error", "[binning]") {
-  // Table II row D2kSc5: kappa 1.62(10), epsilon 1.32(10) -> 1.94 (statistics.md section 3).
+  // Table II row D2kSc5: kappa 1.62(10), epsilon 1.32(10) -> 1.94 (docs/statistics.md section 3).
   const Estimate gamma = gammaFromExponents({1.62, 0.10}, {1.32, 0.10});
   CHECK(gamma.value == Approx(0.62 / 0.32));
   CHECK(gamma.value == Approx(1.94).margin(0.005));

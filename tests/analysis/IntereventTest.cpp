@@ -1,5 +1,5 @@
 // Interevent strains, the Weibull renewal curves and the first-quartile fraction
-// (statistics.md section 4).
+// (docs/statistics.md section 4).
 #include "analysis/Interevent.hpp"
 #include "analysis/Sampling.hpp"
 #include "analysis/WeibullRenewal.hpp"
@@ -67,8 +67,8 @@ TEST_CASE("first-quartile fraction: 1 for Poisson, 0.25 for the unit-mean Weibul
   const IntereventSet exponential = intereventSet(poisson, energy, 0.0);
   const double sigma_poisson = std::sqrt(0.25 * 0.75 / n) / 0.25;
   CHECK(exponential.first_quartile_ratio == Approx(1.0).margin(4.0 * sigma_poisson));
-  // statistics.md 4: f = 1 - exp(-(Gamma(1.5) ln(4/3))^2) = 0.0629, i.e. 0.25 after division by
-  // 1/4.
+  // docs/statistics.md section 4: f = 1 - exp(-(Gamma(1.5) ln(4/3))^2) = 0.0629, i.e. 0.25 after
+  // division by 1/4.
   const double expected = 1.0 - std::exp(-std::pow(std::tgamma(1.5) * std::log(4.0 / 3.0), 2.0));
   CHECK(expected == Approx(0.0629).margin(5e-5));
   const std::vector<double> weibull = sampleWeibullRenewalTimes(1.0, 1e-4, n, generator);

@@ -1,5 +1,5 @@
-// Power-law exponents (statistics.md section 1): the truncated MLE, its curvature error and its
-// calibration on synthetic truncated power laws, the untruncated estimator, the ML maps.
+// Power-law exponents (docs/statistics.md section 1): the truncated MLE, its curvature error and
+// its calibration on synthetic truncated power laws, the untruncated estimator, the ML maps.
 #include "analysis/PowerLawFit.hpp"
 #include "analysis/ExponentMap.hpp"
 #include "analysis/Sampling.hpp"
@@ -23,12 +23,14 @@ double informationPerEvent(double alpha, double a, double b) {
 }
 } // namespace
 
-TEST_CASE("power law: the statistics.md example alpha = 1.5 on 1 to 1000, n = 2000", "[powerlaw]") {
+TEST_CASE("power law: the example of docs/statistics.md section 1a, alpha = 1.5 on 1 to 1000, "
+          "n = 2000",
+          "[powerlaw]") {
   std::mt19937_64 generator(20240611);
   const std::vector<double> x = sampleTruncatedPowerLaw(1.5, 1.0, 1000.0, 2000, generator);
   const PowerLawFit fit = fitTruncatedPowerLaw(x, 1.0, 1000.0);
   CHECK(fit.events == 2000);
-  // statistics.md quotes 1.5060 +- 0.0145 for its own sample; the error depends on the data
+  // docs/statistics.md section 1a quotes 1.5060 +- 0.0145 for one sample; the error depends on the data
   // only through alpha_hat, so it must be 1/sqrt(n V(alpha_hat)).
   CHECK(
       fit.error ==
@@ -70,8 +72,9 @@ TEST_CASE("power law: the MLE solves the score equation and lnL(alpha +- sigma) 
 }
 
 TEST_CASE("power law: the curvature error is calibrated over 400 replicates", "[powerlaw]") {
-  // statistics.md 1a: pulls z = (alpha_hat - alpha)/sigma; the issue asks for a standard deviation
-  // of z within [0.9, 1.1] for alpha in {0.8, 1, 1.33, 1.5, 2} over 1 to 3 decades.
+  // docs/statistics.md section 1a: pulls z = (alpha_hat - alpha)/sigma; the issue asks for a
+  // standard deviation of z within [0.9, 1.1] for alpha in {0.8, 1, 1.33, 1.5, 2} over 1 to 3
+  // decades.
   const int replicates = 400;
   const std::size_t events = 400;
   std::printf("power-law pull calibration (%d replicates, %zu events each):\n", replicates, events);
@@ -118,8 +121,8 @@ TEST_CASE("power law: the untruncated estimator and its bias on a narrow window"
   CHECK(std::fabs(fit.exponent - 2.5) < 3.0 * fit.error);
   const PowerLawFit unbiased = fitUntruncatedPowerLaw(x, 1.0, true);
   CHECK(unbiased.exponent == Approx(1.0 + 19999.0 / s).epsilon(1e-12));
-  // statistics.md 1a: on a 1.5-decade window the untruncated estimator returns ~1.71 for 1.33,
-  // while the truncated one recovers 1.33.
+  // docs/statistics.md section 1a: on a 1.5-decade window the untruncated estimator returns ~1.71
+  // for 1.33, while the truncated one recovers 1.33.
   const std::vector<double> narrow =
       sampleTruncatedPowerLaw(1.33, 1.0, std::pow(10.0, 1.5), 20000, generator);
   CHECK(fitUntruncatedPowerLaw(narrow, 1.0).exponent == Approx(1.71).margin(0.02));

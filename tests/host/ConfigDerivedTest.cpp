@@ -11,7 +11,7 @@ namespace {
 constexpr double pi = 3.14159265358979323846;
 }
 
-TEST_CASE("D5kSc5: <r^2>, box, placement fraction (method 0, 5.2)") {
+TEST_CASE("D5kSc5: <r^2>, box, placement fraction (docs/method.md sections 0 and 5.2)") {
   const Config c = gavel::host::preset("D5kSc5");
   // <r^2> = (1.2e-3^3 - 0.8e-3^3) / (3 * 0.4e-3) = 1.216e-9 / 1.2e-3 = 1.01333e-6 m^2
   CHECK_THAT(c.meanSquareRadius(), WithinRel(1.216e-9 / 1.2e-3, 1e-12));
@@ -25,7 +25,7 @@ TEST_CASE("D5kSc5: <r^2>, box, placement fraction (method 0, 5.2)") {
   CHECK_THAT(c.placementSolidFraction(), WithinRel(0.841 / 2.25, 1e-15));
 }
 
-TEST_CASE("box of D20kSc5 and D2kSc5 (method 0)") {
+TEST_CASE("box of D20kSc5 and D2kSc5 (docs/method.md section 0)") {
   // w = 192 mm, h = 384 mm; w = 55 mm, h = 110 mm
   const Config d20 = gavel::host::preset("D20kSc5");
   CHECK(std::round(d20.boxWidth() * 1e3) == 192);
@@ -35,7 +35,7 @@ TEST_CASE("box of D20kSc5 and D2kSc5 (method 0)") {
   CHECK(std::round(d2.boxHeight() * 1e3) == 110);
 }
 
-TEST_CASE("density scaling: <m>, rho_s, S (method 4.3, O2)") {
+TEST_CASE("density scaling: <m>, rho_s, S (docs/method.md section 4.3)") {
   const Config c = gavel::host::preset("D5kSc5");
   // <m> = 6.25 s^2 * 1e9 N/m = 6.25e9 kg
   CHECK_THAT(c.meanMass(), WithinRel(6.25e9, 1e-15));
@@ -52,7 +52,7 @@ TEST_CASE("density scaling: <m>, rho_s, S (method 4.3, O2)") {
   CHECK_THAT(f.meanMass(), WithinRel(3.0e10, 1e-15));
 }
 
-TEST_CASE("K_D at the start of loading (method 8.1)") {
+TEST_CASE("K_D at the start of loading (docs/method.md section 8.1)") {
   const Config c = gavel::host::preset("D5kSc5");
   // (1/6) N <m> (h eps_dot)^2 with h = 0.219675 m: 6374 * 6.25e9 / 6 * (0.219675 * 2.4e-9)^2
   const double h = std::sqrt(2.0 * 6374 * pi * (1.216e-9 / 1.2e-3) / 0.841);

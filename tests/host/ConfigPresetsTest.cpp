@@ -1,6 +1,6 @@
 /// \file ConfigPresetsTest.cpp
-/// The built-in presets: the paper's Table I (method.md section 0, written out again here from
-/// the spec), demo and ci; `gavel presets`.
+/// The built-in presets: the paper's Table I (docs/method.md section 0; the rows written out
+/// again here from the paper's table), demo and ci; `gavel presets`.
 #include "ConfigTestHelpers.hpp"
 #include "host/config/Config.hpp"
 #include <catch2/catch.hpp>
@@ -20,7 +20,7 @@ struct TableRow {
   std::string packing;
 };
 
-// method.md section 0, Table I of the paper.
+// docs/method.md section 0, Table I of the paper.
 const std::vector<TableRow> table_one = {
     {"D20kSc5", 19520, 1e5, 2.3e-9, 0.156, "dense"},
     {"L20kSc5", 19353, 1e5, 2.3e-9, 0.190, "loose"},
@@ -66,7 +66,7 @@ TEST_CASE("Table I presets carry the paper's N, sigma_x, rate, porosity and pack
     CHECK(c.preparation.friction_start == (row.packing == "dense" ? 0.0 : 0.6));
     // dense samples are tapped after the frictionless inflation (docs/method-notes.md)
     CHECK(c.preparation.taps == (row.packing == "dense" ? 10 : 0));
-    // Everything else is the spec's default.
+    // Everything else is the default of Config::defaults().
     Config expected = Config::defaults();
     expected.run.preset = row.name;
     expected.sample.particles = row.particles;

@@ -27,7 +27,7 @@ endif()
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${_work})
 # `gavel run ci`: at least 20 avalanches, energy residual below 1e-3 of the input work and
-# sigma_x error below 1e-3 while driving; then the file read with h5py against format.md, and
+# sigma_x error below 1e-3 while driving; then the file read with h5py against docs/format.md, and
 # /sample against the disks and the configuration (ci, compacted without friction, misses its
 # porosity 0.17 and must say so)
 add_test(NAME run.ci COMMAND gavel run ci --out ${_work}/ci.h5 --overwrite --quiet)

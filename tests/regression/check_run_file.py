@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reads a gavel run file with h5py and checks it against shared/spec/format.md: root
+"""Reads a gavel run file with h5py and checks it against docs/format.md: root
 attributes, groups, every column of /timeseries and /catalog present with its `unit` and
 `description`, equal column lengths per group, traces, checkpoint. With --expect, also checks
 the results of a run: avalanche count, energy residual, servo error.
@@ -63,7 +63,7 @@ def check_columns(group, expected, name):
         if "unit" not in d.attrs:
             fail(f"/{name}/{column} has no unit attribute")
         elif text(d.attrs["unit"]) != unit:
-            fail(f"/{name}/{column} has unit {text(d.attrs['unit'])!r}, format.md says {unit!r}")
+            fail(f"/{name}/{column} has unit {text(d.attrs['unit'])!r}, docs/format.md says {unit!r}")
         if "description" not in d.attrs or not text(d.attrs["description"]):
             fail(f"/{name}/{column} has no description")
         if d.ndim != 1 or d.maxshape[0] is not None or d.chunks is None:

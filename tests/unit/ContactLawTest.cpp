@@ -1,5 +1,5 @@
-// Contact-level tests of the linear spring-Coulomb law (method spec 2.1, 7.2, 12.3-12.4),
-// evaluated inside a kernel on every backend with prescribed kinematics.
+// Contact-level tests of the linear spring-Coulomb law (docs/method.md sections 2.1, 7.2
+// and 12.3-12.4), evaluated inside a kernel on every backend with prescribed kinematics.
 #include "kernels/ContactLaw.hpp"
 #include "kernels/Math.hpp"
 #include "tests/Backends.hpp"

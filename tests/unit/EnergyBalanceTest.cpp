@@ -1,5 +1,5 @@
-// The energy balance W = Delta U + Delta E_K + D_f + D_d (method spec 7) for a packing between
-// moving walls, with and without friction and damping: bounded residual (no drift over 1e5
+// The energy balance W = Delta U + Delta E_K + D_f + D_d (docs/method.md section 7) for a packing
+// between moving walls, with and without friction and damping: bounded residual (no drift over 1e5
 // steps), dt^2 scaling, and below 1e-4 of the cumulative work at the default timestep.
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"

@@ -1,5 +1,5 @@
-// Cundall local damping on a single oscillator (method spec 3.3): the energy at successive
-// turning points falls by (1 - alpha)/(1 + alpha) per half cycle.
+// Cundall local damping on a single oscillator (docs/method.md section 3.3): the energy at
+// successive turning points falls by (1 - alpha)/(1 + alpha) per half cycle.
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
 #include <catch2/catch.hpp>

@@ -1,5 +1,5 @@
 // Verlet list against a brute-force O(N^2) oracle, capacity growth, and bitwise invariance of
-// the forces under a forced rebuild and a reordering (method spec 10, 12.5).
+// the forces under a forced rebuild and a reordering (docs/method.md sections 10 and 12.5).
 #include "host/Timestep.hpp"
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"

@@ -1,5 +1,5 @@
-// Two disks head on without damping (method spec 12.1): contact time pi sqrt(m_eff/k_n) and
-// restitution 1, both converging at second order in dt.
+// Two disks head on without damping (docs/method.md section 12.1): contact time pi sqrt(m_eff/k_n)
+// and restitution 1, both converging at second order in dt.
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
 #include <catch2/catch.hpp>
