@@ -1,7 +1,7 @@
 #pragma once
 /// \file BinnedDensity.hpp
-/// Binned probability densities with Poisson errors. Logarithmic bins (docs/statistics.md section
-/// 2):
+/// Binned probability densities with Poisson errors. Logarithmic bins, docs/statistics.md
+/// section 2:
 ///   p_k = n_k / (N_norm (b_{k+1} - b_k)),  error_k = sqrt(n_k) / (N_norm (b_{k+1} - b_k)).
 /// N_norm = "total": all finite values given (the histogram integrates to the fraction inside
 /// the binned range); "in range": the values inside the bins (it integrates to 1).

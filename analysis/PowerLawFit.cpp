@@ -78,8 +78,8 @@ double logTruncatedExponentialNormaliser(double s) {
 
 double truncatedPowerLawLogLikelihood(double alpha, std::size_t n, double sum_log_x, double a,
                                       double b) {
-  // ln L = n ln[beta/(1 - e^-beta U)] + n (alpha-1) ln a - alpha sum ln x_i (docs/statistics.md
-  // section 1a).
+  // docs/statistics.md section 1a:
+  // ln L = n ln[beta/(1 - e^-beta U)] + n (alpha-1) ln a - alpha sum ln x_i.
   const double range = std::log(b / a);
   const double beta = alpha - 1.0;
   const double count = static_cast<double>(n);

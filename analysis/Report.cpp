@@ -517,8 +517,7 @@ void writeJson(std::ostream& out, const AnalysisReport& report) {
   bool details = false;
   for (const RunReport& run : report.runs) details = details || run.details.has_value();
   if (details) {
-    // The Weibull renewal curves of Fig. 9 (docs/statistics.md section 4), in both forms, for the
-    // figures.
+    // The Weibull renewal curves of Fig. 9 in both forms (docs/statistics.md section 4).
     std::vector<double> x;
     for (int i = 1; i <= 400; ++i) x.push_back(std::pow(10.0, -3.0 + 4.0 * i / 400.0));
     json.key("curves").beginObject().field("x", x).field("theta",

@@ -35,8 +35,8 @@ std::vector<double> sampleTruncatedPowerLaw(double alpha, double a, double b, st
 
 std::vector<double> sampleWeibullRenewalTimes(double theta, double mean_interval, std::size_t count,
                                               std::mt19937_64& generator) {
-  // Unit-mean Weibull of shape k = 1 + theta has scale 1/Gamma(1 + 1/k) (docs/statistics.md section
-  // 4).
+  // Unit-mean Weibull of shape k = 1 + theta: scale 1/Gamma(1 + 1/k), docs/statistics.md
+  // section 4.
   const double shape = 1.0 + theta;
   const double scale = mean_interval / std::tgamma(1.0 + 1.0 / shape);
   std::vector<double> times(count);

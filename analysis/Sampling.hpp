@@ -19,8 +19,8 @@ double sampleExponential(double mean, std::mt19937_64& generator);
 double sampleNormal(std::mt19937_64& generator);
 
 /// Inverse-CDF sample of the truncated power law of exponent alpha on [a, b] (any real alpha),
-/// docs/statistics.md section 1a: x = a [1 + v expm1(-beta U)]^(-1/beta); x = a (b/a)^v for beta =
-/// 0.
+/// x = a [1 + v expm1(-beta U)]^(-1/beta); x = a (b/a)^v for beta = 0 (docs/statistics.md
+/// section 1a).
 double truncatedPowerLawQuantile(double v, double alpha, double a, double b);
 std::vector<double> sampleTruncatedPowerLaw(double alpha, double a, double b, std::size_t count,
                                             std::mt19937_64& generator);

@@ -1,14 +1,15 @@
 #pragma once
 /// \file ContactLaw.hpp
 /// Per-contact laws, apart from the loops that apply them (HOOMD-style evaluators).
-/// docs/method.md sections 2.1-2.3; units in Units.hpp.
+/// docs/method.md sections 2.1-2.3 (the section numbers below are that document's); units in
+/// Units.hpp.
 #include "kernels/Math.hpp"
 
 namespace gavel {
 namespace kernels {
 
-/// Parameters of the PFC linear contact model without dashpots (docs/method.md section 2: contact
-/// values).
+/// Parameters of the PFC linear contact model without dashpots; contact values, not per disk
+/// (docs/method.md section 2.1).
 struct LinearContactParameters {
   double normal_stiffness = 1.0e9;     ///< k_n, ball-ball [N/m]
   double tangential_stiffness = 1.0e9; ///< k_t, ball-ball [N/m]
@@ -25,9 +26,8 @@ struct PairContact {
   double torque_b = 0.0;         ///< tau_b = a_b F_t [N m] (same sign, docs/method.md section 2.1)
   double tangential_force = 0.0; ///< F_t after the update, on a along t [N]
   double elastic_energy = 0.0;   ///< (1/2)(F_n^2/k_n + F_t^2/k_t) [J]
-  double slip_dissipation =
-      0.0;              ///< dD_f = (1/2)(F_t_old + F_t) dxi_slip [J] (docs/method.md section 7.2)
-  double overlap = 0.0; ///< delta = r_a + r_b - L [m]
+  double slip_dissipation = 0.0; ///< dD_f = (1/2)(F_t_old + F_t) dxi_slip [J] (section 7.2)
+  double overlap = 0.0;          ///< delta = r_a + r_b - L [m]
   bool touching = false;
 };
 

@@ -4,7 +4,8 @@
 /// step's reductions, books the energies, measures wall stresses, runs the servo and the
 /// kinetic-energy gate, moves the walls and writes one StepRecord. Keeping it on the device
 /// lets the host read state back in batches while the gate still acts on the exact step where
-/// E_K crosses a threshold (docs/method.md sections 8.2 and 13).
+/// E_K crosses a threshold (docs/method.md sections 8.2 and 13). Section numbers in the comments
+/// below are those of docs/method.md.
 #include "kernels/Math.hpp"
 #include "kernels/StepTally.hpp"
 #include <Kokkos_Core.hpp>
@@ -31,8 +32,7 @@ struct CompensatedSum {
 enum class WallMode : int {
   Prescribed = 0, ///< moves at wall_prescribed_velocity
   Servo = 1,      ///< servo-controlled at wall_target_stress (docs/method.md section 6.2)
-  Platen = 2      ///< driving platen: +-platen_speed while driving, 0 while halted (docs/method.md
-                  ///< section 6.3)
+  Platen = 2      ///< driving platen: +-platen_speed while driving, 0 while halted (6.3)
 };
 
 enum StopReason : int {

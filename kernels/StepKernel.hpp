@@ -3,6 +3,7 @@
 /// One fused DEM step per particle (docs/method.md section 11): ball-ball contacts from the
 /// Verlet list (section 2.1 there), ball-wall contacts (2.2), Cundall local damping (3.1),
 /// leapfrog kick and drift (3.2), and the step's tallies (7), then the controller (Control.hpp).
+/// Section numbers in this file are those of docs/method.md.
 ///
 /// Layout and determinism (docs/method.md section 10.4): full neighbour rows plus a half list of
 /// the same pairs (NeighborList.hpp). A step is two passes. The pair pass evaluates every listed
@@ -410,8 +411,7 @@ struct StepFunctor {
       const double xi = x(i, 0), yi = x(i, 1);
       const double vxi = v(i, 0), vyi = v(i, 1), wi = w(i);
       const double fxi = fx[l], fyi = fy[l], taui = tau[l];
-      // Cundall local damping with the sign of the predicted on-step velocity (docs/method.md
-      // section 3.1)
+      // Cundall local damping, the sign from the predicted on-step velocity (section 3.1)
       const double mi = mass(i), inertia_i = inertia(i);
       const double dt_over_m = dt / mi, dt_over_inertia = dt / inertia_i;
       const double dfx =
@@ -426,8 +426,7 @@ struct StepFunctor {
       const double w_new = wi + dt_over_inertia * (taui + dtau);
       const double x_new = xi + dt * vx_new;
       const double y_new = yi + dt * vy_new;
-      // damping dissipation, exact for the discrete kinetic-energy theorem (docs/method.md
-      // section 7.3)
+      // damping dissipation, exact for the discrete kinetic-energy theorem (section 7.3)
       damping_term[l] = dt * (dfx * 0.5 * (vxi + vx_new) + dfy * 0.5 * (vyi + vy_new) +
                               dtau * 0.5 * (wi + w_new));
       kinetic[l] = 0.5 * mi * (vx_new * vx_new + vy_new * vy_new) + 0.5 * inertia_i * w_new * w_new;

@@ -190,9 +190,8 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
   for (int k = 0; k < kernels::kWallCount; ++k) tile.walls[k] = c.kinematics.wall_position[k];
   m_min = 1e300;
   for (double m : tile.particles.mass) m_min = std::min(m_min, m);
-  tile.dt =
-      0.8 *
-      std::sqrt(m_min / (12.0 * o.stiffness)); // docs/method.md section 4.1, static bound, Z = 6
+  // the static bound with Z = 6 of docs/method.md section 4.1
+  tile.dt = 0.8 * std::sqrt(m_min / (12.0 * o.stiffness));
   auto& p = tile.particles;
   for (auto* v : {&p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque}) v->assign(n, 0.0);
   return tile;

@@ -6,6 +6,7 @@
 /// `demo`, `ci`), takes a TOML file and `--set key=value` overrides, and is checked by
 /// `validate()` before a run starts. `toToml()` writes the full resolved configuration (every
 /// key, with its unit) that the run file stores in /config/toml; it reads back bitwise.
+/// Section numbers in the comments below are those of docs/method.md.
 ///
 /// Typical use (the `gavel run` driver):
 ///   Config config = Config::load(argument);            // preset name or .toml path
@@ -37,16 +38,14 @@ struct RunSection {
 
 /// [sample]: the disks and the box (docs/method.md sections 0, 5.1 and 4.3).
 struct SampleSection {
-  int particles = 0;          ///< N [1], >= 2; required (no default)
-  double radius_min = 0.8e-3; ///< r_min of the uniform radius distribution [m]
-  double radius_max = 1.2e-3; ///< r_max [m], >= r_min
-  double mean_radius =
-      1.0e-3;                ///< <r> after the exact-size rescale (docs/method.md section 5.5) [m]
-  double aspect_ratio = 2.0; ///< box height / width [1]
-  double porosity = unset_real;  ///< phi_0, target porosity [1], in [0, 1); required
-  std::string packing = "dense"; ///< "dense" | "loose": informational label
-  double mean_mass_over_stiffness =
-      6.25; ///< <m>/k_n [s^2]: density scaling (docs/method.md section 4.3)
+  int particles = 0;                      ///< N [1], >= 2; required (no default)
+  double radius_min = 0.8e-3;             ///< r_min of the uniform radius distribution [m]
+  double radius_max = 1.2e-3;             ///< r_max [m], >= r_min
+  double mean_radius = 1.0e-3;            ///< <r> after the exact-size rescale (section 5.5) [m]
+  double aspect_ratio = 2.0;              ///< box height / width [1]
+  double porosity = unset_real;           ///< phi_0, target porosity [1], in [0, 1); required
+  std::string packing = "dense";          ///< "dense" | "loose": informational label
+  double mean_mass_over_stiffness = 6.25; ///< <m>/k_n [s^2]: density scaling (section 4.3)
 };
 
 /// [contact]: linear contact law (docs/method.md section 2).
@@ -77,8 +76,8 @@ struct NeighborSection {
   int batch_steps = 1000; ///< steps between host synchronisations [steps]
 };
 
-/// [preparation]: placement, radius inflation, friction calibration, equilibration (docs/method.md
-/// section 5).
+/// [preparation]: placement, radius inflation, friction calibration, equilibration
+/// (docs/method.md section 5).
 struct PreparationSection {
   /// sigma_0 [N/m]; empty: the same as loading.confining_stress (see preparationConfiningStress).
   std::optional<double> confining_stress;
@@ -107,11 +106,10 @@ struct LoadingSection {
   double resume_factor = 0.15;          ///< K_r / K_D [1], < halt_factor
   double until_strain = unset_real;     ///< stop when eps_y reaches it [1]; required
   std::int64_t max_avalanches = 0;      ///< stop after this many avalanches; 0 = no limit [1]
-  double servo_gain =
-      0.5; ///< alpha of the wall servo gain (docs/method.md section 6.2) [1], in (0, 1]
-  double servo_cap = 0.1;             ///< |v_w| dt <= servo_cap delta_ref [1]
-  double servo_search = 0.01;         ///< inward step of a contactless wall, in delta_ref [1]
-  std::int64_t restart_window = 1000; ///< restart-artefact window after a restart (8.2) [steps]
+  double servo_gain = 0.5;              ///< alpha of the wall servo gain (6.2) [1], in (0, 1]
+  double servo_cap = 0.1;               ///< |v_w| dt <= servo_cap delta_ref [1]
+  double servo_search = 0.01;           ///< inward step of a contactless wall, in delta_ref [1]
+  std::int64_t restart_window = 1000;   ///< restart-artefact window after a restart [steps]
   /// E_K the gate compares with K_h and K_r: "network" (disks with at least one contact) or
   /// "total" (all disks, the paper's literal E_K); see docs/method-notes.md
   std::string gate_energy = "network";
@@ -120,8 +118,7 @@ struct LoadingSection {
 /// [output]: what the run file receives and how often (docs/format.md).
 struct OutputSection {
   std::int64_t timeseries_interval = 1000; ///< time-series row interval while driving [steps]
-  int relaxation_interval =
-      10; ///< n_s, sampling while relaxing (docs/method.md section 8.3) [steps]
+  int relaxation_interval = 10;            ///< n_s, sampling while relaxing (8.3) [steps]
   std::vector<std::int64_t> traces{0, 1, 2, 3, 4}; ///< avalanche indices with a high-rate trace
   int trace_stride = 5;                            ///< steps between trace samples [steps]
   std::int64_t trace_before = 2000;                ///< trace steps recorded before an onset [steps]

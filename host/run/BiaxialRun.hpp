@@ -61,8 +61,8 @@ public:
       , _recorder(config.output.relaxation_interval, config.loading.restart_window)
       , _snapshot_strains(config.snapshotStrains()) {}
 
-  /// Sets the walls, gate and references at the start of the deviatoric stage (docs/method.md
-  /// section 5.5 step 4).
+  /// Sets the walls, gate and references at the start of the deviatoric stage: the reference
+  /// state of docs/method.md section 5.5, step 4.
   void begin() {
     auto& c = _system.control();
     const auto& k = c.kinematics;

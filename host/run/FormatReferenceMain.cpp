@@ -200,11 +200,10 @@ leaves the other usable. A slot's attribute `complete` is 1 once it is whole.
 
 The slot holds per-particle arrays in memory order (`x`, `y`, `vx`, `vy`, `omega`, `radius`,
 `mass`, `inertia`, `fx`, `fy`, `torque`, `id`, `reference_x`, `reference_y`,
-`reference_radius`), neighbour arrays of N x `capacity` slots (`neighbor_count`,
-`neighbor_partner`, `neighbor_partner_id`, `tangential_force`), and the raw bytes of the
-controller, recorder and driver states and of the trace buffer as int64 words (`control`,
-`recorder`, `driver`, `trace_buffer`; each with an attribute `bytes`). The slot's attributes
-include `capacity`, `friction`, `damping_translational`, `damping_rotational`, `mean_diameter`,
+`reference_radius`), the neighbour rows (`neighbor_count` per particle; `neighbor_partner`,
+`neighbor_partner_id` and `tangential_force` in N x `capacity` slots), and raw bytes as int64
+words: the controller, recorder and driver states (`control`, `recorder`, `driver`, each with an
+attribute `bytes`) and the trace buffer (`trace_buffer`). The slot's attributes include `capacity`, `friction`, `damping_translational`, `damping_rotational`, `mean_diameter`,
 `rebuilds`, `step`, `trace_buffer_rows`, `trace_row_bytes` and `physics_toml` (the settings the
 physics was written with: a resume refuses a configuration that changes them). The raw states
 are specific to the gavel version that wrote them: the checkpoint is for resuming, not for

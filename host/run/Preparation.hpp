@@ -432,8 +432,8 @@ private:
     return system;
   }
 
-  /// Bisection/secant on mu_comp: porosity grows with the compaction friction (docs/method.md
-  /// section 5.4).
+  /// Bisection/secant on mu_comp: porosity grows with the compaction friction
+  /// (docs/method.md section 5.4).
   std::unique_ptr<SystemType> calibrate(InitialSample const& initial, PreparationReport& report) {
     const double target = _config.sample.porosity;
     const double tolerance = _config.preparation.calibration_tolerance;

@@ -53,7 +53,8 @@ void checkUntilStrain(double until_strain) {
 /// reductions). Measured: N = 200, 1e3-step chunks: Serial 12 us/step, OpenMP (2 threads) 15.
 constexpr std::int64_t kSerialBelow = 2000;
 
-/// Turns the runtime backend name into a template parameter (style.md: one dispatch helper).
+/// Turns the runtime backend name into a template parameter: `gavel run`, new or resumed,
+/// dispatches on run.backend through this one helper.
 template <class F>
 int withBackend(std::string const& name, [[maybe_unused]] std::int64_t particles, F&& body) {
   if (name == "default") {

@@ -1,5 +1,5 @@
-// The exact Kolmogorov distribution and the Bi test for Poisson rejection (docs/statistics.md
-// section 5).
+// The exact Kolmogorov distribution and the Bi test for Poisson rejection
+// (docs/statistics.md section 5).
 #include "analysis/BiTest.hpp"
 #include "analysis/KolmogorovDistribution.hpp"
 #include "analysis/Sampling.hpp"

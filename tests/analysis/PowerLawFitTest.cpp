@@ -30,8 +30,8 @@ TEST_CASE("power law: the example of docs/statistics.md section 1a, alpha = 1.5 
   const std::vector<double> x = sampleTruncatedPowerLaw(1.5, 1.0, 1000.0, 2000, generator);
   const PowerLawFit fit = fitTruncatedPowerLaw(x, 1.0, 1000.0);
   CHECK(fit.events == 2000);
-  // docs/statistics.md section 1a quotes 1.5060 +- 0.0145 for one sample; the error depends on the data
-  // only through alpha_hat, so it must be 1/sqrt(n V(alpha_hat)).
+  // docs/statistics.md section 1a quotes 1.5060 +- 0.0145 for one sample; the error depends on the
+  // data only through alpha_hat, so it must be 1/sqrt(n V(alpha_hat)).
   CHECK(
       fit.error ==
       Approx(1.0 / std::sqrt(2000.0 * informationPerEvent(fit.exponent, 1, 1000))).epsilon(1e-10));

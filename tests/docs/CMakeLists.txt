@@ -8,7 +8,7 @@ add_test(NAME docs.format
                  -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/format-stale.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format_reference.cmake)
 
-# The repository stands alone: no reference to the out-of-tree specification or ../shared, and
+# The repository stands alone: no reference to the out-of-tree specification or notes, and
 # every "docs/<doc>.md section N" names an existing heading; first the check must find faults
 # planted in a scratch tree.
 if(GAVEL_PYTHON)

@@ -6,18 +6,19 @@ section heading that exists.
 Checked in every tracked text file (binary files, e.g. the HDF5 and PNG results under docs/, are
 skipped):
 - no path into the sibling folder ../shared (the out-of-tree specification and notes), no
-  "method spec", "statistics spec" or "format spec";
+  "method spec", "statistics spec" or "format spec", no "style.md" (the out-of-tree style notes);
 - no identifier of the out-of-tree specification's open items ("O1" ... "O22");
 - outside docs/, method.md, statistics.md and format.md are named with their folder, docs/;
 - "<doc>.md section N", "<doc>.md sections N, M and K", "sections N-M" (also as a Markdown link,
-  "[method.md](method.md) section N"), and in docs/analysis.md "§N" (its shorthand for sections
-  of statistics.md): N is the number of a heading of that document ("## 5. ..." or
-  "### 5.3 ...").
+  "[method.md](method.md) section N"), also wrapped over two comment lines, and in
+  docs/analysis.md "§N" (its shorthand for sections of statistics.md): N is the number of a
+  heading of that document ("## 5. ..." or "### 5.3 ...").
 
 Usage: standalone_test.py SOURCE_DIR     check the tree
        standalone_test.py --self-test    plant each kind of fault in a scratch tree and require
                                          that the check finds it (and passes a clean one)
 """
+import bisect
 import os
 import re
 import subprocess
@@ -36,6 +37,8 @@ FORBIDDEN = [
      "a path into ../shared, outside the repository"),
     (re.compile(r"\b(?:method|statistics|format) spec\b", re.I),
      "the out-of-tree specification (cite docs/method.md, docs/statistics.md or docs/format.md)"),
+    (re.compile(r"(?<![/\w])style\.md\b"),
+     "the out-of-tree style notes (state the rule itself)"),
     (re.compile(r"(?<![-\w])O(?:[1-9]|1\d|2[0-2])\b(?![-\w(])"),
      "an open-item identifier of the out-of-tree specification (cite a section instead)"),
 ]
@@ -80,6 +83,20 @@ def headings(root):
     return found
 
 
+def joined_lines(text):
+    """The text as one line, each line's leading blanks and comment marker (//, ///, ///<, #, *)
+    replaced by one space, so that a citation wrapped over two comment lines reads whole; with
+    the offset at which each original line starts."""
+    joined, starts = [], []
+    offset = 0
+    for i, line in enumerate(text.splitlines()):
+        piece = line if i == 0 else " " + re.sub(r"^\s*(?:///<|//!<|///|//|#|\*)?\s*", "", line)
+        starts.append(offset + (0 if i == 0 else 1))
+        joined.append(piece)
+        offset += len(piece)
+    return "".join(joined), starts
+
+
 def cited_numbers(number_list):
     return [n for n in re.split(r"-|–|, | and | to ", number_list) if n]
 
@@ -109,18 +126,19 @@ def check(root):
                 for m in BARE_DOC.finditer(line):
                     problems.append(f"{where}: '{m.group(0)}' without its folder: write "
                                     f"docs/{m.group(1)}.md")
-            for m in CITATION.finditer(line):
-                doc, numbers = m.group(1), m.group(3)
-                for n in cited_numbers(numbers):
-                    if sections[doc] is not None and n not in sections[doc]:
-                        problems.append(f"{where}: '{m.group(0)}': docs/{doc}.md has no "
-                                        f"section {n}")
             if rel == "docs/analysis.md":
                 for m in SECTION_SIGN.finditer(line):
                     if sections["statistics"] is not None and m.group(1) not in sections[
                             "statistics"]:
                         problems.append(f"{where}: '{m.group(0)}': docs/statistics.md has no "
                                         f"section {m.group(1)}")
+        joined, starts = joined_lines(text)
+        for m in CITATION.finditer(joined):
+            doc, numbers = m.group(1), m.group(3)
+            where = f"{rel}:{bisect.bisect_right(starts, m.start())}"
+            for n in cited_numbers(numbers):
+                if sections[doc] is not None and n not in sections[doc]:
+                    problems.append(f"{where}: '{m.group(0)}': docs/{doc}.md has no section {n}")
     return problems
 
 
@@ -132,6 +150,7 @@ def self_test():
         "docs/format.md": "# F\n\n## 6. /catalog\n",
         "docs/analysis.md": "As §1a says; see [method.md](method.md) section 5.3.\n",
         "src/a.cpp": "// docs/method.md sections 5 and 5.3; docs/statistics.md section 1a\n"
+                     "// wrapped: docs/method.md\n  // section 5.3\n"
                      "// docs/format.md section 6; compiled with -O3; O(dt^2)\n",
     }
     planted = {
@@ -139,10 +158,12 @@ def self_test():
         "shared/spec path": ("README.md", "The specification: shared/spec/format.md.\n"),
         "method spec": ("src/b.cpp", "// (method spec 5.4)\n"),
         "open item": ("src/b.cpp", "double a = 0; // lever arm (O19)\n"),
+        "style notes": ("src/b.cpp", "// (style.md: one dispatch helper)\n"),
         "bare doc name": ("src/b.cpp", "// statistics.md section 1a\n"),
         "missing section": ("src/b.cpp", "// docs/method.md section 5.4\n"),
         "missing section in a list": ("src/b.cpp", "// docs/method.md sections 5 and 7\n"),
         "missing section in a range": ("src/b.cpp", "// docs/method.md sections 5.3-5.5\n"),
+        "missing section, wrapped": ("src/b.cpp", "/// as in docs/statistics.md\n/// section 4.\n"),
         "missing section in docs": ("docs/method-notes.md", "[format.md](format.md) section 9\n"),
         "missing § section": ("docs/analysis.md", "as §2 says\n"),
     }

@@ -101,8 +101,8 @@ inline PreparedPacking const& preparedPacking(int n, std::uint64_t seed, double 
   s.setWalls(-0.5 * w, 0.5 * w, -w, w);
   double m_min = 1e300;
   for (double m : p.mass) m_min = std::min(m_min, m);
-  const double dt =
-      0.8 * std::sqrt(m_min / 12.0e9); // docs/method.md section 4.1, static bound, Z = 6
+  // the static bound with Z = 6 of docs/method.md section 4.1
+  const double dt = 0.8 * std::sqrt(m_min / 12.0e9);
   s.setTimestep(dt);
   auto& c = s.control();
   // squeeze to packing fraction ~0.80 (below jamming) in 20000 steps
