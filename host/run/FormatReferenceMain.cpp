@@ -175,9 +175,16 @@ Energies and work are counted from the reference state.
 const char* const kConclusion = R"(
 ## 8. /snapshots/\<k>
 
-Particle states at the strains of `output.snapshot_strains`, numbered k = 0, 1, ... in the order
-they were taken, while driving. Attributes: `strain_y` (float64), `step` (int64), and the wall
-positions `wall_left`, `wall_right`, `wall_bottom`, `wall_top` [m]. N disks, C contacts:
+Particle states on a schedule of strains: `output.snapshot_strains`, or by default
+`output.snapshot_intervals` + 1 strains evenly spaced over [0, `loading.until_strain`] (every
+10 %). Snapshot k (0, 1, ... in the order taken) is written at the first time-series row step
+(a multiple of `output.timeseries_interval`) while driving at which eps_y has reached its
+strain, or at the run's last step, so a resumed run writes the same ones
+([runs.md](runs.md)); strains reached at one step share one snapshot. `gavel export
+--all-snapshots` turns them into trajectories. Attributes: `strain_y` (float64, eps_y when
+taken), `target_strain` (float64, the largest scheduled strain it stands for), `step` (int64)
+and the wall positions `wall_left`, `wall_right`, `wall_bottom`, `wall_top` [m]. N disks, C
+contacts:
 
 | dataset | type | unit | meaning |
 |---|---|---|---|

@@ -140,9 +140,9 @@ public:
   void appendTrace(TraceRow const& row) { _trace.push_back(row); }
   void endTrace();
   bool traceOpen() const { return _open_trace >= 0; }
-  /// Particle state at a strain of the snapshot schedule (docs/format.md section 8): disks by global ID,
-  /// the walls, the step, eps_y and the schedule's strain it stands for (target_strain), and
-  /// the contacts of touchingPairs().
+  /// Particle state at a strain of the snapshot schedule (docs/format.md section 8): disks by
+  /// global ID, the walls, the step, eps_y and the schedule's strain it stands for (target_strain),
+  /// and the contacts of touchingPairs().
   void writeSnapshot(std::int64_t k, double strain_y, double target_strain, std::int64_t step,
                      HostParticles const& p, SystemState const& state);
   /// eps_y of /snapshots/<k> (attribute strain_y); throws gavel::Error when it is missing.
