@@ -166,7 +166,8 @@ TEST_CASE("Bi test: Poisson sequences are rejected at 99.95 % in under 1 % of se
               "99.95 %% in %.2f %%\n",
               seeds, 100.0 * rejected_95 / seeds, 100.0 * rejected_9995 / seeds);
   CHECK(rejected_9995 < seeds / 100);
-  // The h_i are weakly dependent, so the nominal 5 % is approximate (statistics.md: 7.5 %).
+  // The h_i are weakly dependent, so the nominal 5 % is approximate (docs/statistics.md
+  // section 5; a rate of about 7.5 % was measured over 200 seeds).
   CHECK(rejected_95 < seeds / 5);
 }
 

@@ -42,7 +42,7 @@ FORBIDDEN = [
     (re.compile(r"(?<![-\w])O(?:[1-9]|1\d|2[0-2])\b(?![-\w(])"),
      "an open-item identifier of the out-of-tree specification (cite a section instead)"),
 ]
-BARE_DOC = re.compile(r"(?<![/\w\[(-])(" + "|".join(DOCS) + r")\.md\b")
+BARE_DOC = re.compile(r"(?<![/\w\[-])(?<!\]\()(" + "|".join(DOCS) + r")\.md\b")
 
 
 def tracked_files(root):
@@ -160,6 +160,7 @@ def self_test():
         "open item": ("src/b.cpp", "double a = 0; // lever arm (O19)\n"),
         "style notes": ("src/b.cpp", "// (style.md: one dispatch helper)\n"),
         "bare doc name": ("src/b.cpp", "// statistics.md section 1a\n"),
+        "bare doc name in parentheses": ("src/b.cpp", "// (method.md sections 5 and 5.3)\n"),
         "missing section": ("src/b.cpp", "// docs/method.md section 5.4\n"),
         "missing section in a list": ("src/b.cpp", "// docs/method.md sections 5 and 7\n"),
         "missing section in a range": ("src/b.cpp", "// docs/method.md sections 5.3-5.5\n"),

@@ -1,5 +1,5 @@
 /// \file ConfigDerivedTest.cpp
-/// Derived quantities against hand-computed values (method.md sections 0, 4.3, 5.2, 8.1).
+/// Derived quantities against hand-computed values (docs/method.md sections 0, 4.3, 5.2 and 8.1).
 #include "host/config/Config.hpp"
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -17,7 +17,7 @@ TEST_CASE("D5kSc5: <r^2>, box, placement fraction (docs/method.md sections 0 and
   CHECK_THAT(c.meanSquareRadius(), WithinRel(1.216e-9 / 1.2e-3, 1e-12));
   // A = 6374 pi 1.01333e-6 / (1 - 0.159) = 0.0241275 m^2
   CHECK_THAT(c.boxArea(), WithinRel(6374 * pi * (1.216e-9 / 1.2e-3) / 0.841, 1e-12));
-  // w = 109.8 mm, h = 219.7 mm (method.md section 0)
+  // w = 109.8 mm, h = 219.7 mm (docs/method.md section 0)
   CHECK(std::round(c.boxWidth() * 1e4) / 10 == 109.8);
   CHECK(std::round(c.boxHeight() * 1e4) / 10 == 219.7);
   CHECK_THAT(c.boxHeight() / c.boxWidth(), WithinRel(2.0, 1e-15));
