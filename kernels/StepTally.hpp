@@ -38,7 +38,8 @@ struct StepTally {
     const std::uint64_t hi = static_cast<std::uint64_t>(x); // integer part (x >= 0)
     const double fraction = x - static_cast<double>(hi);    // exact, in [0, 1)
     wall_force_hi[w] += hi;
-    wall_force_lo[w] += static_cast<std::uint64_t>(fraction * 4294967296.0); // below 2^-64 N dropped
+    wall_force_lo[w] +=
+        static_cast<std::uint64_t>(fraction * 4294967296.0); // below 2^-64 N dropped
   }
   /// The wall force as a double [N].
   KOKKOS_INLINE_FUNCTION double wallForce(int w) const {

@@ -3,9 +3,9 @@
 // to 2^-64 N; a total beyond its range (a sample blown apart, whose forces the kernel flags)
 // wraps instead of being undefined behaviour (the sanitizer build of this test fails otherwise).
 #include "kernels/StepTally.hpp"
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <algorithm>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -21,7 +21,9 @@ StepTally tallyOf(std::vector<double> const& forces, std::size_t first, std::siz
   return t;
 }
 
-bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 } // namespace
 
