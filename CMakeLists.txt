@@ -31,6 +31,7 @@ add_custom_target(gavel_version_header
 add_subdirectory(kernels)
 add_subdirectory(analysis)
 add_subdirectory(host)
+include(GavelInstall)
 if(GAVEL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

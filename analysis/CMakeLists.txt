@@ -29,7 +29,7 @@ add_library(gavel_analysis
   WindowedMacro.cpp
 )
 add_library(gavel::analysis ALIAS gavel_analysis)
-target_include_directories(gavel_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(gavel_analysis PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(gavel_analysis PUBLIC Eigen3::Eigen gavel_hdf5io)
 gavel_target_options(gavel_analysis)
 

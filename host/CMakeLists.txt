@@ -21,4 +21,4 @@ target_link_libraries(gavel PRIVATE gavel_run gavel_analysis_commands CLI11::CLI
 target_include_directories(gavel PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(gavel gavel_version_header)
 gavel_target_options(gavel KERNELS)
-install(TARGETS gavel RUNTIME DESTINATION bin)
+# installed (and exported as gavel::gavel) by cmake/GavelInstall.cmake

@@ -1,6 +1,6 @@
 find_package(Catch2 2 CONFIG REQUIRED)
 include(Catch)
-foreach(_sub unit regression analysis host faults)
+foreach(_sub unit regression analysis host faults install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_sub}/CMakeLists.txt)
     add_subdirectory(${_sub})
   endif()

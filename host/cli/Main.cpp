@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
                       "checkpointed and fails if they run out during it");
   run_cmd->add_flag("--overwrite", run.overwrite, "replace an existing run file");
   run_cmd->add_flag("--quiet,-q", run.quiet, "no progress output (for scripts)");
+  run_cmd
+      ->add_option("--progress-interval", run.progress_interval,
+                   "seconds between progress lines when stderr is not a terminal (a log file, a "
+                   "batch job); each line: stage, step, strain, avalanches, steps/s, time left")
+      ->capture_default_str();
   run_cmd->callback([&]() {
     run.until_strain_given = run_cmd->count("--until-strain") > 0;
     if (run.target.empty() == run.resume.empty())

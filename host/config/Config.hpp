@@ -117,6 +117,9 @@ struct LoadingSection {
 struct OutputSection {
   std::int64_t timeseries_interval = 1000; ///< time-series row interval while driving [steps]
   int relaxation_interval = 10;            ///< n_s, sampling while relaxing (8.3, O11) [steps]
+  /// time-series row interval while the driving is halted [steps]; the catalog does not depend
+  /// on it (it is measured from every step)
+  std::int64_t timeseries_relaxation_interval = 100;
   std::vector<std::int64_t> traces{0, 1, 2, 3, 4}; ///< avalanche indices with a high-rate trace
   int trace_stride = 5;                            ///< steps between trace samples [steps]
   std::int64_t trace_before = 2000;                ///< trace steps recorded before an onset [steps]

@@ -301,6 +301,11 @@ std::vector<KeyEntry> buildEntries() {
   e.push_back(integer("output.relaxation_interval", &Config::output,
                       &OutputSection::relaxation_interval, "steps", ge(1),
                       "n_s, sampling interval while relaxing: T, dU/dt (method 8.3, O11)."));
+  e.push_back(integer("output.timeseries_relaxation_interval", &Config::output,
+                      &OutputSection::timeseries_relaxation_interval, "steps", ge(1),
+                      "Time-series row interval while the driving is halted (relaxations); "
+                      "onsets and resumes always get a row. The catalog is measured from every "
+                      "step and does not depend on it; 10 gives the method's every n_s."));
   e.push_back(integerList("output.traces", &Config::output, &OutputSection::traces, "1", ge(0),
                           "Avalanche indices that get a high-rate trace (/traces/<k>)."));
   e.push_back(integer("output.trace_stride", &Config::output, &OutputSection::trace_stride, "steps",

@@ -334,6 +334,54 @@ std::vector<T> Dataset::readRows(hsize_t count) const {
   return values;
 }
 
+std::uint64_t Dataset::storedBytes() const {
+  return H5Dget_storage_size(id());
+}
+
+namespace {
+/// The index of `filter` in the pipeline of the creation properties `dcpl` (-1: absent), and its
+/// first parameter (for deflate the level) in *level.
+int filterIndex(hid_t dcpl, H5Z_filter_t filter, unsigned* level, const std::string& what) {
+  const int filters = check(H5Pget_nfilters(dcpl), what);
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0;
+    std::size_t values = 1;
+    unsigned value[1] = {0};
+    const H5Z_filter_t id =
+        H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &values, value, 0, nullptr, nullptr);
+    if (id < 0) fail(what);
+    if (id == filter) {
+      if (level != nullptr) *level = values > 0 ? value[0] : 0;
+      return i;
+    }
+  }
+  return -1;
+}
+} // namespace
+
+hsize_t Dataset::chunkRows() const {
+  const std::string what = "cannot read the layout of " + where();
+  Handle dcpl(check(H5Dget_create_plist(id()), what), H5Pclose);
+  if (H5Pget_layout(dcpl.get()) != H5D_CHUNKED) return 0;
+  hsize_t dims[1] = {0};
+  if (check(H5Pget_chunk(dcpl.get(), 1, dims), what) != 1) return 0;
+  return dims[0];
+}
+
+int Dataset::deflateLevel() const {
+  const std::string what = "cannot read the filters of " + where();
+  Handle dcpl(check(H5Dget_create_plist(id()), what), H5Pclose);
+  unsigned level = 0;
+  return filterIndex(dcpl.get(), H5Z_FILTER_DEFLATE, &level, what) >= 0 ? static_cast<int>(level)
+                                                                        : 0;
+}
+
+bool Dataset::shuffled() const {
+  const std::string what = "cannot read the filters of " + where();
+  Handle dcpl(check(H5Dget_create_plist(id()), what), H5Pclose);
+  return filterIndex(dcpl.get(), H5Z_FILTER_SHUFFLE, nullptr, what) >= 0;
+}
+
 std::string Dataset::readString() const {
   return readStringFrom(id(), false, "cannot read string dataset " + where());
 }
@@ -531,16 +579,36 @@ Dataset Group::writeStringDataset(const std::string& name, const std::string& te
   return result;
 }
 
+bool deflateAvailable() {
+  if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0) return false;
+  unsigned int config = 0;
+  if (H5Zget_filter_info(H5Z_FILTER_DEFLATE, &config) < 0) return false;
+  return (config & H5Z_FILTER_CONFIG_ENCODE_ENABLED) != 0;
+}
+
+std::uint64_t storedChunkBound(std::uint64_t bytes, int deflate_level) {
+  if (deflate_level <= 0 || !deflateAvailable()) return bytes;
+  return bytes + (bytes + 999) / 1000 + 13;
+}
+
 template <class T>
 Column<T> Group::createColumn(const std::string& name, const std::string& unit,
-                              const std::string& description, hsize_t chunk_rows) {
+                              const std::string& description, hsize_t chunk_rows,
+                              int deflate_level) {
   const std::string what = "cannot create " + std::string(typeName<T>()) + " column " + where(name);
   if (chunk_rows == 0) throw Error("gavel::hdf5: " + what + ": chunk_rows must be positive");
+  if (deflate_level < 0 || deflate_level > 9)
+    throw Error("gavel::hdf5: " + what + ": deflate_level must be in 0..9, got " +
+                std::to_string(deflate_level));
   const hsize_t initial = 0;
   const hsize_t maximum = H5S_UNLIMITED;
   Handle space(check(H5Screate_simple(1, &initial, &maximum), what), H5Sclose);
   Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), what), H5Pclose);
   check(H5Pset_chunk(dcpl.get(), 1, &chunk_rows), what);
+  if (deflate_level > 0 && deflateAvailable()) {
+    check(H5Pset_shuffle(dcpl.get()), what);
+    check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), what);
+  }
   Handle lcpl = intermediateGroupsLcpl(what);
   Handle dataset(check(H5Dcreate2(id(), name.c_str(), nativeType<T>(), space.get(), lcpl.get(),
                                   dcpl.get(), H5P_DEFAULT),
@@ -758,7 +826,7 @@ int exitStatus(int status) {
   template Dataset Group::writeDataset2D<T>(const std::string&, const T*, hsize_t, hsize_t,        \
                                             const std::string&, const std::string&);               \
   template Column<T> Group::createColumn<T>(const std::string&, const std::string&,                \
-                                            const std::string&, hsize_t);                          \
+                                            const std::string&, hsize_t, int);                     \
   template Column<T> Group::openColumn<T>(const std::string&) const;                               \
   template class Column<T>;
 

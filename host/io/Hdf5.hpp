@@ -3,7 +3,8 @@
 /// A small RAII wrapper over the HDF5 C API (1.10+), shared by the run-file writer (host/) and
 /// the run-file reader (analysis/). It covers what shared/spec/format.md needs: files, groups,
 /// scalar attributes (string, int64, double), fixed 1-D/2-D numeric datasets, a scalar string
-/// dataset, and extendible chunked 1-D column datasets with `append` and `truncate`.
+/// dataset, and extendible chunked 1-D column datasets with `append` and `truncate`, optionally
+/// compressed (shuffle + deflate, which every HDF5 reader built with zlib decodes, h5py included).
 ///
 /// Every HDF5 call is checked; a failure throws gavel::Error naming the file, the object and
 /// the operation, followed by the innermost message of HDF5's error stack, e.g.
@@ -134,6 +135,14 @@ public:
   /// checkpoint rewritten with the same shapes does not grow the file.
   template <class T>
   void overwrite(const T* values, std::size_t count);
+  /// Bytes its data take in the file (after compression; H5Dget_storage_size).
+  std::uint64_t storedBytes() const;
+  /// Rows per chunk of a chunked 1-D dataset; 0 for any other layout.
+  hsize_t chunkRows() const;
+  /// The deflate level of a dataset compressed with deflate, 0 for one without.
+  int deflateLevel() const;
+  /// Whether the byte-shuffle filter runs before its compression.
+  bool shuffled() const;
 
 protected:
   friend class Group;
@@ -192,10 +201,14 @@ public:
   Dataset writeStringDataset(const std::string& name, const std::string& text,
                              const std::string& description);
 
-  /// Empty extendible column with `unit` and `description`; chunk_rows rows per chunk.
+  /// Empty extendible column with `unit` and `description`; chunk_rows rows per chunk. With
+  /// deflate_level in 1..9 each chunk is byte-shuffled (the bytes of equal significance of the
+  /// values put together) and deflated (zlib) at that level; 0 stores chunks as they are, and
+  /// so does an HDF5 built without zlib (the file is then larger, not different to read).
   template <class T>
   Column<T> createColumn(const std::string& name, const std::string& unit,
-                         const std::string& description, hsize_t chunk_rows = 4096);
+                         const std::string& description, hsize_t chunk_rows = 4096,
+                         int deflate_level = 0);
   /// An existing 1-D extendible column of element type T.
   template <class T>
   Column<T> openColumn(const std::string& name) const;
@@ -204,6 +217,14 @@ protected:
   friend class File;
   using Object::Object;
 };
+
+/// Whether this HDF5 library can write deflate-compressed chunks.
+bool deflateAvailable();
+/// The most bytes a chunk of `bytes` bytes can take in the file: itself uncompressed; deflated,
+/// 1.001 bytes + 13, above zlib's compressBound (bytes + bytes/4096 + bytes/16384 + 13), which
+/// bounds what HDF5's deflate filter writes (data that does not compress comes out slightly
+/// larger than it went in).
+std::uint64_t storedChunkBound(std::uint64_t bytes, int deflate_level);
 
 /// An open HDF5 file; as a Group it is the root group "/", and root attributes are its own.
 class File : public Group {

@@ -256,9 +256,11 @@ private:
     // the catalog
     const bool onset = s.transition < 0;
     _recorder.consume(s, [this](CatalogRow const& row) { _file.appendCatalog(row); });
-    // the time series: every timeseries_interval steps while driving, n_s while halted
-    const std::int64_t interval = s.driving && !onset ? _config.output.timeseries_interval
-                                                      : _config.output.relaxation_interval;
+    // the time series: every timeseries_interval steps while driving, every
+    // timeseries_relaxation_interval while halted, and at every gate transition
+    const std::int64_t interval = s.driving && !onset
+                                      ? _config.output.timeseries_interval
+                                      : _config.output.timeseries_relaxation_interval;
     if (s.step % interval == 0 || s.transition != 0) {
       TimeseriesRow row;
       row.state = s;

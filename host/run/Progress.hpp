@@ -1,8 +1,13 @@
 #pragma once
 /// \file Progress.hpp
-/// A status line for long runs (stage, strain, avalanches, steps per second, time left): on a
-/// terminal redrawn in place at most twice a second; into a log (stderr not a terminal) one
-/// line every 30 s; nothing with --quiet.
+/// The status line of long runs, one format for terminals and logs:
+///   [loading] step 120000 | eps_y 0.0012 / 0.0050 | avalanches 3 | 35120 steps/s | left 1m47s
+/// (stage, step, the stage's own fields, steps per second, time left). On a terminal (stderr a
+/// TTY) it is redrawn in place at most twice a second. Into a log or a pipe (stderr not a TTY:
+/// a batch job, `2> run.log`) a line is appended every `log_interval` seconds (30 by default,
+/// `gavel run --progress-interval`); each such line has every field: the rate is over the steps
+/// since the previous line, and the time left reads `left unknown` until the stage's fraction
+/// has moved. Nothing with --quiet.
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -13,9 +18,11 @@ namespace host {
 
 class Progress {
 public:
-  explicit Progress(bool quiet)
+  /// \param log_interval seconds between lines when stderr is not a terminal [s], > 0
+  explicit Progress(bool quiet, double log_interval = 30.0)
       : _quiet(quiet)
-      , _tty(isatty(fileno(stderr)) != 0) {}
+      , _tty(isatty(fileno(stderr)) != 0)
+      , _log_interval(log_interval) {}
 
   /// A message on its own line (stage changes, results), unless quiet.
   void note(std::string const& line) {
@@ -30,45 +37,52 @@ public:
     std::fprintf(stderr, "%s\n", line.c_str());
   }
 
-  /// The live line; `fraction` in [0, 1] of the current stage for the time estimate (< 0: none).
+  /// The live line: `steps` done so far (increasing within a stage), `detail` the stage's own
+  /// fields, `fraction` in [0, 1] of the stage done, for the time estimate (< 0: none).
   void status(std::string const& stage, std::string const& detail, long long steps,
               double fraction) {
     if (_quiet) return;
     const auto now = std::chrono::steady_clock::now();
-    if (_started &&
-        now - _last < (_tty ? std::chrono::milliseconds(500) : std::chrono::milliseconds(30000)))
-      return;
-    _started = true;
-    if (stage != _stage) {
+    if (stage != _stage || !_started) {
+      // a new stage: its rate and estimate start from here; a log gets its first line of the
+      // stage one interval later, when both can be given
+      _started = true;
       _stage = stage;
-      _stage_start = now;
+      _stage_start = _rate_time = now;
       _stage_fraction = fraction;
       _rate_steps = steps;
-      _rate_time = now;
+      _rate = 0;
+      _left = -1;
+      if (!_tty) {
+        _last = now;
+        return;
+      }
+    } else if (now - _last < (_tty ? std::chrono::duration<double>(0.5)
+                                   : std::chrono::duration<double>(_log_interval))) {
+      return;
     }
     const double since = std::chrono::duration<double>(now - _rate_time).count();
-    if (since > 2.0) { // steps per second over the last few seconds
+    // a terminal's rate over the last two seconds or more; a log's over the steps since its
+    // previous line
+    if (since > (_tty ? 2.0 : 0.0)) {
       _rate = (steps - _rate_steps) / since;
       _rate_steps = steps;
       _rate_time = now;
     }
-    std::string eta;
     const double elapsed = std::chrono::duration<double>(now - _stage_start).count();
-    if (fraction > _stage_fraction && fraction <= 1.0 && elapsed > 3.0) {
-      const double left = elapsed * (1.0 - fraction) / (fraction - _stage_fraction);
-      eta = " | left " + clock(left);
-    }
-    char rate[64];
-    std::snprintf(rate, sizeof rate, " | %.0f steps/s", _rate);
-    std::string line = "[" + stage + "] " + detail + (_rate > 0 ? rate : "") + eta;
+    if (fraction > _stage_fraction && fraction <= 1.0 && (elapsed > 3.0 || !_tty))
+      _left = elapsed * (1.0 - fraction) / (fraction - _stage_fraction);
+    const std::string text = line(stage, steps, detail, _rate, _left, !_tty);
     _last = now;
     if (!_tty) {
-      std::fprintf(stderr, "%s\n", line.c_str());
+      std::fprintf(stderr, "%s\n", text.c_str());
+      std::fflush(stderr);
       return;
     }
-    if (line.size() < _width) line.append(_width - line.size(), ' ');
-    _width = line.size();
-    std::fprintf(stderr, "\r%s", line.c_str());
+    std::string padded = text;
+    if (padded.size() < _width) padded.append(_width - padded.size(), ' ');
+    _width = padded.size();
+    std::fprintf(stderr, "\r%s", padded.c_str());
     std::fflush(stderr);
     _drawn = true;
   }
@@ -80,6 +94,26 @@ public:
     }
   }
 
+  /// The status line's text: "[stage] step N | detail | R steps/s | left T". A rate <= 0 or a
+  /// time left < 0 (not known yet) is left out, or, with `every_field`, written as "0 steps/s"
+  /// and "left unknown", so that every line of a log has the same fields.
+  static std::string line(std::string const& stage, long long steps, std::string const& detail,
+                          double rate, double left, bool every_field) {
+    std::string text = "[" + stage + "] step " + std::to_string(steps);
+    if (!detail.empty()) text += " | " + detail;
+    if (rate > 0 || every_field) {
+      char buffer[64];
+      std::snprintf(buffer, sizeof buffer, " | %.0f steps/s", rate > 0 ? rate : 0.0);
+      text += buffer;
+    }
+    if (left >= 0)
+      text += " | left " + clock(left);
+    else if (every_field)
+      text += " | left unknown";
+    return text;
+  }
+
+  /// A duration as "45s", "12m05s" or "3h07m".
   static std::string clock(double seconds) {
     char buffer[32];
     const long s = static_cast<long>(seconds + 0.5);
@@ -94,12 +128,14 @@ public:
 
 private:
   bool _quiet, _tty;
+  double _log_interval; ///< [s]
   bool _drawn = false;
   bool _started = false;
   std::size_t _width = 0;
   std::string _stage;
   std::chrono::steady_clock::time_point _last, _stage_start, _rate_time;
-  double _stage_fraction = 0, _rate = 0;
+  double _stage_fraction = 0, _rate = 0; ///< [1], [steps/s]
+  double _left = -1;                     ///< the last estimate of the stage's time left [s]
   long long _rate_steps = 0;
 };
 

@@ -207,7 +207,13 @@ int runCommand(RunOptions const& options) {
   } else {
     g_wall_deadline = std::chrono::steady_clock::time_point::max();
   }
-  Progress progress(options.quiet);
+  if (!(options.progress_interval > 0 && std::isfinite(options.progress_interval))) {
+    std::ostringstream value;
+    value << options.progress_interval;
+    throw Error("gavel run: --progress-interval = " + value.str() +
+                " is not a positive number of seconds");
+  }
+  Progress progress(options.quiet, options.progress_interval);
   RunOutcome outcome;
   std::string path;
   if (options.until_strain_given) checkUntilStrain(options.until_strain);

@@ -19,6 +19,8 @@ struct RunOptions {
   std::string resume; ///< --resume run.h5
   bool overwrite = false;
   bool quiet = false;
+  /// --progress-interval: seconds between progress lines when stderr is not a terminal [s]
+  double progress_interval = 30.0;
   std::int64_t stop_at_step = -1; ///< --stop-at-step: checkpoint and stop there
   /// --max-wall-time [s] from `start`; infinity: none
   double max_wall_time = std::numeric_limits<double>::infinity();

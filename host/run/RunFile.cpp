@@ -145,11 +145,23 @@ const IntegerColumn<TraceRow> kTraceIntegers[] = {
     {"driving", "1", "1 while the platens move", [](TraceRow const& r) { return r.driving; }},
 };
 
+/// How the columns are stored (docs/runs.md, "File sizes"). Each chunk is byte-shuffled and
+/// deflated: a column's unfilled rows then cost next to nothing, so a chunk may hold more rows
+/// than a small run writes; a chunk that gets rows is compressed anew at every flush, so it stays
+/// small. The chunks hold a ci run's time series (1834 rows), catalog (36) and each trace (500
+/// to 900) in one; level 1 against 4 and 9 was measured on the ci run.
+constexpr hsize_t kTimeseriesChunkRows = 2048; ///< 16 KiB of one column [rows]
+constexpr hsize_t kCatalogChunkRows = 256;     ///< 2 KiB [rows]
+constexpr hsize_t kTraceChunkRows = 1024;      ///< 8 KiB [rows]
+constexpr int kDeflateLevel = 1;
+
 template <class Row, std::size_t D, std::size_t I>
 void makeColumns(hdf5::Group& g, DoubleColumn<Row> const (&doubles)[D],
-                 IntegerColumn<Row> const (&integers)[I]) {
-  for (auto const& c : integers) g.createColumn<std::int64_t>(c.name, c.unit, c.description);
-  for (auto const& c : doubles) g.createColumn<double>(c.name, c.unit, c.description);
+                 IntegerColumn<Row> const (&integers)[I], hsize_t chunk_rows) {
+  for (auto const& c : integers)
+    g.createColumn<std::int64_t>(c.name, c.unit, c.description, chunk_rows, kDeflateLevel);
+  for (auto const& c : doubles)
+    g.createColumn<double>(c.name, c.unit, c.description, chunk_rows, kDeflateLevel);
 }
 
 template <class Row, std::size_t D, std::size_t I>
@@ -346,10 +358,10 @@ void RunFile::promote() {
 
 void RunFile::createColumns() {
   auto ts = _file.createGroup("timeseries");
-  makeColumns(ts, kTimeseriesDoubles, kTimeseriesIntegers);
+  makeColumns(ts, kTimeseriesDoubles, kTimeseriesIntegers, kTimeseriesChunkRows);
   ts.writeAttribute("rows", std::int64_t(0));
   auto cat = _file.createGroup("catalog");
-  makeColumns(cat, kCatalogDoubles, kCatalogIntegers);
+  makeColumns(cat, kCatalogDoubles, kCatalogIntegers, kCatalogChunkRows);
   cat.writeAttribute("rows", std::int64_t(0));
   _file.createGroup("traces");
   _file.createGroup("snapshots");
@@ -422,7 +434,7 @@ void RunFile::writeSample(SampleRecord const& s) {
 void RunFile::beginTrace(std::int64_t avalanche, std::vector<TraceRow> const& before) {
   endTrace();
   auto g = _file.requireGroup("traces").createGroup(std::to_string(avalanche));
-  makeColumns(g, kTraceDoubles, kTraceIntegers);
+  makeColumns(g, kTraceDoubles, kTraceIntegers, kTraceChunkRows);
   g.writeAttribute("rows", std::int64_t(0));
   g.writeAttribute("avalanche", avalanche);
   _open_trace = avalanche;
@@ -492,13 +504,15 @@ void RunFile::writeSnapshot(std::int64_t k, double strain_y, std::int64_t step,
 }
 
 namespace {
-/// Bytes of the 4096-row chunks (createColumn's default) that appending `added` rows to
-/// columns of `rows` rows allocates, for `columns` 8-byte columns.
-std::uint64_t chunkBytes(std::uint64_t rows, std::uint64_t added, std::size_t columns) {
-  constexpr std::uint64_t chunk = 4096;
+/// The most bytes that appending `added` rows to `columns` 8-byte columns of `rows` rows, in
+/// chunks of `chunk` rows, can allocate: every chunk the rows touch, at its largest size. A
+/// compressed chunk is written anew each time rows are added to it (the partly filled last one
+/// too), and may not fit where it was.
+std::uint64_t chunkBytes(std::uint64_t rows, std::uint64_t added, std::size_t columns,
+                         std::uint64_t chunk) {
   if (added == 0) return 0;
-  const std::uint64_t chunks = (rows + added + chunk - 1) / chunk - (rows + chunk - 1) / chunk;
-  return chunks * chunk * 8u * columns;
+  const std::uint64_t chunks = (rows + added + chunk - 1) / chunk - rows / chunk;
+  return chunks * hdf5::storedChunkBound(chunk * 8u, kDeflateLevel) * columns;
 }
 } // namespace
 
@@ -506,13 +520,15 @@ void RunFile::flush() {
   const auto rowsOf = [this](std::string const& column) -> std::uint64_t {
     return _file.isDataset(column) ? _file.openDataset(column).rows() : 0;
   };
-  std::uint64_t bytes = chunkBytes(rowsOf("timeseries/step"), _timeseries.size(),
-                                   std::size(kTimeseriesDoubles) + std::size(kTimeseriesIntegers)) +
-                        chunkBytes(rowsOf("catalog/index"), _catalog.size(),
-                                   std::size(kCatalogDoubles) + std::size(kCatalogIntegers));
+  std::uint64_t bytes =
+      chunkBytes(rowsOf("timeseries/step"), _timeseries.size(),
+                 std::size(kTimeseriesDoubles) + std::size(kTimeseriesIntegers),
+                 kTimeseriesChunkRows) +
+      chunkBytes(rowsOf("catalog/index"), _catalog.size(),
+                 std::size(kCatalogDoubles) + std::size(kCatalogIntegers), kCatalogChunkRows);
   if (_open_trace >= 0)
     bytes += chunkBytes(rowsOf("traces/" + std::to_string(_open_trace) + "/step"), _trace.size(),
-                        std::size(kTraceDoubles) + std::size(kTraceIntegers));
+                        std::size(kTraceDoubles) + std::size(kTraceIntegers), kTraceChunkRows);
   _file.reserve(bytes);
   if (!_timeseries.empty()) {
     auto g = _file.openGroup("timeseries");

@@ -93,6 +93,40 @@ TEST_CASE("hdf5: extendible columns append, truncate and reopen", "[hdf5]") {
                     Catch::Contains("catalog/energy_drop") && Catch::Contains("only 5 rows"));
 }
 
+TEST_CASE("hdf5: deflated columns keep their values through append, truncate and reopen",
+          "[hdf5]") {
+  const std::string name = scratchFile("hdf5_deflate");
+  // a slowly varying stress: the bytes of equal significance repeat, so shuffle + deflate shrink
+  // it; 2500 rows in chunks of 1024 end in a partly filled chunk
+  std::vector<double> stress(2500);
+  for (std::size_t i = 0; i < stress.size(); ++i) stress[i] = 1e5 + 0.25 * static_cast<double>(i);
+  {
+    hdf5::File file = hdf5::File::create(name);
+    auto column = file.createColumn<double>("timeseries/stress_y", "N/m", "sigma_y", 1024, 1);
+    column.append(stress.data(), 1000);
+    file.flush(); // the first chunk written partly filled, then again when full
+    column.append(stress.data() + 1000, 1500);
+    column.truncate(1800);                    // a resume cuts back to its checkpoint ...
+    column.append(stress.data() + 1800, 700); // ... and writes the same rows again
+    CHECK_THROWS_WITH(file.createColumn<double>("timeseries/bad", "1", "", 16, 10),
+                      Catch::Contains("timeseries/bad") && Catch::Contains("0..9, got 10"));
+  }
+  hdf5::File file = hdf5::File::open(name, hdf5::Access::ReadOnly);
+  const auto column = file.openDataset("timeseries/stress_y");
+  CHECK(column.read<double>() == stress);
+  CHECK(column.chunkRows() == 1024);
+  if (hdf5::deflateAvailable()) {
+    CHECK(column.deflateLevel() == 1);
+    CHECK(column.shuffled());
+    CHECK(column.storedBytes() < stress.size() * sizeof(double) / 2);
+  } else {
+    CHECK(column.deflateLevel() == 0);
+  }
+  CHECK(hdf5::storedChunkBound(8192, 0) == 8192);
+  CHECK(hdf5::storedChunkBound(8192, 1) >=
+        (hdf5::deflateAvailable() ? 8192 + 8192 / 1000 + 12 : 8192));
+}
+
 TEST_CASE("hdf5: failures throw gavel::Error naming file, object and problem", "[hdf5]") {
   const std::string name = scratchFile("hdf5_errors");
   {

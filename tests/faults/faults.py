@@ -12,7 +12,7 @@ Usage: faults.py GAVEL WORKDIR CASE
   locking     a second writer, --overwrite, --resume, info, export, analyze on a running file
   kills       SIGKILL at 20 seeded times over preparation and loading, each followed by resume;
               SIGTERM, SIGINT and SIGHUP exit statuses
-  disk        a file that cannot grow (RLIMIT_FSIZE, and a 2 MB tmpfs where it can be mounted)
+  disk        a file that cannot grow (RLIMIT_FSIZE, and a small tmpfs where it can be mounted)
               while running and while resuming; then resume with room
   corrupt     damaged checkpoints: garbage, NaN, a broken current slot with a good older one,
               physics keys edited in /config/toml; resume must check before it writes
@@ -314,14 +314,22 @@ def limited(limit_bytes):
     return apply
 
 
+# hdf5::File::reserve keeps this much room beyond every write burst (host/io/Hdf5.cpp,
+# kReserveMargin): a file limit below it stops a run at its first write
+RESERVE_MARGIN = 1 << 20
+
+
 def case_disk(gavel, work):
     size = os.path.getsize(os.path.join(work, "reference.h5"))
-    for fraction in (0.3, 0.6, 0.9):
+    # the limits lie the reserve margin plus 0, 50 and 90 % of the reference file beyond the
+    # start: the first fails before any checkpoint, the others with one (the compressed file is
+    # smaller than the margin, so fractions of its size alone would all fail at the first write)
+    for fraction in (0.0, 0.5, 0.9):
         x = os.path.join(work, f"full{int(fraction * 100)}.h5")
         for stale in (x, x + ".partial"):
             if os.path.exists(stale):
                 os.remove(stale)
-        limit = int(size * fraction)
+        limit = RESERVE_MARGIN + int(size * fraction)
         p = subprocess.run(base(gavel, x), capture_output=True, text=True,
                            preexec_fn=limited(limit))
         text = p.stdout + p.stderr
@@ -346,8 +354,9 @@ def case_disk(gavel, work):
     # a real full disk where a tmpfs can be mounted (root with CAP_SYS_ADMIN)
     mount = os.path.join(work, "tmpfs")
     os.makedirs(mount, exist_ok=True)
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={max(size // 2, 65536)}", "tmpfs",
-                       mount], capture_output=True).returncode != 0:
+    tmpfs_size = RESERVE_MARGIN + size // 2
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={tmpfs_size}", "tmpfs", mount],
+                      capture_output=True).returncode != 0:
         print("note: no tmpfs could be mounted here; the RLIMIT_FSIZE cases above stand for it")
         return
     try:

@@ -71,6 +71,7 @@ Config everyKeyChanged() {
   c.loading.gate_energy = "total";
   c.output.timeseries_interval = 100;
   c.output.relaxation_interval = 1;
+  c.output.timeseries_relaxation_interval = 7;
   c.output.traces = {2, 10, 100};
   c.output.trace_stride = 1;
   c.output.trace_before = 0;

@@ -91,6 +91,8 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
   same("loading.gate_energy", a.loading.gate_energy == b.loading.gate_energy);
   same("output.timeseries_interval", a.output.timeseries_interval == b.output.timeseries_interval);
   same("output.relaxation_interval", a.output.relaxation_interval == b.output.relaxation_interval);
+  same("output.timeseries_relaxation_interval",
+       a.output.timeseries_relaxation_interval == b.output.timeseries_relaxation_interval);
   same("output.traces", a.output.traces == b.output.traces);
   same("output.trace_stride", a.output.trace_stride == b.output.trace_stride);
   same("output.trace_before", a.output.trace_before == b.output.trace_before);
@@ -106,7 +108,7 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
 }
 
 /// The number of members fieldDifferences() compares.
-inline constexpr std::size_t field_count = 56;
+inline constexpr std::size_t field_count = 57;
 
 /// The message of the gavel::Error that `action` throws, or "" when it throws none.
 inline std::string errorOf(const std::function<void()>& action) {

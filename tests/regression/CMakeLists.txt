@@ -46,6 +46,14 @@ set_tests_properties(run.wall_time PROPERTIES TIMEOUT 900)
 add_test(NAME reproduce.driver
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_test.py $<TARGET_FILE:gavel> ${_work}/reproduce)
 set_tests_properties(reproduce.driver PROPERTIES TIMEOUT 900)
+# Progress lines in a log (stderr a pipe), then the time series' sampling while relaxing and the
+# columns' compression against a second run (tests/regression/output_test.py).
+add_test(NAME run.progress_piped
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/output_test.py $<TARGET_FILE:gavel> ${_work}/output progress)
+set_tests_properties(run.progress_piped PROPERTIES FIXTURES_SETUP output_run TIMEOUT 300)
+add_test(NAME run.relaxation_sampling
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/output_test.py $<TARGET_FILE:gavel> ${_work}/output sampling)
+set_tests_properties(run.relaxation_sampling PROPERTIES FIXTURES_REQUIRED output_run TIMEOUT 300)
 add_test(NAME run.bad_input
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py $<TARGET_FILE:gavel> ${_work}/bad_input)
 
