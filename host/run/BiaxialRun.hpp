@@ -177,7 +177,7 @@ public:
         checkpoint_seconds_max = std::max(
             checkpoint_seconds_max, std::chrono::duration<double>(last_checkpoint - now).count());
       }
-      showProgress();
+      showProgress(std::min(_config.loading.until_strain, limits.stop_strain));
     }
     checkpoint();
     writeSummary();
@@ -379,13 +379,14 @@ private:
     _file.flush();
   }
 
-  void showProgress() {
+  /// \param end the strain this invocation stops at: loading.until_strain or --until-strain
+  void showProgress(double end) {
     std::ostringstream detail;
     detail.precision(4);
-    detail << "eps_y " << std::fixed << _d.last.strain_y << " / " << _config.loading.until_strain
-           << " | avalanches " << _recorder.count() << (_d.last.driving ? "" : " (relaxing)");
+    detail << "eps_y " << std::fixed << _d.last.strain_y << " / " << end << " | avalanches "
+           << _recorder.count() << (_d.last.driving ? "" : " (relaxing)");
     _progress.status("loading", detail.str(), static_cast<long long>(_system.control().step),
-                     _d.last.strain_y / _config.loading.until_strain);
+                     _d.last.strain_y / end);
   }
 
   Config const& _config;

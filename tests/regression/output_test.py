@@ -4,7 +4,7 @@ sampling while relaxing, and the storage of the run file's columns.
 
 Usage: output_test.py GAVEL WORKDIR progress|sampling
 
-  progress  `gavel run ci` to eps_y = 0.0008 with stderr a pipe (not a terminal) and
+  progress  `gavel run ci --until-strain 0.0008` with stderr a pipe (not a terminal) and
             --progress-interval 0.5: every status line has the stage, the step, the stage's
             fields, the steps per second and the time left, and they parse; each [loading]
             line's rate is positive and no more than its steps since the previous line over the
@@ -48,8 +48,8 @@ def check(ok, what):
 
 
 def ci(gavel, out, *extra):
-    cmd = [gavel, "run", "ci", "--set", f"loading.until_strain={UNTIL}", "--out", out,
-           "--overwrite", *extra]
+    # --until-strain: a stop before the preset's end (0.005), which the lines must count to
+    cmd = [gavel, "run", "ci", "--until-strain", UNTIL, "--out", out, "--overwrite", *extra]
     print("+", " ".join(cmd), flush=True)
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if p.returncode != 0:
@@ -91,7 +91,7 @@ def case_progress(gavel, work):
     check(all(b[1] >= a[1] for a, b in zip(loading, loading[1:])), "eps_y never decreases")
     check(all(b[3] >= a[3] for a, b in zip(loading, loading[1:])), "avalanches never decrease")
     check(all(0 <= x[1] <= x[2] == float(UNTIL) for x in loading),
-          f"eps_y within [0, {UNTIL}] and the end strain {UNTIL} on every line")
+          f"eps_y within [0, {UNTIL}] and the --until-strain stop {UNTIL} as the end on every line")
     check(all(x[4] > 0 for x in loading), "steps/s > 0 on every [loading] line")
     # a line comes at least INTERVAL after the previous one, and its rate is the steps between
     # the two over the time between them: rate <= steps / INTERVAL (the rate is rounded)
