@@ -305,7 +305,7 @@ std::vector<KeyEntry> buildEntries() {
                       &OutputSection::timeseries_relaxation_interval, "steps", ge(1),
                       "Time-series row interval while the driving is halted (relaxations); "
                       "onsets and resumes always get a row. The catalog is measured from every "
-                      "step and does not depend on it; 10 gives the method's every n_s."));
+                      "step and does not depend on it; 10 gives a row every n_s, as before."));
   e.push_back(integerList("output.traces", &Config::output, &OutputSection::traces, "1", ge(0),
                           "Avalanche indices that get a high-rate trace (/traces/<k>)."));
   e.push_back(integer("output.trace_stride", &Config::output, &OutputSection::trace_stride, "steps",

@@ -11,8 +11,8 @@ Usage: output_test.py GAVEL WORKDIR progress|sampling
             interval allow; the steps, strain and avalanche count never decrease. A
             --progress-interval of 0 is refused with the option and its value named. The run
             file (default sampling) is kept for `sampling`.
-  sampling  the same run with output.timeseries_relaxation_interval = 10 (the method's every
-            n_s) against the default (100): catalog and traces bit for bit the same, the time
+  sampling  the same run with output.timeseries_relaxation_interval = 10 (every n_s, as
+            before) against the default (100): catalog and traces bit for bit the same, the time
             series the same rows while driving, while halted the rows of each interval plus
             onsets and resumes, the coarser one a subset of the finer one with the same values;
             every column deflate-compressed with shuffle, in chunks of the sizes docs/runs.md
