@@ -650,8 +650,17 @@ File File::create(const std::string& file_name, bool overwrite) {
   quietErrorStack();
   const std::string what = "cannot create file " + file_name;
   Handle fapl = unlockedAccess(what);
+  Handle fcpl(check(H5Pcreate(H5P_FILE_CREATE), what), H5Pclose);
+#if H5_VERSION_GE(1, 10, 1)
+  // Space that HDF5 frees is never used again: a compressed chunk that gets rows is written to
+  // new space, and the space it leaves is where the file on disk (until the metadata of the same
+  // flush is written) still has that chunk. Reused in that flush for another chunk, a process
+  // killed before the flush ends would leave a column whose chunk holds another column's bytes.
+  // (The file then needs HDF5 1.10 or newer to read.)
+  check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1), what);
+#endif
   Handle file(check(H5Fcreate(file_name.c_str(), overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL,
-                              H5P_DEFAULT, fapl.get()),
+                              fcpl.get(), fapl.get()),
                     what),
               H5Fclose);
   return File(std::move(file), file_name, "/");

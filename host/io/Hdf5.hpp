@@ -229,7 +229,9 @@ std::uint64_t storedChunkBound(std::uint64_t bytes, int deflate_level);
 /// An open HDF5 file; as a Group it is the root group "/", and root attributes are its own.
 class File : public Group {
 public:
-  /// Creates a file (default file-creation and access properties, so no SWMR status flags).
+  /// Creates a file (no SWMR status flags). HDF5 never reuses the space it frees in it (see
+  /// Hdf5.cpp: a killed writer must not leave a compressed chunk over another's old place), so
+  /// the file needs HDF5 1.10 or newer to read.
   /// overwrite = false fails when the file exists.
   static File create(const std::string& file_name, bool overwrite = true);
   static File open(const std::string& file_name, Access access);
