@@ -182,7 +182,7 @@ public:
         checkpoint_seconds_max = std::max(
             checkpoint_seconds_max, std::chrono::duration<double>(last_checkpoint - now).count());
       }
-      showProgress();
+      showProgress(std::min(_config.loading.until_strain, limits.stop_strain));
     }
     checkpoint();
     writeSummary();
@@ -261,9 +261,11 @@ private:
     // the catalog
     const bool onset = s.transition < 0;
     _recorder.consume(s, [this](CatalogRow const& row) { _file.appendCatalog(row); });
-    // the time series: every timeseries_interval steps while driving, n_s while halted
-    const std::int64_t interval = s.driving && !onset ? _config.output.timeseries_interval
-                                                      : _config.output.relaxation_interval;
+    // the time series: every timeseries_interval steps while driving, every
+    // timeseries_relaxation_interval while halted, and at every gate transition
+    const std::int64_t interval = s.driving && !onset
+                                      ? _config.output.timeseries_interval
+                                      : _config.output.timeseries_relaxation_interval;
     if (s.step % interval == 0 || s.transition != 0) {
       TimeseriesRow row;
       row.state = s;
@@ -395,13 +397,14 @@ private:
     _file.flush();
   }
 
-  void showProgress() {
+  /// \param end the strain this invocation stops at: loading.until_strain or --until-strain
+  void showProgress(double end) {
     std::ostringstream detail;
     detail.precision(4);
-    detail << "eps_y " << std::fixed << _d.last.strain_y << " / " << _config.loading.until_strain
-           << " | avalanches " << _recorder.count() << (_d.last.driving ? "" : " (relaxing)");
+    detail << "eps_y " << std::fixed << _d.last.strain_y << " / " << end << " | avalanches "
+           << _recorder.count() << (_d.last.driving ? "" : " (relaxing)");
     _progress.status("loading", detail.str(), static_cast<long long>(_system.control().step),
-                     _d.last.strain_y / _config.loading.until_strain, _d.last.strain_y,
+                     _d.last.strain_y / end, _d.last.strain_y,
                      static_cast<long long>(_recorder.count()));
   }
 

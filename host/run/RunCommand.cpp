@@ -214,9 +214,15 @@ int runCommand(RunOptions const& options) {
   } else {
     g_wall_deadline = std::chrono::steady_clock::time_point::max();
   }
-  Progress progress(options.quiet);
+  if (!(options.progress_interval > 0 && std::isfinite(options.progress_interval))) {
+    std::ostringstream value;
+    value << options.progress_interval;
+    throw Error("gavel run: --progress-interval = " + value.str() +
+                " is not a positive number of seconds");
+  }
+  Progress progress(options.quiet, options.progress_interval);
   if (options.on_progress)
-    progress.observe(options.on_progress, options.progress_interval, options.start);
+    progress.observe(options.on_progress, options.on_progress_interval, options.start);
   RunOutcome outcome;
   std::string path;
   if (options.until_strain_given) checkUntilStrain(options.until_strain);

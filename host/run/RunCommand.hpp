@@ -21,16 +21,18 @@ struct RunOptions {
   std::string resume; ///< --resume run.h5
   bool overwrite = false;
   bool quiet = false;
+  /// --progress-interval: seconds between progress lines when stderr is not a terminal [s]
+  double progress_interval = 30.0;
   std::int64_t stop_at_step = -1; ///< --stop-at-step: checkpoint and stop there
   /// --max-wall-time [s] from `start`; infinity: none
   double max_wall_time = std::numeric_limits<double>::infinity();
   /// when the command started (the process, for the gavel executable)
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   /// Receives the run's progress (preparation and loading, with quiet too) at most every
-  /// progress_interval seconds; called on the thread of runCommand between steps, so it may
-  /// call requestRunStop. Empty: none (the gavel executable). It must not throw.
+  /// on_progress_interval seconds; called on the thread of runCommand between steps, so it
+  /// may call requestRunStop. Empty: none (the gavel executable). It must not throw.
   std::function<void(ProgressReport const&)> on_progress;
-  double progress_interval = 0.5; ///< [s]
+  double on_progress_interval = 0.5; ///< [s]
 };
 
 /// Exit status of a run stopped with a checkpoint because --max-wall-time ran out (sysexits.h's

@@ -127,7 +127,7 @@ int run(std::string const& target, std::string const& out, std::vector<std::stri
   if (!(progress_interval >= 0))
     throw Error("gavel.run: progress_interval must be a number of seconds >= 0, got " +
                 std::to_string(progress_interval));
-  options.progress_interval = progress_interval;
+  options.on_progress_interval = progress_interval;
   std::optional<py::error_already_set> raised;
   if (!progress.is_none()) {
     options.on_progress = [&](host::ProgressReport const& r) {
