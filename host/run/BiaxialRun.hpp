@@ -185,6 +185,10 @@ public:
       showProgress(std::min(_config.loading.until_strain, limits.stop_strain));
     }
     checkpoint();
+    // a run that replaces a file and stops as asked before its first time-series interval
+    // (--stop-at-step 0, --max-wall-time, a signal) takes the name now: its checkpoint is the
+    // run the user asked for, and a resume of the name must continue it, not the old run
+    _file.promote();
     writeSummary();
     _progress.clear();
     out.steps = _system.control().step;

@@ -164,7 +164,8 @@ public:
   /// The physics keys written with every checkpoint (physicsToml of the run's configuration).
   void setPhysics(std::string physics_toml) { _physics = std::move(physics_toml); }
   /// Renames `<path>.partial` to `<path>`: done by the first writeCheckpoint, or, for a run
-  /// that replaces an existing file, by the first one after loading steps.
+  /// that replaces an existing file, by the first one after loading steps or the one of a
+  /// requested stop before them (BiaxialRun::run). Nothing when already renamed.
   void promote();
   /// Shrinks every group to the lengths recorded in the checkpoint (rows written after it).
   void truncateTo(DriverState const& d);

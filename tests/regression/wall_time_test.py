@@ -13,6 +13,7 @@
 Usage: wall_time_test.py GAVEL WORKDIR
 """
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -46,7 +47,9 @@ def main():
         print("FAIL: the uninterrupted run failed")
         return 1
 
-    # 1. the checkpoint at the start of loading
+    # 1. the checkpoint at the start of loading; over an old run file (--overwrite), which the
+    # stopped run replaces: a later --resume of the name continues the new run, not the old one
+    shutil.copyfile(straight, prepared)
     done, prepare_seconds = run(base + ["--out", prepared, "-q", "--stop-at-step", "0"])
     with h5py.File(prepared, "r") as f:
         step = int(f["checkpoint"].attrs["step"]) if "checkpoint" in f else -1
