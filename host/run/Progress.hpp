@@ -31,8 +31,8 @@ struct ProgressReport {
   /// steps per second of wall time since the previous report of the same stage; NaN at the
   /// first report of a stage [steps/s]
   double steps_per_second = std::numeric_limits<double>::quiet_NaN();
-  /// part of the stage done, in [0, 1] (loading: eps_y / loading.until_strain, at most 1); NaN:
-  /// unknown
+  /// part of the stage done, in [0, 1] (loading: eps_y / the strain this invocation stops at,
+  /// --until-strain or loading.until_strain, at most 1); NaN: unknown
   double fraction = std::numeric_limits<double>::quiet_NaN();
   double elapsed = 0.0; ///< wall time since the command started [s]
 };
