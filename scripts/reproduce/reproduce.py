@@ -45,8 +45,8 @@ ROOT = Path(__file__).resolve().parents[2]
 EXIT_OUT_OF_WALL_TIME = 75  # gavel run: stopped at --max-wall-time with a checkpoint
 
 # The paper's Table I (N, sigma_x [N/m], strain rate [1e-9 /s], phi_0) and Table II (events,
-# kappa, epsilon, gamma, each (value, error)); Baro, Pouragha, Wan, Davidsen, Phys. Rev. E 97,
-# 012903 (2018). Rows of our own (not in the paper) have None.
+# kappa, epsilon, gamma, each (value, error)); Baro, Pouragha, Wan, Davidsen, arXiv:2105.06375
+# (2021). Rows of our own (not in the paper) have None.
 PAPER = {
     "D20kSc5": ((19520, 1e5, 2.3, 0.156), (236, (1.49, 0.11), (1.36, 0.04), (1.69, 0.06))),
     "L20kSc5": ((19353, 1e5, 2.3, 0.190), (130, (1.77, 0.17), (1.45, 0.06), (1.85, 0.15))),
