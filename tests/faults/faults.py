@@ -34,6 +34,10 @@ import time
 import h5py
 import numpy as np
 
+# the run-file comparison of the resume test, one owner for "bitwise the same run"
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "regression"))
+from resume_test import groups_equal, snapshot_attributes_equal  # noqa: E402
+
 UNTIL = "0.0008"  # strain of the reference run: about 7 s of loading on ci, 4 avalanches
 CHECKPOINT = "0.25"  # output.checkpoint_interval [s]: kills during loading find a checkpoint
 failures = []
@@ -67,33 +71,6 @@ def base(gavel, out, *extra):
 def digest(path):
     with open(path, "rb") as f:
         return hashlib.sha256(f.read()).hexdigest()
-
-
-def snapshot_attributes_equal(a, b):
-    """The step, eps_y, target strain and walls of every snapshot, bit for bit."""
-    differences = []
-    for k in a["snapshots"]:
-        if k in b["snapshots"]:
-            x, y = dict(a["snapshots"][k].attrs), dict(b["snapshots"][k].attrs)
-            if sorted(x) != sorted(y) or any(np.asarray(x[n]).tobytes() !=
-                                             np.asarray(y[n]).tobytes() for n in x):
-                differences.append(f"/snapshots/{k} attributes: {x} vs {y}")
-    return differences
-
-
-def groups_equal(a, b, name):
-    differences = []
-    if sorted(a[name]) != sorted(b[name]):
-        return [f"/{name} members differ: {sorted(a[name])} vs {sorted(b[name])}"]
-    for key in a[name]:
-        x, y = a[name][key], b[name][key]
-        if isinstance(x, h5py.Group):
-            differences += [f"{name}/{d}" for d in groups_equal(a[name], b[name], key)]
-            continue
-        x, y = x[()], y[()]
-        if x.shape != y.shape or x.tobytes() != y.tobytes():
-            differences.append(f"/{name}/{key}: shapes {x.shape} {y.shape}")
-    return differences
 
 
 def same_as_reference(work, other, label):
