@@ -22,7 +22,9 @@
 #               and those of GAVEL_REPRO_CPU (default D2kFc5,D2kFc6,D2kFc7) with the seeds
 #               GAVEL_REPRO_SEEDS (default 2-5) on Serial, one CPU core each; the run files stay in
 #               build-gpu/runs for the next call on a warm machine (resumed), and the reduced files,
-#               analysis JSON, ledgers and manifest come back in $OUT/reproduction.tar.gz
+#               ledgers, logs and the full files' checksums (reproduce.py pack) come back in
+#               $OUT/results.tar.gz, for reproduce.py reduce --packed here; the full run files
+#               named in GAVEL_RETURN_RUNS come back beside it
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -68,6 +70,11 @@ timed() { # timed NAME COMMAND...: output to $out/NAME.log, one summary line wit
 
 runs="$root/build-gpu/runs"
 mkdir -p "$runs"
+# run files carried in .gpu-bin/runs/ (pack-prebuilt.sh's extra arguments) are resumed, unless this
+# (warm) machine already holds a later copy of the same run
+for f in "$bin"/runs/*.h5 "$bin"/runs/*.ledger.jsonl; do
+  [ -f "$f" ] && [ ! -f "$runs/$(basename "$f")" ] && cp "$f" "$runs/" && note "gavel-gpu: carried run $(basename "$f")"
+done
 for stage in "$@"; do
   case "$stage" in
     tests)
@@ -152,9 +159,16 @@ for stage in "$@"; do
       [ $mps -eq 1 ] && echo quit | nvidia-cuda-mps-control
       tail -n 20 "$out/repro-gpu.log" "$out/repro-cpu.log" | tee -a "$summary"
       for f in "$runs"/*.log; do grep -h "steps/s\|^gavel: \(prepared\|finished\|stopped\)" "$f" | tail -n 3 | sed "s|^|$(basename "$f"): |"; done | tee -a "$summary"
-      python3 scripts/reproduce/reproduce.py reduce --gavel "$bin/gavel" --runs "$runs" --into "$out/reproduction" > "$out/reduce.log" 2>&1
-      tail -n 20 "$out/reduce.log" | tee -a "$summary"
-      cp "$runs"/*.ledger.jsonl "$runs"/*.log "$out/reproduction/" 2>/dev/null
+      # pack, not reduce: that machine's Python has no h5py; here: reproduce.py reduce --packed DIR
+      python3 scripts/reproduce/reproduce.py pack --gavel "$bin/gavel" --runs "$runs" --into "$out/reproduction" > "$out/pack.log" 2>&1
+      tail -n 20 "$out/pack.log" | tee -a "$summary"
+      # GAVEL_RETURN_RUNS="D5kFc5-seed0001 ...": those full run files come back beside the archive
+      # (the device tool returns at most 8 files of 16 MiB each), to be resumed in a later session
+      for name in ${GAVEL_RETURN_RUNS:-}; do
+        f="$runs/$name.h5"
+        if [ -f "$f" ] && [ "$(stat -c %s "$f")" -le $((16 * 1024 * 1024)) ]; then cp "$f" "$out/$name.h5"; echo "$name.h5" >> "$out/.returned"
+        else note "gavel-gpu: $name.h5 not returned (absent or over 16 MiB)"; fi
+      done
       ;;
     wait)
       wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"
@@ -164,8 +178,9 @@ for stage in "$@"; do
 done
 wait
 note "gavel-gpu: done $(date -u +%FT%TZ)"
-# the device tool returns a few files only: everything but the summary and the production run
-# file goes into one archive
-(cd "$out" && find . -type f ! -name summary.txt ! -name D2kSc5.h5 ! -name results.tar.gz -print0 \
-   | tar --null -czf results.tar.gz -T - && find . -type f ! -name summary.txt ! -name D2kSc5.h5 \
-   ! -name results.tar.gz -delete && find . -mindepth 1 -type d -empty -delete)
+# the device tool returns a few files only: everything but the summary, the production run
+# file, and the run files named in GAVEL_RETURN_RUNS, goes into one archive
+keep=(! -name summary.txt ! -name D2kSc5.h5 ! -name results.tar.gz ! -name .returned)
+if [ -f "$out/.returned" ]; then while read -r name; do keep+=(! -path "./$name"); done < "$out/.returned"; fi
+(cd "$out" && find . -type f "${keep[@]}" -print0 | tar --null -czf results.tar.gz -T - \
+   && find . -type f "${keep[@]}" -delete && rm -f .returned && find . -mindepth 1 -type d -empty -delete)

@@ -3,6 +3,7 @@
 
     reproduce.py run    --presets D2kFc5,D2kFc6 --seeds 1 [--budget S] [--chunk S] [--jobs J]
     reproduce.py reduce [--runs DIR] [--into docs/reproduction]
+    reproduce.py pack   [--runs DIR] --into DIR   (no h5py needed; then reduce --packed DIR)
     reproduce.py report [--into docs/reproduction]
     reproduce.py all    (run, then reduce, then report)
 
@@ -33,6 +34,7 @@ import json
 import math
 import os
 import platform
+import re
 import shutil
 import socket
 import subprocess
@@ -107,8 +109,43 @@ def run_name(preset, seed):
     return f"{preset}-seed{seed:04d}"
 
 
+GAVEL = None  # the gavel binary (--gavel): `gavel info` stands in where h5py is not installed
+
+
+def have_h5py():
+    try:
+        import h5py  # noqa: F401
+        return True
+    except ImportError:
+        return False
+
+
+def info_attributes(path):
+    """What the run phase needs of a run file (root attributes steps, finished, final_strain_y,
+    preset, seed, backend; a resumable checkpoint; the event count), read from `gavel info` for
+    a machine without h5py (the GPU machine's Python has none)."""
+    rc = subprocess.run([GAVEL, "info", str(path)], capture_output=True, text=True)
+    if rc.returncode != 0:
+        raise OSError(f"gavel info {path}: {rc.stderr.strip()}")
+    text = rc.stdout
+    root = {}
+    m = re.search(r"preset (\S+), seed (\d+), backend (\S+)", text)
+    if m:
+        root.update(preset=m.group(1), seed=int(m.group(2)), backend=m.group(3))
+    m = re.search(r"summary: steps (\d+), final eps_y (\S+), finished (\d)", text)
+    if m:
+        root.update(steps=int(m.group(1)), final_strain_y=float(m.group(2)),
+                    finished=int(m.group(3)))
+    m = re.search(r"catalog: (\d+) avalanches", text)
+    events = int(m.group(1)) if m else 0
+    checkpoint = re.search(r"^  checkpoint: slot", text, re.M) is not None
+    return root, {}, checkpoint, events
+
+
 def h5_attributes(path):
     """Root and /sample attributes of a run file, and whether it holds a checkpoint."""
+    if not have_h5py():
+        return info_attributes(path)
     import h5py
     with h5py.File(path, "r") as f:
         root = {k: _plain(v) for k, v in f.attrs.items()}
@@ -242,16 +279,25 @@ def command_reduce(args):
     into.mkdir(parents=True, exist_ok=True)
     manifest_path = into / "manifest.json"
     manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
-    for path in sorted(runs.glob("*-seed[0-9][0-9][0-9][0-9].h5")):
+    packed = Path(args.packed) if args.packed else None
+    for path in sorted((packed or runs).glob("*-seed[0-9][0-9][0-9][0-9].h5")):
         name = path.stem
-        if file_state(path) in ("absent", "unprepared"):
-            log(f"{path.name}: not prepared yet, skipped")
-            continue
         reduced = into / f"{name}.h5"
         tmp = into / f"{name}.h5.tmp"
-        subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out", str(tmp),
-                        "--overwrite", "--timeseries-rows", str(args.timeseries_rows)],
-                       check=True, stdout=subprocess.DEVNULL)
+        if packed:  # made by `pack` on another machine: the reduced file and its source's facts
+            source = json.loads((packed / f"{name}.source.json").read_text())
+            shutil.copyfile(path, tmp)
+            ledger = packed / f"{name}.ledger.jsonl"
+        else:
+            if file_state(path) in ("absent", "unprepared"):
+                log(f"{path.name}: not prepared yet, skipped")
+                continue
+            subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out",
+                            str(tmp), "--overwrite", "--timeseries-rows",
+                            str(args.timeseries_rows)], check=True, stdout=subprocess.DEVNULL)
+            source = {"run_file": path.name, "run_file_bytes": path.stat().st_size,
+                      "run_file_sha256": sha256(path)}
+            ledger = path.with_suffix(".ledger.jsonl")
         os.replace(tmp, reduced)
         analyse(args.gavel, reduced, into / f"{name}.json", [])
         windows = data_windows(reduced)
@@ -262,8 +308,8 @@ def command_reduce(args):
                      f"--energy-window-high={e_lo:.2f},{e_hi:.2f}",
                      f"--kinetic-window={k_lo:.2f},{k_hi:.2f}",
                      f"--kinetic-window-high={k_lo:.2f},{k_hi:.2f}"])
-        root, sample, _, events = h5_attributes(path)
-        wall, cards, versions, invocations = ledger_totals(path.with_suffix(".ledger.jsonl"))
+        root, sample, _, events = h5_attributes(reduced)
+        wall, cards, versions, invocations = ledger_totals(ledger)
         manifest[name] = {
             "preset": root.get("preset"), "seed": root.get("seed"),
             "backend": root.get("backend"), "git_commit": root.get("git_commit"),
@@ -272,13 +318,41 @@ def command_reduce(args):
             "wall_time_s": round(wall, 1), "steps": root.get("steps"),
             "final_strain_y": root.get("final_strain_y"), "finished": root.get("finished"),
             "events": events, "porosity0": sample.get("porosity0"),
-            "target_porosity": _target_porosity(path),
-            "run_file": path.name, "run_file_bytes": path.stat().st_size,
-            "run_file_sha256": sha256(path),
+            "target_porosity": _target_porosity(reduced),
+            "run_file": source["run_file"], "run_file_bytes": source["run_file_bytes"],
+            "run_file_sha256": source["run_file_sha256"],
             "reduced_file": reduced.name, "reduced_sha256": sha256(reduced),
         }
         log(f"{name}: reduced ({events} events, eps_y {root.get('final_strain_y')})")
     write_atomically(manifest_path, json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    return 0
+
+
+def command_pack(args):
+    """For a machine without h5py (the GPU machine): every prepared run file's reduced file
+    (`gavel export --format catalog`), its ledger and log, and NAME.source.json (the full run
+    file's size and sha256, `gavel info`'s text) into --into; `reduce --packed DIR` on a machine
+    with h5py makes the manifest and analysis from them as from the run files themselves."""
+    runs, into = Path(args.runs), Path(args.into)
+    into.mkdir(parents=True, exist_ok=True)
+    for path in sorted(runs.glob("*-seed[0-9][0-9][0-9][0-9].h5")):
+        if file_state(path) in ("absent", "unprepared"):
+            log(f"{path.name}: not prepared yet, skipped")
+            continue
+        name = path.stem
+        tmp = into / f"{name}.h5.tmp"
+        subprocess.run([args.gavel, "export", str(path), "--format", "catalog", "--out", str(tmp),
+                        "--overwrite", "--timeseries-rows", str(args.timeseries_rows)],
+                       check=True, stdout=subprocess.DEVNULL)
+        os.replace(tmp, into / f"{name}.h5")
+        for suffix in (".ledger.jsonl", ".log"):
+            if path.with_suffix(suffix).exists():
+                shutil.copyfile(path.with_suffix(suffix), into / f"{name}{suffix}")
+        info = subprocess.run([args.gavel, "info", str(path)], capture_output=True, text=True)
+        write_atomically(into / f"{name}.source.json", json.dumps(
+            {"run_file": path.name, "run_file_bytes": path.stat().st_size,
+             "run_file_sha256": sha256(path), "info": info.stdout}, indent=1) + "\n")
+        log(f"{name}: packed")
     return 0
 
 
@@ -487,7 +561,7 @@ def _bi(run):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("command", choices=["run", "reduce", "report", "all"])
+    parser.add_argument("command", choices=["run", "pack", "reduce", "report", "all"])
     parser.add_argument("--gavel", default=str(ROOT / "build/host/gavel"))
     parser.add_argument("--runs", default=str(Path.home() / "gavel-runs"),
                         help="folder of the full run files (outside the repository)")
@@ -512,7 +586,14 @@ def main():
                         help="report: no gavel plot")
     parser.add_argument("--timeseries-rows", type=int, default=2000,
                         help="reduce: /timeseries rows kept in a reduced file (every k-th)")
+    parser.add_argument("--packed", default=None,
+                        help="reduce: a folder made by `pack` (on a machine without h5py) "
+                             "instead of --runs")
     args = parser.parse_args()
+    global GAVEL
+    GAVEL = args.gavel
+    if args.command == "pack":
+        return command_pack(args)
     if args.command in ("run", "all"):
         rc = command_run(args)
         if args.command == "run":
