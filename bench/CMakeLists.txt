@@ -1,6 +1,6 @@
 add_subdirectory(analysis)
 
-# Throughput of the DEM step on dense confined packings (issue 2), and the LAMMPS comparison:
+# Throughput of the DEM step on dense confined packings, and the LAMMPS comparison:
 #   build/bench/gavel-bench [--sizes 5000,20000,100000,1000000] [--stream] [--lammps DIR]
 #   bench/compare_lammps.sh            (docs/benchmarks.md)
 add_executable(gavel_bench step/GavelBench.cpp)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peer comparison (issue 2): the same packing and the same number of steps in gavel (OpenMP)
+# Peer comparison: the same packing and the same number of steps in gavel (OpenMP)
 # and in LAMMPS (Debian's lmp: pair gran/hooke/history, fix wall/gran, fix nve/sphere disc),
 # printing both throughputs in particle-steps per second and their ratio.
 #

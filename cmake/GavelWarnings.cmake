@@ -24,7 +24,8 @@ function(gavel_target_options target)
   if("CUDA" IN_LIST GAVEL_BACKENDS AND NOT GAVEL_CUDA_FMA)
     # no contraction of a*b+c into FMA on the device: the same IEEE operations as the host, so
     # host and device trajectories agree bit for bit until the energy sums (whose order differs)
-    # matter (tests/unit/BackendConsistencyTest.cpp); docs/benchmarks.md has the cost
+    # matter (tests/unit/BackendConsistencyTest.cpp; docs/gpu.md, "Device builds"). Its cost has
+    # not been measured on its own
     target_compile_options(${target} PRIVATE --fmad=false)
   endif()
   if(GAVEL_SANITIZE)

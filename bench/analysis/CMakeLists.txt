@@ -1,4 +1,4 @@
-# Benchmark of `gavel analyze` on a synthetic 1e6-event catalog (issue 4: <= 10 s on 2 cores).
+# Benchmark of `gavel analyze` on a synthetic 1e6-event catalog (goal: <= 10 s on 2 cores; docs/analysis.md has the figures).
 #   cmake --build <build> --target bench_analysis
 add_executable(gavel_bench_analysis BenchAnalyze.cpp)
 set_target_properties(gavel_bench_analysis PROPERTIES OUTPUT_NAME gavel-bench-analysis)
