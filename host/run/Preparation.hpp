@@ -7,6 +7,7 @@
 #include "host/System.hpp"
 #include "host/Timestep.hpp"
 #include "host/config/Config.hpp"
+#include "host/run/Calibration.hpp"
 #include "host/run/Progress.hpp"
 #include <algorithm>
 #include <chrono>
@@ -136,6 +137,7 @@ struct PreparationReport {
   std::int64_t quenches = 0;      ///< velocity resets of the settling rule
   Observables observables;        ///< at the end of equilibration
   std::vector<double> trial_friction, trial_porosity; ///< calibration trials
+  std::string calibration_failure; ///< why the calibration found no match (empty: it did)
   /// Empty, or why porosity misses sample.porosity by more than
   /// preparation.calibration_tolerance (with or without calibration).
   std::string porosity_warning;
@@ -177,12 +179,14 @@ public:
     msg << "the prepared sample has porosity " << report.porosity
         << ", target sample.porosity = " << target
         << " missed by more than preparation.calibration_tolerance = " << tolerance;
-    if (_config.calibratesFriction())
+    if (_config.calibratesFriction()) {
       msg << " after " << report.trial_friction.size()
           << " calibration trials (mu_comp = " << report.friction_compaction << ")";
-    else
+      if (!report.calibration_failure.empty()) msg << ": " << report.calibration_failure;
+    } else {
       msg << " (preparation.friction = " << report.friction_compaction
           << " is fixed; \"calibrate\" searches the compaction friction)";
+    }
     return msg.str();
   }
 
@@ -432,17 +436,19 @@ private:
     return system;
   }
 
-  /// Bisection/secant on mu_comp: porosity grows with the compaction friction
-  /// (docs/method.md section 5.4).
+  /// The search of FrictionCalibration (host/run/Calibration.hpp) on mu_comp: porosity grows
+  /// with the compaction friction (docs/method.md section 5.4). Keeps the trial closest to the
+  /// target.
   std::unique_ptr<SystemType> calibrate(InitialSample const& initial, PreparationReport& report) {
     const double target = _config.sample.porosity;
-    const double tolerance = _config.preparation.calibration_tolerance;
-    double lo = 0.0, hi = -1.0, phi_lo = -1.0, phi_hi = -1.0;
-    double mu = _config.preparation.friction_start;
+    FrictionCalibration search(target, _config.preparation.calibration_tolerance,
+                               _config.preparation.friction_start,
+                               _config.preparation.calibration_iterations);
     std::unique_ptr<SystemType> best;
     PreparationReport best_report;
     double best_error = 1e300;
-    for (int iteration = 0; iteration < _config.preparation.calibration_iterations; ++iteration) {
+    while (search.searching()) {
+      const double mu = search.friction();
       PreparationReport trial;
       trial.steps = report.steps;
       auto system = prepareWith(mu, initial, trial);
@@ -456,23 +462,7 @@ private:
         best_report = trial;
         best_report.friction_compaction = mu;
       }
-      if (std::fabs(error) <= tolerance) break;
-      if (error < 0) { // too dense: more friction
-        lo = mu;
-        phi_lo = trial.porosity;
-      } else {
-        hi = mu;
-        phi_hi = trial.porosity;
-      }
-      if (error > 0 && mu == 0.0) break; // even frictionless compaction is too loose
-      if (hi < 0)
-        mu = (mu == 0.0) ? 0.3 : 2.0 * mu;     // no upper bracket yet
-      else if (phi_lo >= 0 && phi_hi > phi_lo) // secant inside the bracket, kept inside
-        mu = std::min(
-            std::max(lo + (target - phi_lo) / (phi_hi - phi_lo) * (hi - lo), lo + 0.1 * (hi - lo)),
-            hi - 0.1 * (hi - lo));
-      else
-        mu = 0.5 * (lo + hi);
+      search.record(trial.porosity);
     }
     const auto trials_f = report.trial_friction;
     const auto trials_p = report.trial_porosity;
@@ -481,6 +471,7 @@ private:
     report.trial_friction = trials_f;
     report.trial_porosity = trials_p;
     report.steps = steps;
+    report.calibration_failure = search.failure();
     return best; // a miss beyond the tolerance is reported by run()
   }
 
