@@ -11,6 +11,8 @@ add_executable(gavel_unit_tests
   WavefrontTest.cpp
   InvariantTest.cpp
   StepTallyTest.cpp
+  ControlTest.cpp
+  ObservablesTest.cpp
 )
 target_include_directories(gavel_unit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gavel_unit_tests PRIVATE gavel::kernels Catch2::Catch2)
