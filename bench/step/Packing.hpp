@@ -4,9 +4,9 @@
 /// cached on disk outside the clone and copied side by side. Particles on a tile's
 /// boundary touch its wall within ~1e-7 m, so neighbouring copies meet with overlaps of that
 /// order: a packing with ~4 contacts per disk everywhere, seams included.
+#include "host/DiskPlacement.hpp"
 #include "host/Error.hpp"
 #include "host/System.hpp"
-#include "tests/unit/Fixtures.hpp"
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -55,7 +55,7 @@ struct PreparationOptions {
   double sigma = 1.0e5;     ///< target wall stress [N/m]
   double friction = 0.5;    ///< mu of the final equilibration [1]
   double damping = 0.7;     ///< local damping during the preparation (overrides alpha = 0.05) [1]
-  double density = 1.96e15; ///< rho, as tests/unit/Fixtures.hpp: <m> = 6.25 k_n s^2 [kg/m^3]
+  double density = 1.96e15; ///< rho, as the kernel tests: <m> = 6.25 k_n s^2 [kg/m^3]
   double stiffness = 1.0e9; ///< k_n = k_t [N/m]; the tile's walls have twice this (see above)
   long max_steps = 2000000; ///< give up beyond this [1]
 };
@@ -80,7 +80,7 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
   const double mean_r2 = (1.2e-3 * 1.2e-3 * 1.2e-3 - 0.8e-3 * 0.8e-3 * 0.8e-3) / (3.0 * 0.4e-3);
   const double w = std::sqrt(n * pi * mean_r2 / 0.84 / 2.0);
   const auto initial =
-      test::randomDisks(n, w, 2.0 * w, 0.8e-3 / lambda0, 1.2e-3 / lambda0, o.density, seed);
+      host::randomDisks(n, w, 2.0 * w, 0.8e-3 / lambda0, 1.2e-3 / lambda0, o.density, seed);
   host::SystemParameters params;
   params.contact.normal_stiffness = params.contact.tangential_stiffness = o.stiffness;
   params.contact.wall_stiffness = 2.0 * o.stiffness; // mirrored seams balance exactly
