@@ -28,6 +28,7 @@ add_custom_target(gavel_version_header
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/host/GavelVersion.hpp
   COMMENT "gavel: version header")
 
+add_subdirectory(core)
 add_subdirectory(kernels)
 add_subdirectory(analysis)
 add_subdirectory(host)

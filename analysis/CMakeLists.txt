@@ -30,7 +30,7 @@ add_library(gavel_analysis
 )
 add_library(gavel::analysis ALIAS gavel_analysis)
 target_include_directories(gavel_analysis PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(gavel_analysis PUBLIC Eigen3::Eigen gavel_hdf5io)
+target_link_libraries(gavel_analysis PUBLIC Eigen3::Eigen gavel_core)
 gavel_target_options(gavel_analysis)
 
 # The commands `gavel analyze` and `gavel plot` (host/cli/ links this into the gavel main).
@@ -50,7 +50,7 @@ gavel_target_options(gavel_analysis_cli)
 
 # Synthetic run files with known statistics (tests, benchmark, demonstrations).
 add_library(gavel_analysis_synthetic synthetic/SyntheticRun.cpp)
-target_link_libraries(gavel_analysis_synthetic PUBLIC gavel_analysis gavel_hdf5io)
+target_link_libraries(gavel_analysis_synthetic PUBLIC gavel_analysis gavel_core)
 gavel_target_options(gavel_analysis_synthetic)
 add_executable(gavel_synthetic_run synthetic/MakeSyntheticRun.cpp)
 set_target_properties(gavel_synthetic_run PROPERTIES OUTPUT_NAME gavel-synthetic-run)

@@ -1,7 +1,7 @@
 #include "analysis/LeastSquaresExponent.hpp"
 
 #include "analysis/detail/Numerics.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <cmath>
 #include <vector>

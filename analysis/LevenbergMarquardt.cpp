@@ -1,6 +1,6 @@
 #include "analysis/LevenbergMarquardt.hpp"
 
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <cmath>
 

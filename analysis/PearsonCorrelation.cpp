@@ -2,7 +2,7 @@
 
 #include "analysis/detail/Numerics.hpp"
 #include "analysis/detail/SpecialFunctions.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <algorithm>
 #include <cmath>

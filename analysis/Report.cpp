@@ -3,7 +3,7 @@
 #include "analysis/WeibullRenewal.hpp"
 #include "analysis/detail/JsonWriter.hpp"
 #include "analysis/detail/Numerics.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <cmath>
 #include <cstdio>

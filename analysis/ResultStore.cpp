@@ -1,16 +1,14 @@
 #include "analysis/ResultStore.hpp"
-#include "host/io/FileLock.hpp"
+#include "core/FileLock.hpp"
 
 #include "analysis/Report.hpp"
-#include "host/Error.hpp"
-#include "host/io/Hdf5.hpp"
+#include "core/Error.hpp"
+#include "core/Hdf5.hpp"
 
 #include <cmath>
 #include <filesystem>
 
 namespace gavel::analysis {
-
-namespace hdf5 = host::hdf5;
 
 StoreTarget parseStoreTarget(const std::string& name) {
   if (name == "file" || name == "run") return StoreTarget::RunFile; // "run": the old name
@@ -39,10 +37,10 @@ void storeResults(const RunReport& run, const AnalysisOptions& options, StoreTar
   try {
     // exclusive: a run writing the file, or anyone reading it, refuses the store
     std::error_code error;
-    const host::FileLock lock = std::filesystem::is_regular_file(path, error)
-                                    ? host::FileLock::acquire(path, host::FileLock::Mode::Exclusive,
-                                                              "gavel analyze --store")
-                                    : host::FileLock();
+    const FileLock lock =
+        std::filesystem::is_regular_file(path, error)
+            ? FileLock::acquire(path, FileLock::Mode::Exclusive, "gavel analyze --store")
+            : FileLock();
     hdf5::File file =
         target == StoreTarget::RunFile  ? hdf5::File::open(path, hdf5::Access::ReadWrite)
         : std::filesystem::exists(path) ? hdf5::File::open(path, hdf5::Access::ReadWrite)

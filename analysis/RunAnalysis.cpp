@@ -3,7 +3,7 @@
 #include "analysis/Autocorrelation.hpp"
 #include "analysis/RunFile.hpp"
 #include "analysis/detail/Numerics.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <algorithm>
 #include <cmath>

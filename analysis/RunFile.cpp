@@ -1,6 +1,6 @@
 #include "analysis/RunFile.hpp"
 
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -8,14 +8,12 @@
 
 namespace gavel::analysis {
 
-namespace hdf5 = host::hdf5;
-
 namespace {
 /// A shared lock on an existing file (a missing one is reported by the HDF5 open that follows).
-host::FileLock sharedLock(const std::string& path) {
+FileLock sharedLock(const std::string& path) {
   std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) return host::FileLock();
-  return host::FileLock::acquire(path, host::FileLock::Mode::Shared, "gavel");
+  if (!std::filesystem::is_regular_file(path, error)) return FileLock();
+  return FileLock::acquire(path, FileLock::Mode::Shared, "gavel");
 }
 } // namespace
 

@@ -4,8 +4,8 @@
 /// column groups /timeseries and /catalog (read to their common, i.e. minimum, length, since a
 /// run that stopped early may leave columns of unequal length), the /traces/<k> groups and
 /// /config/toml. Columns are read on demand and converted to double.
-#include "host/io/FileLock.hpp"
-#include "host/io/Hdf5.hpp"
+#include "core/FileLock.hpp"
+#include "core/Hdf5.hpp"
 
 #include <cstdint>
 #include <map>
@@ -60,8 +60,8 @@ private:
   void measure(const std::string& group) const;
 
   std::string _path;
-  host::FileLock _lock; ///< shared: a file a run is writing is refused
-  host::hdf5::File _file;
+  FileLock _lock; ///< shared: a file a run is writing is refused
+  hdf5::File _file;
   mutable std::map<std::string, std::pair<std::size_t, std::size_t>> _lengths; ///< min, max
 };
 

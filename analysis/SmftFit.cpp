@@ -2,7 +2,7 @@
 
 #include "analysis/LevenbergMarquardt.hpp"
 #include "analysis/detail/Numerics.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "analysis/StretchedExponentialFit.hpp"
 
 #include "analysis/LevenbergMarquardt.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "analysis/WindowedMacro.hpp"
 
 #include "analysis/detail/Numerics.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <cmath>
 

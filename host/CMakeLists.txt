@@ -1,5 +1,4 @@
 # Host layer: owns state, orders kernel calls, I/O, configuration, the command line.
-add_subdirectory(io)
 add_subdirectory(config)
 
 # The run driver: preparation, biaxial loading, catalog, run file (templates instantiated here
@@ -11,7 +10,7 @@ add_library(gavel_run
   cli/Inspect.cpp
 )
 target_include_directories(gavel_run PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gavel_run PUBLIC gavel::kernels gavel_config gavel_hdf5io)
+target_link_libraries(gavel_run PUBLIC gavel::kernels gavel_config gavel_core)
 target_include_directories(gavel_run PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(gavel_run gavel_version_header)
 gavel_target_options(gavel_run KERNELS)
@@ -22,9 +21,3 @@ target_include_directories(gavel PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(gavel gavel_version_header)
 gavel_target_options(gavel KERNELS)
 # installed (and exported as gavel::gavel) by cmake/GavelInstall.cmake
-
-# Prints (or, with --update FILE, writes; with --check FILE, compares) docs/format.md, generated
-# from the run-file writer's column tables; the test docs.format runs --check.
-add_executable(gavel_format_reference run/FormatReferenceMain.cpp)
-target_link_libraries(gavel_format_reference PRIVATE gavel_run)
-gavel_target_options(gavel_format_reference KERNELS)

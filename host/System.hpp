@@ -3,7 +3,7 @@
 /// The host side of one DEM system on one backend: owns the device state (particles, neighbour
 /// lists, controller), orders the kernels (rebuild, steps in batches, controller), reads the
 /// per-step records back in batches and turns device flags into errors.
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "kernels/BlockReduce.hpp"
 #include "kernels/Control.hpp"
 #include "kernels/NeighborList.hpp"

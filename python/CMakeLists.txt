@@ -35,7 +35,7 @@ endif()
 message(STATUS "gavel: Python package for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
 
 # The module links the libraries statically, so they are compiled position independent.
-set_target_properties(gavel_run gavel_config gavel_hdf5io gavel_analysis
+set_target_properties(gavel_run gavel_config gavel_core gavel_analysis
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(_package_dir ${PROJECT_BINARY_DIR}/python/gavel)

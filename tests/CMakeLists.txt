@@ -46,6 +46,12 @@ else()
   message(STATUS "gavel: no apt-get or not GCC; kokkos.headers_5 not registered")
 endif()
 
+# The layers include only downwards (core/ <- kernels/, host/, analysis/ <- app/).
+add_test(NAME layers.direction
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/layers-planted
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+
 # The version in one place: CITATION.cff and CHANGELOG.md repeat CMakeLists.txt's.
 add_test(NAME meta.version
          COMMAND ${CMAKE_COMMAND} -DVERSION=${PROJECT_VERSION} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

@@ -2,7 +2,7 @@
 # repository's .clang-format. Run by CTest as style.clang_format (tests/CMakeLists.txt).
 #   cmake -DCLANG_FORMAT=<program> -DSOURCE_DIR=<repository root> -P tests/check_format.cmake
 set(_files)
-foreach(_dir kernels host analysis tests bench scripts python)
+foreach(_dir core kernels host analysis app tests bench scripts python)
   file(GLOB_RECURSE _found ${SOURCE_DIR}/${_dir}/*.cpp ${SOURCE_DIR}/${_dir}/*.hpp ${SOURCE_DIR}/${_dir}/*.h)
   list(APPEND _files ${_found})
 endforeach()

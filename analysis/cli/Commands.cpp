@@ -4,7 +4,7 @@
 #include "analysis/ResultStore.hpp"
 #include "analysis/RunAnalysis.hpp"
 #include "analysis/cli/Process.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <CLI/CLI.hpp>
 

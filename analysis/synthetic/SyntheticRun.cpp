@@ -1,8 +1,8 @@
 #include "analysis/synthetic/SyntheticRun.hpp"
 
 #include "analysis/Sampling.hpp"
-#include "host/Error.hpp"
-#include "host/io/Hdf5.hpp"
+#include "core/Error.hpp"
+#include "core/Hdf5.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,6 @@
 #include <vector>
 
 namespace gavel::analysis {
-
-namespace hdf5 = host::hdf5;
 
 namespace {
 

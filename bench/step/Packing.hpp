@@ -4,7 +4,7 @@
 /// cached on disk outside the clone and copied side by side. Particles on a tile's
 /// boundary touch its wall within ~1e-7 m, so neighbouring copies meet with overlaps of that
 /// order: a packing with ~4 contacts per disk everywhere, seams included.
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/System.hpp"
 #include "tests/unit/Fixtures.hpp"
 #include <cmath>

@@ -1,8 +1,8 @@
 #include "host/cli/Inspect.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
+#include "core/FileLock.hpp"
+#include "core/Hdf5.hpp"
 #include "host/config/Config.hpp"
-#include "host/io/FileLock.hpp"
-#include "host/io/Hdf5.hpp"
 #include "host/run/RunFile.hpp"
 #include <algorithm>
 #include <cmath>

@@ -1,10 +1,10 @@
 // gavel: the command line. `gavel run`, `gavel presets`, `gavel info`, `gavel export`, and the
 // analysis commands `gavel analyze` and `gavel plot` (analysis/cli).
 #include "analysis/cli/Commands.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
+#include "core/Hdf5.hpp"
 #include "host/cli/Inspect.hpp"
 #include "host/config/Config.hpp"
-#include "host/io/Hdf5.hpp"
 #include "host/run/RunCommand.hpp"
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
@@ -188,5 +188,5 @@ int main(int argc, char** argv) {
     status = app.exit(e);
   }
   // after a failed write HDF5 cannot close the file, and its exit handler would crash on it
-  return gavel::host::hdf5::exitStatus(status);
+  return gavel::hdf5::exitStatus(status);
 }

@@ -1,7 +1,7 @@
 /// \file Config.cpp
 /// Parsing (TOML files, --set), validation, the resolved TOML text and derived quantities.
 #include "host/config/Config.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/config/ConfigDetail.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include <algorithm>

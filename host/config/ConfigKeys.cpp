@@ -3,7 +3,7 @@
 /// Adding a key: add the member to its section struct in Config.hpp (unit in the comment) and one
 /// line here; parsing, --set, validation, toToml(), equality and docs/configuration.md follow.
 #include "host/config/ConfigKeys.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/config/ConfigDetail.hpp"
 #include <algorithm>
 #include <array>

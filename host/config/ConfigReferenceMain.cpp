@@ -2,7 +2,7 @@
 /// gavel_config_reference: prints the key and preset reference generated from the key table,
 /// or with `--update docs/configuration.md` replaces the generated block of that file (between
 /// the markers below). tests/host checks that the file is up to date.
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include <fstream>
 #include <iostream>

@@ -2,7 +2,7 @@
 /// Built-in presets: the nine samples of the paper's Table I, three of our own at N = 1593 for the
 /// pressure series (D2kFc5, D2kFc6, D2kFc7: not in the paper), `demo` and `ci`. Every preset is
 /// defaults() with the values of one row below; change a preset here.
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/config/Config.hpp"
 #include "host/config/ConfigDetail.hpp"
 #include "host/config/ConfigKeys.hpp"

@@ -3,7 +3,7 @@
 /// Sample preparation (docs/method.md section 5): random placement of shrunken disks, radius
 /// inflation to the isotropic stress with the compaction friction, calibration of that friction to
 /// the target porosity, then friction 0.5, exact mean radius, equilibration with four servo walls.
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/System.hpp"
 #include "host/Timestep.hpp"
 #include "host/config/Config.hpp"

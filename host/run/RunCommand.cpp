@@ -1,5 +1,5 @@
 #include "host/run/RunCommand.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/config/Config.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include "host/run/BiaxialRun.hpp"

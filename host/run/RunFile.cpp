@@ -11,139 +11,113 @@ namespace host {
 
 namespace {
 
+/// The writer's binding of the schema's columns (core/RunFileSchema.hpp) to the row types: the
+/// value of each column in a row. Names, types, units and descriptions are the schema's; the
+/// static_asserts below hold each binding to its table, column for column.
 template <class Row>
 struct DoubleColumn {
-  char const* name;
-  char const* unit;
-  char const* description;
+  std::string_view name;
   double (*get)(Row const&);
 };
 template <class Row>
 struct IntegerColumn {
-  char const* name;
-  char const* unit;
-  char const* description;
+  std::string_view name;
   std::int64_t (*get)(Row const&);
 };
 
 #define GAVEL_TS(member) [](TimeseriesRow const& r) { return r.state.member; }
-const DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
-    {"time", "s", "scaled time t since the start of the deviatoric stage", GAVEL_TS(time)},
-    {"strain_x", "1", "lateral strain (l_x0 - l_x)/l_x0, compression positive", GAVEL_TS(strain_x)},
-    {"strain_y", "1", "axial strain (h_0 - h)/h_0, compression positive", GAVEL_TS(strain_y)},
-    {"strain_v", "1", "volumetric strain 1 - V/V_0", GAVEL_TS(strain_v)},
-    {"stress_x", "N/m", "lateral wall stress (|F_left| + |F_right|)/(2 l_y)", GAVEL_TS(stress_x)},
-    {"stress_y", "N/m", "axial wall stress (|F_bottom| + |F_top|)/(2 l_x)", GAVEL_TS(stress_y)},
-    {"porosity", "1", "1 - sum pi r^2 / (l_x l_y)", GAVEL_TS(porosity)},
-    {"elastic_energy", "J", "U: strain energy of ball-ball and ball-wall springs",
-     GAVEL_TS(elastic_energy)},
-    {"kinetic_energy", "J", "E_K at the half step, all disks", GAVEL_TS(kinetic_energy)},
-    {"kinetic_energy_gated", "J",
-     "the E_K the gate compares with K_h and K_r (loading.gate_energy)",
-     GAVEL_TS(kinetic_energy_gate)},
-    {"kinetic_energy_onstep", "J", "on-step kinetic energy used in the energy balance",
-     GAVEL_TS(kinetic_energy_onstep)},
-    {"friction_dissipation", "J", "D_f since the reference state", GAVEL_TS(friction_dissipation)},
-    {"damping_dissipation", "J", "D_d (local damping) since the reference state",
-     GAVEL_TS(damping_dissipation)},
-    {"work_x", "J", "W_x: boundary work of the lateral walls", GAVEL_TS(work_x)},
-    {"work_y", "J", "W_y: boundary work of the platens", GAVEL_TS(work_y)},
-    {"energy_residual", "J", "(W_x + W_y) - (U - U_0 + D_f + D_d + E_K - E_K0)",
-     GAVEL_TS(energy_residual)},
-    {"kinetic_reference", "J", "K_D = N <m> (h strain_rate)^2 / 6", GAVEL_TS(kinetic_reference)},
-    {"coordination", "1", "Z = 2 C_bb / N (NaN where not observed)",
-     [](TimeseriesRow const& r) { return r.coordination; }},
-    {"coordination_mechanical", "1",
-     "Z_m = (2 C_bb - N_1)/(N - N_0 - N_1) (NaN where not observed)",
-     [](TimeseriesRow const& r) { return r.coordination_mechanical; }},
-    {"rigidity_ratio", "1", "<delta>/<d> over ball-ball contacts (NaN where not observed)",
-     [](TimeseriesRow const& r) { return r.rigidity_ratio; }},
-    {"anisotropy", "1", "signed fabric anisotropy 2 (Phi_yy - Phi_xx) (NaN where not observed)",
-     [](TimeseriesRow const& r) { return r.anisotropy; }},
+constexpr DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
+    {"time", GAVEL_TS(time)},
+    {"strain_x", GAVEL_TS(strain_x)},
+    {"strain_y", GAVEL_TS(strain_y)},
+    {"strain_v", GAVEL_TS(strain_v)},
+    {"stress_x", GAVEL_TS(stress_x)},
+    {"stress_y", GAVEL_TS(stress_y)},
+    {"porosity", GAVEL_TS(porosity)},
+    {"elastic_energy", GAVEL_TS(elastic_energy)},
+    {"kinetic_energy", GAVEL_TS(kinetic_energy)},
+    {"kinetic_energy_gated", GAVEL_TS(kinetic_energy_gate)},
+    {"kinetic_energy_onstep", GAVEL_TS(kinetic_energy_onstep)},
+    {"friction_dissipation", GAVEL_TS(friction_dissipation)},
+    {"damping_dissipation", GAVEL_TS(damping_dissipation)},
+    {"work_x", GAVEL_TS(work_x)},
+    {"work_y", GAVEL_TS(work_y)},
+    {"energy_residual", GAVEL_TS(energy_residual)},
+    {"kinetic_reference", GAVEL_TS(kinetic_reference)},
+    {"coordination", [](TimeseriesRow const& r) { return r.coordination; }},
+    {"coordination_mechanical", [](TimeseriesRow const& r) { return r.coordination_mechanical; }},
+    {"rigidity_ratio", [](TimeseriesRow const& r) { return r.rigidity_ratio; }},
+    {"anisotropy", [](TimeseriesRow const& r) { return r.anisotropy; }},
 };
 #undef GAVEL_TS
-const IntegerColumn<TimeseriesRow> kTimeseriesIntegers[] = {
-    {"step", "1", "step n since the start of the deviatoric stage",
-     [](TimeseriesRow const& r) { return r.state.step; }},
-    {"driving", "1", "1 while the platens move, 0 while halted",
-     [](TimeseriesRow const& r) { return static_cast<std::int64_t>(r.state.driving); }},
+constexpr IntegerColumn<TimeseriesRow> kTimeseriesIntegers[] = {
+    {"step", [](TimeseriesRow const& r) { return r.state.step; }},
+    {"driving", [](TimeseriesRow const& r) { return static_cast<std::int64_t>(r.state.driving); }},
 };
 
 #define GAVEL_CAT(member) [](CatalogRow const& r) { return r.member; }
-const DoubleColumn<CatalogRow> kCatalogDoubles[] = {
-    {"time0", "s", "onset time t0: E_K first >= K_h", GAVEL_CAT(time0)},
-    {"strain_y0", "1", "axial strain at onset (frozen during the avalanche)", GAVEL_CAT(strain_y0)},
-    {"strain_x0", "1", "lateral strain at onset", GAVEL_CAT(strain_x0)},
-    {"strain_v0", "1", "volumetric strain at onset", GAVEL_CAT(strain_v0)},
-    {"stress_y_minus", "N/m", "sigma_y(t-) = sigma_y(t0)", GAVEL_CAT(stress_y_minus)},
-    {"stress_y_plus", "N/m", "sigma_y(t+) = sigma_y(t0 + T_sigma)", GAVEL_CAT(stress_y_plus)},
-    {"stress_y_resume", "N/m", "sigma_y when driving resumes (t_r)", GAVEL_CAT(stress_y_resume)},
-    {"stress_x0", "N/m", "sigma_x at onset", GAVEL_CAT(stress_x0)},
-    {"duration", "s", "T: first rebound of U (dU/dt >= 0, samples every n_s steps)",
-     GAVEL_CAT(duration)},
-    {"duration_stress", "s", "T_sigma: first rebound of sigma_y", GAVEL_CAT(duration_stress)},
-    {"energy_drop", "J", "Delta U = U(t0) - U(t0 + T)", GAVEL_CAT(energy_drop)},
-    {"stress_drop", "N/m", "Delta sigma_y = sigma_y(t0) - sigma_y(t0 + T_sigma)",
-     GAVEL_CAT(stress_drop)},
-    {"kinetic_peak", "J", "K = max E_K over [t0, t_r] - K_D(t0), with the gated E_K",
-     GAVEL_CAT(kinetic_peak)},
-    {"kinetic_max", "J", "max of the gated E_K over [t0, t_r]", GAVEL_CAT(kinetic_max)},
-    {"kinetic_reference", "J", "K_D at onset", GAVEL_CAT(kinetic_reference)},
-    {"friction_dissipation", "J", "D_f over [t0, t_r]", GAVEL_CAT(friction_dissipation)},
-    {"damping_dissipation", "J", "D_d over [t0, t_r]", GAVEL_CAT(damping_dissipation)},
-    {"dissipation", "J", "D = D_f + D_d over [t0, t_r]", GAVEL_CAT(dissipation)},
-    {"work_x", "J", "W_x over [t0, t0 + T]", GAVEL_CAT(work_x)},
-    {"work_x_relax", "J", "W_x over [t0, t_r]", GAVEL_CAT(work_x_relax)},
-    {"work_y_relax", "J", "W_y over [t0, t_r] (zero: platens halted)", GAVEL_CAT(work_y_relax)},
-    {"energy_drop_squared", "J^2/s", "Delta(U^2) = integral of (dU/dt)^2 over [t0, t0 + T]",
-     GAVEL_CAT(energy_drop_squared)},
-    {"relaxation_time", "s", "t_r - t0", GAVEL_CAT(relaxation_time)},
-    {"elastic_energy0", "J", "U(t0)", GAVEL_CAT(elastic_energy0)},
-    {"elastic_energy_resume", "J", "U(t_r)", GAVEL_CAT(elastic_energy_resume)},
-    {"kinetic_energy0", "J", "E_K(t0)", GAVEL_CAT(kinetic_energy0)},
-    {"energy_residual", "J", "change of the energy-balance residual over [t0, t_r]",
-     GAVEL_CAT(energy_residual)},
-    {"coordination0", "1", "Z at onset (SES)", GAVEL_CAT(coordination0)},
-    {"coordination_mechanical0", "1", "Z_m at onset (SES)", GAVEL_CAT(coordination_mechanical0)},
-    {"rigidity_ratio0", "1", "<delta>/<d> at onset (SES)", GAVEL_CAT(rigidity_ratio0)},
-    {"anisotropy0", "1", "2 (Phi_yy - Phi_xx) at onset (SES)", GAVEL_CAT(anisotropy0)},
-    {"coordination_resume", "1", "Z when driving resumes", GAVEL_CAT(coordination_resume)},
-    {"rigidity_ratio_resume", "1", "<delta>/<d> when driving resumes",
-     GAVEL_CAT(rigidity_ratio_resume)},
-    {"anisotropy_resume", "1", "2 (Phi_yy - Phi_xx) when driving resumes",
-     GAVEL_CAT(anisotropy_resume)},
+constexpr DoubleColumn<CatalogRow> kCatalogDoubles[] = {
+    {"time0", GAVEL_CAT(time0)},
+    {"strain_y0", GAVEL_CAT(strain_y0)},
+    {"strain_x0", GAVEL_CAT(strain_x0)},
+    {"strain_v0", GAVEL_CAT(strain_v0)},
+    {"stress_y_minus", GAVEL_CAT(stress_y_minus)},
+    {"stress_y_plus", GAVEL_CAT(stress_y_plus)},
+    {"stress_y_resume", GAVEL_CAT(stress_y_resume)},
+    {"stress_x0", GAVEL_CAT(stress_x0)},
+    {"duration", GAVEL_CAT(duration)},
+    {"duration_stress", GAVEL_CAT(duration_stress)},
+    {"energy_drop", GAVEL_CAT(energy_drop)},
+    {"stress_drop", GAVEL_CAT(stress_drop)},
+    {"kinetic_peak", GAVEL_CAT(kinetic_peak)},
+    {"kinetic_max", GAVEL_CAT(kinetic_max)},
+    {"kinetic_reference", GAVEL_CAT(kinetic_reference)},
+    {"friction_dissipation", GAVEL_CAT(friction_dissipation)},
+    {"damping_dissipation", GAVEL_CAT(damping_dissipation)},
+    {"dissipation", GAVEL_CAT(dissipation)},
+    {"work_x", GAVEL_CAT(work_x)},
+    {"work_x_relax", GAVEL_CAT(work_x_relax)},
+    {"work_y_relax", GAVEL_CAT(work_y_relax)},
+    {"energy_drop_squared", GAVEL_CAT(energy_drop_squared)},
+    {"relaxation_time", GAVEL_CAT(relaxation_time)},
+    {"elastic_energy0", GAVEL_CAT(elastic_energy0)},
+    {"elastic_energy_resume", GAVEL_CAT(elastic_energy_resume)},
+    {"kinetic_energy0", GAVEL_CAT(kinetic_energy0)},
+    {"energy_residual", GAVEL_CAT(energy_residual)},
+    {"coordination0", GAVEL_CAT(coordination0)},
+    {"coordination_mechanical0", GAVEL_CAT(coordination_mechanical0)},
+    {"rigidity_ratio0", GAVEL_CAT(rigidity_ratio0)},
+    {"anisotropy0", GAVEL_CAT(anisotropy0)},
+    {"coordination_resume", GAVEL_CAT(coordination_resume)},
+    {"rigidity_ratio_resume", GAVEL_CAT(rigidity_ratio_resume)},
+    {"anisotropy_resume", GAVEL_CAT(anisotropy_resume)},
 };
 #undef GAVEL_CAT
-const IntegerColumn<CatalogRow> kCatalogIntegers[] = {
-    {"index", "1", "avalanche index, in onset order", [](CatalogRow const& r) { return r.index; }},
-    {"step0", "1", "onset step", [](CatalogRow const& r) { return r.step0; }},
-    {"step_resume", "1", "step at which driving resumes",
-     [](CatalogRow const& r) { return r.step_resume; }},
-    {"restart_artefact", "1",
-     "1: onset within restart_window steps of a resume with Delta U <= 0 (docs/method.md section "
-     "8.2)",
-     [](CatalogRow const& r) { return r.restart_artefact; }},
+constexpr IntegerColumn<CatalogRow> kCatalogIntegers[] = {
+    {"index", [](CatalogRow const& r) { return r.index; }},
+    {"step0", [](CatalogRow const& r) { return r.step0; }},
+    {"step_resume", [](CatalogRow const& r) { return r.step_resume; }},
+    {"restart_artefact", [](CatalogRow const& r) { return r.restart_artefact; }},
 };
 
 #define GAVEL_TR(member) [](TraceRow const& r) { return r.member; }
-const DoubleColumn<TraceRow> kTraceDoubles[] = {
-    {"time", "s", "scaled time", GAVEL_TR(time)},
-    {"kinetic_energy", "J", "E_K, all disks", GAVEL_TR(kinetic_energy)},
-    {"kinetic_energy_gated", "J", "the E_K the gate compares with K_h and K_r",
-     GAVEL_TR(kinetic_energy_gate)},
-    {"elastic_energy", "J", "U", GAVEL_TR(elastic_energy)},
-    {"friction_dissipation", "J", "D_f since the reference state", GAVEL_TR(friction_dissipation)},
-    {"damping_dissipation", "J", "D_d since the reference state", GAVEL_TR(damping_dissipation)},
-    {"work_x", "J", "W_x since the reference state", GAVEL_TR(work_x)},
-    {"work_y", "J", "W_y since the reference state", GAVEL_TR(work_y)},
-    {"stress_y", "N/m", "sigma_y", GAVEL_TR(stress_y)},
-    {"strain_y", "1", "eps_y", GAVEL_TR(strain_y)},
-    {"kinetic_reference", "J", "K_D", GAVEL_TR(kinetic_reference)},
+constexpr DoubleColumn<TraceRow> kTraceDoubles[] = {
+    {"time", GAVEL_TR(time)},
+    {"kinetic_energy", GAVEL_TR(kinetic_energy)},
+    {"kinetic_energy_gated", GAVEL_TR(kinetic_energy_gate)},
+    {"elastic_energy", GAVEL_TR(elastic_energy)},
+    {"friction_dissipation", GAVEL_TR(friction_dissipation)},
+    {"damping_dissipation", GAVEL_TR(damping_dissipation)},
+    {"work_x", GAVEL_TR(work_x)},
+    {"work_y", GAVEL_TR(work_y)},
+    {"stress_y", GAVEL_TR(stress_y)},
+    {"strain_y", GAVEL_TR(strain_y)},
+    {"kinetic_reference", GAVEL_TR(kinetic_reference)},
 };
 #undef GAVEL_TR
-const IntegerColumn<TraceRow> kTraceIntegers[] = {
-    {"step", "1", "step", [](TraceRow const& r) { return r.step; }},
-    {"driving", "1", "1 while the platens move", [](TraceRow const& r) { return r.driving; }},
+constexpr IntegerColumn<TraceRow> kTraceIntegers[] = {
+    {"step", [](TraceRow const& r) { return r.step; }},
+    {"driving", [](TraceRow const& r) { return r.driving; }},
 };
 
 /// How the columns are stored (docs/runs.md, "File sizes"). Each chunk is byte-shuffled and
@@ -156,38 +130,93 @@ constexpr hsize_t kCatalogChunkRows = 256;     ///< 2 KiB [rows]
 constexpr hsize_t kTraceChunkRows = 1024;      ///< 8 KiB [rows]
 constexpr int kDeflateLevel = 1;
 
-template <class Row, std::size_t D, std::size_t I>
-void makeColumns(hdf5::Group& g, DoubleColumn<Row> const (&doubles)[D],
-                 IntegerColumn<Row> const (&integers)[I], hsize_t chunk_rows) {
-  for (auto const& c : integers)
-    g.createColumn<std::int64_t>(c.name, c.unit, c.description, chunk_rows, kDeflateLevel);
-  for (auto const& c : doubles)
-    g.createColumn<double>(c.name, c.unit, c.description, chunk_rows, kDeflateLevel);
-}
+template <class Row>
+struct RowBinding {
+  format::Table const* table;
+  DoubleColumn<Row> const* doubles;
+  std::size_t double_count;
+  IntegerColumn<Row> const* integers;
+  std::size_t integer_count;
+
+  constexpr double (*real(std::string_view name) const)(Row const&) {
+    for (std::size_t k = 0; k < double_count; ++k)
+      if (doubles[k].name == name) return doubles[k].get;
+    return nullptr;
+  }
+  constexpr std::int64_t (*integer(std::string_view name) const)(Row const&) {
+    for (std::size_t k = 0; k < integer_count; ++k)
+      if (integers[k].name == name) return integers[k].get;
+    return nullptr;
+  }
+  /// Every column of the table bound once, with the table's type, and no other column.
+  constexpr bool exact() const {
+    if (table->size != double_count + integer_count) return false;
+    for (format::Column const& c : *table)
+      if (c.type == format::ColumnType::Float64 ? real(c.name) == nullptr
+                                                : integer(c.name) == nullptr)
+        return false;
+    return true;
+  }
+};
 
 template <class Row, std::size_t D, std::size_t I>
-void appendRows(hdf5::Group& g, std::vector<Row> const& rows, DoubleColumn<Row> const (&doubles)[D],
-                IntegerColumn<Row> const (&integers)[I]) {
+constexpr RowBinding<Row> bind(format::Table const& table, DoubleColumn<Row> const (&doubles)[D],
+                               IntegerColumn<Row> const (&integers)[I]) {
+  return {&table, doubles, D, integers, I};
+}
+
+constexpr auto kTimeseriesColumns =
+    bind(format::kTimeseries, kTimeseriesDoubles, kTimeseriesIntegers);
+constexpr auto kCatalogColumns = bind(format::kCatalog, kCatalogDoubles, kCatalogIntegers);
+constexpr auto kTraceColumns = bind(format::kTraces, kTraceDoubles, kTraceIntegers);
+static_assert(kTimeseriesColumns.exact(),
+              "the writer's /timeseries values must match format::kTimeseries column for column");
+static_assert(kCatalogColumns.exact(),
+              "the writer's /catalog values must match format::kCatalog column for column");
+static_assert(kTraceColumns.exact(),
+              "the writer's /traces/<k> values must match format::kTraces column for column");
+
+/// The table's columns, created empty in the table's order.
+template <class Row>
+void makeColumns(hdf5::Group& g, RowBinding<Row> const& binding, hsize_t chunk_rows) {
+  for (format::Column const& c : *binding.table) {
+    const std::string name(c.name), unit(c.unit), description(c.description);
+    if (c.type == format::ColumnType::Int64)
+      g.createColumn<std::int64_t>(name, unit, description, chunk_rows, kDeflateLevel);
+    else
+      g.createColumn<double>(name, unit, description, chunk_rows, kDeflateLevel);
+  }
+}
+
+template <class Row>
+void appendRows(hdf5::Group& g, std::vector<Row> const& rows, RowBinding<Row> const& binding) {
   if (rows.empty()) return;
   std::vector<std::int64_t> ints(rows.size());
-  for (auto const& c : integers) {
-    for (std::size_t k = 0; k < rows.size(); ++k) ints[k] = c.get(rows[k]);
-    g.openColumn<std::int64_t>(c.name).append(ints);
-  }
   std::vector<double> values(rows.size());
-  for (auto const& c : doubles) {
-    for (std::size_t k = 0; k < rows.size(); ++k) values[k] = c.get(rows[k]);
-    g.openColumn<double>(c.name).append(values);
+  for (format::Column const& c : *binding.table) {
+    const std::string name(c.name);
+    if (c.type == format::ColumnType::Int64) {
+      const auto get = binding.integer(c.name);
+      for (std::size_t k = 0; k < rows.size(); ++k) ints[k] = get(rows[k]);
+      g.openColumn<std::int64_t>(name).append(ints);
+    } else {
+      const auto get = binding.real(c.name);
+      for (std::size_t k = 0; k < rows.size(); ++k) values[k] = get(rows[k]);
+      g.openColumn<double>(name).append(values);
+    }
   }
 }
 
-template <class Row, std::size_t D, std::size_t I>
-void truncateRows(hdf5::Group& g, hsize_t n, DoubleColumn<Row> const (&doubles)[D],
-                  IntegerColumn<Row> const (&integers)[I]) {
-  for (auto const& c : integers)
-    if (g.exists(c.name)) g.openColumn<std::int64_t>(c.name).truncate(n);
-  for (auto const& c : doubles)
-    if (g.exists(c.name)) g.openColumn<double>(c.name).truncate(n);
+template <class Row>
+void truncateRows(hdf5::Group& g, hsize_t n, RowBinding<Row> const& binding) {
+  for (format::Column const& c : *binding.table) {
+    const std::string name(c.name);
+    if (!g.exists(name)) continue;
+    if (c.type == format::ColumnType::Int64)
+      g.openColumn<std::int64_t>(name).truncate(n);
+    else
+      g.openColumn<double>(name).truncate(n);
+  }
   g.writeAttribute("rows", static_cast<std::int64_t>(n));
 }
 
@@ -250,14 +279,14 @@ std::vector<T> getVector(hdf5::Group const& g, std::string const& name, std::siz
 }
 
 void checkFormat(hdf5::File const& f, std::string const& path) {
-  if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != "gavel-run")
+  if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != format::kRunFormat)
     throw Error("gavel: " + path +
                 " is an HDF5 file but not a gavel run file (no root attribute "
                 "format = \"gavel-run\")");
   const auto version = f.readAttribute<std::int64_t>("format_version");
-  if (version > kRunFormatVersion)
+  if (version > format::kRunFormatVersion)
     throw Error("gavel: " + path + " has run-file format version " + std::to_string(version) +
-                "; this gavel reads versions up to " + std::to_string(kRunFormatVersion));
+                "; this gavel reads versions up to " + std::to_string(format::kRunFormatVersion));
 }
 
 } // namespace
@@ -291,8 +320,8 @@ RunFile RunFile::create(std::string const& path, bool overwrite, RunIdentity con
   rf._partial = partial;
   rf._replaced_lock = std::move(replaced);
   auto& f = rf._file;
-  f.writeAttribute("format", "gavel-run");
-  f.writeAttribute("format_version", kRunFormatVersion);
+  f.writeAttribute("format", std::string(format::kRunFormat));
+  f.writeAttribute("format_version", format::kRunFormatVersion);
   f.writeAttribute("gavel_version", id.gavel_version);
   f.writeAttribute("git_commit", id.git_commit);
   f.writeAttribute("created", id.created);
@@ -359,10 +388,10 @@ void RunFile::promote() {
 
 void RunFile::createColumns() {
   auto ts = _file.createGroup("timeseries");
-  makeColumns(ts, kTimeseriesDoubles, kTimeseriesIntegers, kTimeseriesChunkRows);
+  makeColumns(ts, kTimeseriesColumns, kTimeseriesChunkRows);
   ts.writeAttribute("rows", std::int64_t(0));
   auto cat = _file.createGroup("catalog");
-  makeColumns(cat, kCatalogDoubles, kCatalogIntegers, kCatalogChunkRows);
+  makeColumns(cat, kCatalogColumns, kCatalogChunkRows);
   cat.writeAttribute("rows", std::int64_t(0));
   _file.createGroup("traces");
   _file.createGroup("snapshots");
@@ -435,7 +464,7 @@ void RunFile::writeSample(SampleRecord const& s) {
 void RunFile::beginTrace(std::int64_t avalanche, std::vector<TraceRow> const& before) {
   endTrace();
   auto g = _file.requireGroup("traces").createGroup(std::to_string(avalanche));
-  makeColumns(g, kTraceDoubles, kTraceIntegers, kTraceChunkRows);
+  makeColumns(g, kTraceColumns, kTraceChunkRows);
   g.writeAttribute("rows", std::int64_t(0));
   g.writeAttribute("avalanche", avalanche);
   _open_trace = avalanche;
@@ -445,7 +474,7 @@ void RunFile::beginTrace(std::int64_t avalanche, std::vector<TraceRow> const& be
 void RunFile::flushTrace() {
   if (_open_trace < 0 || _trace.empty()) return;
   auto g = _file.openGroup("traces/" + std::to_string(_open_trace));
-  appendRows(g, _trace, kTraceDoubles, kTraceIntegers);
+  appendRows(g, _trace, kTraceColumns);
   g.writeAttribute("rows", static_cast<std::int64_t>(g.openDataset("step").rows()));
   _trace.clear();
 }
@@ -537,25 +566,23 @@ void RunFile::flush() {
   const auto rowsOf = [this](std::string const& column) -> std::uint64_t {
     return _file.isDataset(column) ? _file.openDataset(column).rows() : 0;
   };
-  std::uint64_t bytes =
-      chunkBytes(rowsOf("timeseries/step"), _timeseries.size(),
-                 std::size(kTimeseriesDoubles) + std::size(kTimeseriesIntegers),
-                 kTimeseriesChunkRows) +
-      chunkBytes(rowsOf("catalog/index"), _catalog.size(),
-                 std::size(kCatalogDoubles) + std::size(kCatalogIntegers), kCatalogChunkRows);
+  std::uint64_t bytes = chunkBytes(rowsOf("timeseries/step"), _timeseries.size(),
+                                   format::kTimeseries.size, kTimeseriesChunkRows) +
+                        chunkBytes(rowsOf("catalog/index"), _catalog.size(), format::kCatalog.size,
+                                   kCatalogChunkRows);
   if (_open_trace >= 0)
     bytes += chunkBytes(rowsOf("traces/" + std::to_string(_open_trace) + "/step"), _trace.size(),
-                        std::size(kTraceDoubles) + std::size(kTraceIntegers), kTraceChunkRows);
+                        format::kTraces.size, kTraceChunkRows);
   _file.reserve(bytes);
   if (!_timeseries.empty()) {
     auto g = _file.openGroup("timeseries");
-    appendRows(g, _timeseries, kTimeseriesDoubles, kTimeseriesIntegers);
+    appendRows(g, _timeseries, kTimeseriesColumns);
     g.writeAttribute("rows", static_cast<std::int64_t>(g.openDataset("step").rows()));
     _timeseries.clear();
   }
   if (!_catalog.empty()) {
     auto g = _file.openGroup("catalog");
-    appendRows(g, _catalog, kCatalogDoubles, kCatalogIntegers);
+    appendRows(g, _catalog, kCatalogColumns);
     g.writeAttribute("rows", static_cast<std::int64_t>(g.openDataset("index").rows()));
     _catalog.clear();
   }
@@ -984,10 +1011,9 @@ Checkpoint RunFile::readCheckpoint(Config const& config, std::vector<std::string
 void RunFile::truncateTo(DriverState const& d) {
   _file.reserve(0);
   auto ts = _file.openGroup("timeseries");
-  truncateRows(ts, static_cast<hsize_t>(d.timeseries_rows), kTimeseriesDoubles,
-               kTimeseriesIntegers);
+  truncateRows(ts, static_cast<hsize_t>(d.timeseries_rows), kTimeseriesColumns);
   auto cat = _file.openGroup("catalog");
-  truncateRows(cat, static_cast<hsize_t>(d.catalog_rows), kCatalogDoubles, kCatalogIntegers);
+  truncateRows(cat, static_cast<hsize_t>(d.catalog_rows), kCatalogColumns);
   // traces: groups of avalanches that began after the checkpoint go; the one open at the
   // checkpoint goes back to its length then
   auto traces = _file.openGroup("traces");
@@ -997,7 +1023,7 @@ void RunFile::truncateTo(DriverState const& d) {
   }
   if (d.open_trace >= 0 && traces.isGroup(std::to_string(d.open_trace))) {
     auto g = traces.openGroup(std::to_string(d.open_trace));
-    truncateRows(g, static_cast<hsize_t>(d.open_trace_rows), kTraceDoubles, kTraceIntegers);
+    truncateRows(g, static_cast<hsize_t>(d.open_trace_rows), kTraceColumns);
     _open_trace = d.open_trace;
   }
   auto snaps = _file.openGroup("snapshots");
@@ -1013,25 +1039,6 @@ void RunFile::writeSummary(std::string const& name, double value) {
 void RunFile::writeSummary(std::string const& name, std::int64_t value) {
   _file.reserve(0);
   _file.writeAttribute(name, value);
-}
-
-namespace {
-template <class Row, std::size_t D, std::size_t I>
-std::vector<ColumnDescription> describeColumns(DoubleColumn<Row> const (&doubles)[D],
-                                               IntegerColumn<Row> const (&integers)[I]) {
-  std::vector<ColumnDescription> columns; // in makeColumns' order
-  for (auto const& c : integers) columns.push_back({c.name, "int64", c.unit, c.description});
-  for (auto const& c : doubles) columns.push_back({c.name, "float64", c.unit, c.description});
-  return columns;
-}
-} // namespace
-
-std::vector<ColumnDescription> runFileColumns(std::string const& group) {
-  if (group == "timeseries") return describeColumns(kTimeseriesDoubles, kTimeseriesIntegers);
-  if (group == "catalog") return describeColumns(kCatalogDoubles, kCatalogIntegers);
-  if (group == "traces") return describeColumns(kTraceDoubles, kTraceIntegers);
-  throw Error("gavel::runFileColumns: no column table for group '" + group +
-              "' (expected timeseries, catalog or traces)");
 }
 
 SystemState readCheckpointState(hdf5::File const& f, std::string const& path) {

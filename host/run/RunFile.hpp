@@ -1,6 +1,7 @@
 #pragma once
 /// \file RunFile.hpp
-/// The HDF5 run file of docs/format.md, written as the run goes: rows are buffered and
+/// The HDF5 run file of docs/format.md, written as the run goes (its tables are those of
+/// core/RunFileSchema.hpp): rows are buffered and
 /// appended to extendible columns at every flush, so a killed run leaves a readable file whose
 /// groups hold the rows of the last flush; the complete state goes to /checkpoint in two
 /// alternating slots, the valid one named by the attribute /checkpoint:current, so a crash
@@ -10,9 +11,10 @@
 /// so that an existing file given with --overwrite is replaced only by a run that got that far.
 /// The writer holds an exclusive FileLock on the file (and on the file it replaces) for its
 /// whole life.
+#include "core/FileLock.hpp"
+#include "core/Hdf5.hpp"
+#include "core/RunFileSchema.hpp"
 #include "host/System.hpp"
-#include "host/io/FileLock.hpp"
-#include "host/io/Hdf5.hpp"
 #include "host/run/AvalancheRecorder.hpp"
 #include "host/run/Rows.hpp"
 #include <cstdint>
@@ -24,21 +26,6 @@ namespace gavel {
 namespace host {
 
 class Config;
-
-constexpr std::int64_t kRunFormatVersion = 1;
-
-/// One column of a run-file table as the writer creates it: docs/format.md is generated from
-/// these (gavel_format_reference), so the document and the writer cannot drift apart.
-struct ColumnDescription {
-  std::string name;
-  std::string type; ///< "int64" or "float64"
-  std::string unit; ///< "1" for dimensionless
-  std::string description;
-};
-
-/// The columns of /timeseries, /catalog or /traces/<k> ("timeseries", "catalog", "traces"), in
-/// the order the writer creates them; throws Error for another name.
-std::vector<ColumnDescription> runFileColumns(std::string const& group);
 
 /// Root attributes (docs/format.md section 2).
 struct RunIdentity {

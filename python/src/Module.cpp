@@ -4,7 +4,7 @@
 //     Interevent, BiTest), on 1-D sequences of floats (numpy arrays included);
 //   - `gavel run` of the host library (host/run/RunCommand), with a progress observer and a stop
 //     request in place of the terminal's status line and Ctrl-C;
-//   - the run files' advisory lock (host/io/FileLock), so that a reader in Python refuses a file
+//   - the run files' advisory lock (core/FileLock), so that a reader in Python refuses a file
 //     that a run is writing, as `gavel info` does.
 // Every gavel::Error reaches Python as gavel.Error, a subclass of ValueError, with its message.
 #include "analysis/BiTest.hpp"
@@ -12,9 +12,9 @@
 #include "analysis/Interevent.hpp"
 #include "analysis/LogBins.hpp"
 #include "analysis/PowerLawFit.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
+#include "core/FileLock.hpp"
 #include "host/config/Config.hpp"
-#include "host/io/FileLock.hpp"
 #include "host/run/RunCommand.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -168,16 +168,16 @@ int run(std::string const& target, std::string const& out, std::vector<std::stri
   return status;
 }
 
-/// A shared lock on a run file for the life of a gavel.RunFile (host/io/FileLock.hpp).
+/// A shared lock on a run file for the life of a gavel.RunFile (core/FileLock.hpp).
 class ReadLock {
 public:
   explicit ReadLock(std::string const& path)
-      : _lock(host::FileLock::acquire(path, host::FileLock::Mode::Shared, "gavel.open")) {}
+      : _lock(FileLock::acquire(path, FileLock::Mode::Shared, "gavel.open")) {}
   void release() { _lock.release(); }
   bool held() const { return _lock.held(); }
 
 private:
-  host::FileLock _lock;
+  FileLock _lock;
 };
 
 } // namespace

@@ -3,7 +3,7 @@
 #include "analysis/BiTest.hpp"
 #include "analysis/KolmogorovDistribution.hpp"
 #include "analysis/Sampling.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -7,7 +7,7 @@
 #include "analysis/PowerLawFit.hpp"
 #include "analysis/Sampling.hpp"
 #include "analysis/ScalingRelation.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -10,7 +10,7 @@ add_executable(gavel_analysis_tests
   RunAnalysisTest.cpp
 )
 target_link_libraries(gavel_analysis_tests PRIVATE gavel_analysis_commands gavel_analysis_synthetic
-                      gavel_analysis gavel_hdf5io Catch2::Catch2)
+                      gavel_analysis gavel_core Catch2::Catch2)
 gavel_target_options(gavel_analysis_tests)
 catch_discover_tests(gavel_analysis_tests TEST_PREFIX "analysis: " EXTRA_ARGS --warn NoTests)
 

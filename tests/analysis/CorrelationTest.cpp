@@ -9,7 +9,7 @@
 #include "analysis/StretchedExponentialFit.hpp"
 #include "analysis/WindowedMacro.hpp"
 #include "analysis/detail/SpecialFunctions.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <catch2/catch.hpp>
 

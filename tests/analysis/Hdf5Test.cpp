@@ -1,6 +1,6 @@
-// Tests of the HDF5 wrapper (host/io/Hdf5.hpp): round trips of every supported object, the
+// Tests of the HDF5 wrapper (core/Hdf5.hpp): round trips of every supported object, the
 // column append/truncate cycle, reading the common length, and the messages of failures.
-#include "host/io/Hdf5.hpp"
+#include "core/Hdf5.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace hdf5 = gavel::host::hdf5;
+namespace hdf5 = gavel::hdf5;
 
 namespace {
 std::string scratchFile(const std::string& stem) {

@@ -3,7 +3,7 @@
 #include "analysis/Interevent.hpp"
 #include "analysis/Sampling.hpp"
 #include "analysis/WeibullRenewal.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -3,7 +3,7 @@
 #include "analysis/PowerLawFit.hpp"
 #include "analysis/ExponentMap.hpp"
 #include "analysis/Sampling.hpp"
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <catch2/catch.hpp>
 

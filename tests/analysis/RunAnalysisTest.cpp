@@ -5,8 +5,8 @@
 #include "analysis/ResultStore.hpp"
 #include "analysis/detail/JsonWriter.hpp"
 #include "analysis/synthetic/SyntheticRun.hpp"
-#include "host/Error.hpp"
-#include "host/io/Hdf5.hpp"
+#include "core/Error.hpp"
+#include "core/Hdf5.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -18,7 +18,7 @@
 #include <unistd.h>
 
 using namespace gavel::analysis;
-namespace hdf5 = gavel::host::hdf5;
+namespace hdf5 = gavel::hdf5;
 
 namespace {
 

@@ -1,7 +1,7 @@
 # The documentation's own tests: cheap, no simulation.
 
-# docs/format.md is generated from the run-file writer's column tables; the test fails while the
-# file is stale, and also checks that a stale copy is caught.
+# docs/format.md is generated from the run-file schema (core/RunFileSchema.hpp); the test fails
+# while the file is stale, and also checks that a stale copy is caught.
 add_test(NAME docs.format
          COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:gavel_format_reference>
                  -DDOCUMENT=${PROJECT_SOURCE_DIR}/docs/format.md

@@ -4,7 +4,7 @@ execute_process(COMMAND ${GENERATOR} --check ${DOCUMENT} RESULT_VARIABLE current
                 OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT current EQUAL 0)
   message(FATAL_ERROR "docs/format.md is stale (${err}); regenerate it with "
-                      "build/host/gavel_format_reference --update docs/format.md")
+                      "build/core/gavel_format_reference --update docs/format.md")
 endif()
 file(READ ${DOCUMENT} text)
 string(REPLACE "| `energy_drop` | float64 | J |" "| `energy_drop` | float64 | kJ |" stale "${text}")

@@ -306,7 +306,7 @@ def limited(limit_bytes):
     return apply
 
 
-# hdf5::File::reserve keeps this much room beyond every write burst (host/io/Hdf5.cpp,
+# hdf5::File::reserve keeps this much room beyond every write burst (core/Hdf5.cpp,
 # kReserveMargin): a file limit below it stops a run at its first write
 RESERVE_MARGIN = 1 << 20
 

@@ -3,7 +3,7 @@
 /// Helpers of the configuration tests. fieldDifferences() names every Config member by hand,
 /// independently of the key table, so a member that the table forgets shows up as a
 /// round-trip difference.
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/config/Config.hpp"
 #include <cstdint>
 #include <cstring>

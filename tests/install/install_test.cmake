@@ -22,8 +22,9 @@ step("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix
 # libraries, the executable
 foreach(file ${LIBDIR}/cmake/gavel/gavelConfig.cmake ${LIBDIR}/cmake/gavel/gavelConfigVersion.cmake
              ${LIBDIR}/cmake/gavel/gavelTargets.cmake ${LIBDIR}/libgavel_analysis.a
-             ${LIBDIR}/libgavel_hdf5io.a include/gavel/analysis/PowerLawFit.hpp
-             include/gavel/host/io/Hdf5.hpp include/gavel/host/Error.hpp bin/gavel)
+             ${LIBDIR}/libgavel_core.a include/gavel/analysis/PowerLawFit.hpp
+             include/gavel/core/Hdf5.hpp include/gavel/core/Error.hpp
+             include/gavel/core/RunFileSchema.hpp bin/gavel)
   if(NOT EXISTS ${prefix}/${file})
     message(FATAL_ERROR "install.consumer: ${prefix}/${file} was not installed")
   endif()

@@ -1,7 +1,7 @@
 # A project outside gavel's tree that uses the installed package, as the README describes:
 #   cmake -S tests/install/consumer -B consumer-build -DCMAKE_PREFIX_PATH=<install prefix>
 # It asks for the installed version, checks that a version of another 0.minor is refused, and
-# links gavel::analysis (which brings gavel::hdf5io and HDF5).
+# links gavel::analysis (which brings gavel::core and HDF5).
 cmake_minimum_required(VERSION 3.16)
 project(gavel_consumer LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 17)
@@ -21,7 +21,7 @@ unset(gavel_DIR CACHE)
 
 find_package(gavel ${GAVEL_EXPECTED_VERSION} REQUIRED)
 message(STATUS "gavel ${gavel_VERSION} from ${gavel_DIR}")
-foreach(_target gavel::analysis gavel::hdf5io gavel::hdf5 gavel::gavel)
+foreach(_target gavel::analysis gavel::core gavel::hdf5 gavel::gavel)
   if(NOT TARGET ${_target})
     message(FATAL_ERROR "the gavel package does not define ${_target}")
   endif()

@@ -2,8 +2,8 @@
 // against its own likelihood equation, and a compressed column written and read back through
 // the installed HDF5 wrapper. Prints "consumer: ok" and returns 0 when every check holds.
 #include "analysis/PowerLawFit.hpp"
-#include "host/Error.hpp"
-#include "host/io/Hdf5.hpp"
+#include "core/Error.hpp"
+#include "core/Hdf5.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -50,15 +50,15 @@ int main(int argc, char** argv) {
     std::vector<double> column(5000);
     for (std::size_t i = 0; i < column.size(); ++i) column[i] = 1e5 + 0.5 * static_cast<double>(i);
     {
-      auto file = gavel::host::hdf5::File::create(file_name);
+      auto file = gavel::hdf5::File::create(file_name);
       auto written = file.createColumn<double>("timeseries/stress_y", "N/m", "test", 1024, 1);
       written.append(column);
     }
-    auto file = gavel::host::hdf5::File::open(file_name, gavel::host::hdf5::Access::ReadOnly);
+    auto file = gavel::hdf5::File::open(file_name, gavel::hdf5::Access::ReadOnly);
     const auto dataset = file.openDataset("timeseries/stress_y");
     check(dataset.read<double>() == column, "a deflated column reads back bit for bit");
     check(dataset.unit() == "N/m", "the column keeps its unit");
-    check(!gavel::host::hdf5::deflateAvailable() ||
+    check(!gavel::hdf5::deflateAvailable() ||
               dataset.storedBytes() < column.size() * sizeof(double),
           "the column takes less room than its values (" + std::to_string(dataset.storedBytes()) +
               " bytes)");

@@ -1,4 +1,4 @@
-#include "host/io/Hdf5.hpp"
+#include "core/Hdf5.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -11,7 +11,7 @@
 #include <unistd.h>
 #include <utility>
 
-namespace gavel::host::hdf5 {
+namespace gavel::hdf5 {
 
 namespace {
 
@@ -635,7 +635,7 @@ Column<T> Group::openColumn(const std::string& name) const {
 // ---------------------------------------------------------------------------------------------
 namespace {
 /// File access without HDF5's file locking (1.10.7+): gavel locks its run files itself
-/// (host/io/FileLock.hpp, with flock like HDF5), and HDF5's lock on a second descriptor of the
+/// (core/FileLock.hpp, with flock like HDF5), and HDF5's lock on a second descriptor of the
 /// same file would conflict with that lock inside one process.
 Handle unlockedAccess(const std::string& what) {
   Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), what), H5Pclose);
@@ -844,4 +844,4 @@ GAVEL_HDF5_INSTANTIATE(std::int32_t)
 GAVEL_HDF5_INSTANTIATE(std::int64_t)
 #undef GAVEL_HDF5_INSTANTIATE
 
-} // namespace gavel::host::hdf5
+} // namespace gavel::hdf5

@@ -15,7 +15,7 @@
 /// the file holds (HDF5 type conversion), so an int64 column can be read as double.
 /// Strings are written as variable-length UTF-8 (h5py reads them as str); fixed-length strings
 /// written by other tools are read too.
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <hdf5.h>
 
@@ -25,7 +25,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace gavel::host::hdf5 {
+namespace gavel::hdf5 {
 
 /// How an existing file is opened.
 enum class Access { ReadOnly, ReadWrite };
@@ -259,4 +259,4 @@ private:
   using Group::Group;
 };
 
-} // namespace gavel::host::hdf5
+} // namespace gavel::hdf5

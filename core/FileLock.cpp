@@ -1,5 +1,5 @@
-#include "host/io/FileLock.hpp"
-#include "host/Error.hpp"
+#include "core/FileLock.hpp"
+#include "core/Error.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -7,7 +7,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
-namespace gavel::host {
+namespace gavel {
 
 FileLock::FileLock(FileLock&& other) noexcept
     : _fd(other._fd) {
@@ -65,4 +65,4 @@ bool FileLock::heldElsewhere(const std::string& path, Mode mode) {
          errno == EWOULDBLOCK;
 }
 
-} // namespace gavel::host
+} // namespace gavel

@@ -9,12 +9,12 @@
 /// The lock belongs to the file (its inode), not to its name, so a file written under a
 /// temporary name and renamed keeps its lock. The kernel drops the lock when the process ends,
 /// however it ends (SIGKILL included), so a killed run leaves no stale lock behind. HDF5's own
-/// locking (1.10.7+) is switched off in host/io/Hdf5.cpp: it would conflict with these locks
+/// locking (1.10.7+) is switched off in core/Hdf5.cpp: it would conflict with these locks
 /// inside one process; h5py and other HDF5 tools still use it, and flock(2) is what it uses, so
 /// they too are refused while a run writes (and a run is refused while they hold a file open).
 #include <string>
 
-namespace gavel::host {
+namespace gavel {
 
 class FileLock {
 public:
@@ -44,4 +44,4 @@ private:
   int _fd = -1;
 };
 
-} // namespace gavel::host
+} // namespace gavel

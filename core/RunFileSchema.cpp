@@ -1,0 +1,62 @@
+#include "core/RunFileSchema.hpp"
+
+#include <cstdio>
+
+namespace gavel::format {
+
+namespace {
+/// A JSON string literal of `text` (quotes, backslashes and control characters escaped).
+std::string quoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20) {
+      char code[8];
+      std::snprintf(code, sizeof code, "\\u%04x", static_cast<unsigned>(ch));
+      out += code;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+} // namespace
+
+Table const& table(std::string_view group) {
+  for (Table const* t : kTables)
+    if (t->group == group) return *t;
+  throw Error("gavel::format: no run-file table '" + std::string(group) +
+              "' (expected timeseries, catalog or traces)");
+}
+
+std::string schemaJson() {
+  std::string out = "{\n  \"format\": " + quoted(kRunFormat) +
+                    ",\n  \"format_version\": " + std::to_string(kRunFormatVersion) +
+                    ",\n  \"history\": [";
+  bool first = true;
+  for (FormatChange const& h : kRunFormatHistory) {
+    out += std::string(first ? "" : ",") + "\n    {\"version\": " + std::to_string(h.version) +
+           ", \"change\": " + quoted(h.change) + "}";
+    first = false;
+  }
+  out += "\n  ],\n  \"tables\": {";
+  first = true;
+  for (Table const* t : kTables) {
+    out += std::string(first ? "" : ",") + "\n    " + quoted(t->group) +
+           ": {\n      \"path\": " + quoted(t->path) + ",\n      \"columns\": [";
+    bool first_column = true;
+    for (Column const& c : *t) {
+      out += std::string(first_column ? "" : ",") + "\n        {\"name\": " + quoted(c.name) +
+             ", \"type\": " + quoted(typeName(c.type)) + ", \"unit\": " + quoted(c.unit) +
+             ", \"description\": " + quoted(c.description) + "}";
+      first_column = false;
+    }
+    out += "\n      ]\n    }";
+    first = false;
+  }
+  return out + "\n  }\n}\n";
+}
+
+} // namespace gavel::format
