@@ -18,7 +18,7 @@ add_library(gavel_analysis
   PearsonCorrelation.cpp
   PowerLawFit.cpp
   RunAnalysis.cpp
-  RunFile.cpp
+  RunReader.cpp
   Sampling.cpp
   Report.cpp
   ResultStore.cpp

@@ -1,7 +1,7 @@
 #include "analysis/RunAnalysis.hpp"
 
 #include "analysis/Autocorrelation.hpp"
-#include "analysis/RunFile.hpp"
+#include "analysis/RunReader.hpp"
 #include "analysis/detail/Numerics.hpp"
 #include "core/Error.hpp"
 
@@ -176,7 +176,7 @@ void ecdfOnGrid(std::vector<double> h, std::size_t points, std::vector<double>& 
   }
 }
 
-void loadCatalog(const RunFile& run, const AnalysisOptions& options, RunReport& report,
+void loadCatalog(const RunReader& run, const AnalysisOptions& options, RunReport& report,
                  Catalog& catalog) {
   catalog.setFile(run.path());
   if (!run.hasGroup("catalog")) {
@@ -269,7 +269,7 @@ void loadCatalog(const RunFile& run, const AnalysisOptions& options, RunReport& 
 }
 
 /// A value given on the command line, else the attribute of the root, else of /sample.
-bool fromOptionOrAttribute(const RunFile& run, const std::optional<double>& option,
+bool fromOptionOrAttribute(const RunReader& run, const std::optional<double>& option,
                            const std::string& attribute, std::optional<double>& value,
                            std::string& source) {
   if (option) {
@@ -283,7 +283,7 @@ bool fromOptionOrAttribute(const RunFile& run, const std::optional<double>& opti
   return value.has_value();
 }
 
-void determineSample(const RunFile& run, const AnalysisOptions& options, const Catalog& catalog,
+void determineSample(const RunReader& run, const AnalysisOptions& options, const Catalog& catalog,
                      RunReport& report) {
   fromOptionOrAttribute(run, options.particles, "N", report.particles, report.particles_source);
   if (fromOptionOrAttribute(run, options.confining_stress, "confining_stress",
@@ -599,7 +599,7 @@ void analyzeCorrelations(const Catalog& catalog, const AnalysisOptions& options,
   });
 }
 
-void analyzeSmft(const RunFile& run, const Catalog& catalog, const AnalysisOptions& options,
+void analyzeSmft(const RunReader& run, const Catalog& catalog, const AnalysisOptions& options,
                  RunReport& report) {
   attempt(report, "smft", [&] {
     std::vector<double> strain, stress;
@@ -780,15 +780,15 @@ RunReport analyzeRun(const std::string& path, const AnalysisOptions& options) {
   RunReport report;
   report.file = path;
   report.name = std::filesystem::path(path).stem().string();
-  std::unique_ptr<RunFile> run;
+  std::unique_ptr<RunReader> run;
   try {
-    run = std::make_unique<RunFile>(path);
+    run = std::make_unique<RunReader>(path);
     report.preset = run->preset();
     report.format_version = run->formatVersion();
-    if (report.format_version > RunFile::supported_format_version) {
+    if (report.format_version > RunReader::supported_format_version) {
       report.warnings.push_back("format_version " + std::to_string(report.format_version) +
                                 " is newer than this reader (" +
-                                std::to_string(RunFile::supported_format_version) +
+                                std::to_string(RunReader::supported_format_version) +
                                 "); columns are read by their docs/format.md names");
     }
   } catch (const std::exception& error) {

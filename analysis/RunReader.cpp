@@ -1,4 +1,4 @@
-#include "analysis/RunFile.hpp"
+#include "analysis/RunReader.hpp"
 
 #include "core/Error.hpp"
 
@@ -17,7 +17,7 @@ FileLock sharedLock(const std::string& path) {
 }
 } // namespace
 
-RunFile::RunFile(const std::string& path)
+RunReader::RunReader(const std::string& path)
     : _path(path)
     , _lock(sharedLock(path))
     , _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
@@ -37,21 +37,21 @@ RunFile::RunFile(const std::string& path)
   }
 }
 
-std::string RunFile::stem() const {
+std::string RunReader::stem() const {
   return std::filesystem::path(_path).stem().string();
 }
 
-std::string RunFile::preset() const {
+std::string RunReader::preset() const {
   return stringAttribute("preset").value_or("");
 }
 
-std::int64_t RunFile::formatVersion() const {
+std::int64_t RunReader::formatVersion() const {
   if (!_file.hasAttribute("format_version")) return 0;
   return _file.readAttribute<std::int64_t>("format_version");
 }
 
-std::optional<double> RunFile::numberAttribute(const std::string& group,
-                                               const std::string& name) const {
+std::optional<double> RunReader::numberAttribute(const std::string& group,
+                                                 const std::string& name) const {
   if (group != "/" && !_file.isGroup(group)) return std::nullopt;
   const hdf5::Group location = group == "/" ? _file.openGroup("/") : _file.openGroup(group);
   if (!location.hasAttribute(name)) return std::nullopt;
@@ -62,12 +62,12 @@ std::optional<double> RunFile::numberAttribute(const std::string& group,
   }
 }
 
-std::optional<double> RunFile::numberAttribute(const std::string& name) const {
+std::optional<double> RunReader::numberAttribute(const std::string& name) const {
   if (auto root = numberAttribute("/", name)) return root;
   return numberAttribute("sample", name);
 }
 
-std::optional<std::string> RunFile::stringAttribute(const std::string& name) const {
+std::optional<std::string> RunReader::stringAttribute(const std::string& name) const {
   if (!_file.hasAttribute(name)) return std::nullopt;
   try {
     return _file.readAttribute<std::string>(name);
@@ -76,11 +76,11 @@ std::optional<std::string> RunFile::stringAttribute(const std::string& name) con
   }
 }
 
-bool RunFile::hasGroup(const std::string& group) const {
+bool RunReader::hasGroup(const std::string& group) const {
   return _file.isGroup(group);
 }
 
-std::vector<std::string> RunFile::columnNames(const std::string& group) const {
+std::vector<std::string> RunReader::columnNames(const std::string& group) const {
   std::vector<std::string> names;
   if (!hasGroup(group)) return names;
   const hdf5::Group location = _file.openGroup(group);
@@ -91,11 +91,11 @@ std::vector<std::string> RunFile::columnNames(const std::string& group) const {
   return names;
 }
 
-bool RunFile::hasColumn(const std::string& group, const std::string& name) const {
+bool RunReader::hasColumn(const std::string& group, const std::string& name) const {
   return hasGroup(group) && _file.isDataset(group + "/" + name);
 }
 
-void RunFile::measure(const std::string& group) const {
+void RunReader::measure(const std::string& group) const {
   if (_lengths.count(group) > 0) return;
   std::size_t shortest = std::numeric_limits<std::size_t>::max(), longest = 0;
   for (const std::string& name : columnNames(group)) {
@@ -107,17 +107,17 @@ void RunFile::measure(const std::string& group) const {
   _lengths[group] = {shortest, longest};
 }
 
-std::size_t RunFile::rows(const std::string& group) const {
+std::size_t RunReader::rows(const std::string& group) const {
   measure(group);
   return _lengths[group].first;
 }
 
-std::size_t RunFile::longestColumn(const std::string& group) const {
+std::size_t RunReader::longestColumn(const std::string& group) const {
   measure(group);
   return _lengths[group].second;
 }
 
-std::vector<double> RunFile::column(const std::string& group, const std::string& name) const {
+std::vector<double> RunReader::column(const std::string& group, const std::string& name) const {
   if (!hasColumn(group, name)) {
     throw Error(_path + ": column '/" + group + "/" + name + "' is missing");
   }
@@ -128,12 +128,12 @@ std::vector<double> RunFile::column(const std::string& group, const std::string&
   return dataset.readRows<double>(rows(group));
 }
 
-std::string RunFile::unit(const std::string& group, const std::string& name) const {
+std::string RunReader::unit(const std::string& group, const std::string& name) const {
   if (!hasColumn(group, name)) return "";
   return _file.openDataset(group + "/" + name).unit();
 }
 
-std::vector<std::string> RunFile::traces() const {
+std::vector<std::string> RunReader::traces() const {
   std::vector<std::string> names;
   if (!hasGroup("traces")) return names;
   const hdf5::Group traces = _file.openGroup("traces");
@@ -143,7 +143,7 @@ std::vector<std::string> RunFile::traces() const {
   return names;
 }
 
-std::string RunFile::configToml() const {
+std::string RunReader::configToml() const {
   if (!_file.isDataset("config/toml")) return "";
   return _file.openDataset("config/toml").readString();
 }

@@ -1,5 +1,5 @@
 #pragma once
-/// \file RunFile.hpp
+/// \file RunReader.hpp
 /// Read access to a gavel run file (docs/format.md): root and /sample attributes, the
 /// column groups /timeseries and /catalog (read to their common, i.e. minimum, length, since a
 /// run that stopped early may leave columns of unequal length), the /traces/<k> groups and
@@ -15,14 +15,14 @@
 
 namespace gavel::analysis {
 
-class RunFile {
+class RunReader {
 public:
   /// The format this reader knows (docs/format.md); newer files are read with a warning.
   static constexpr std::int64_t supported_format_version = 1;
 
   /// Opens read-only under a shared lock; throws gavel::Error when the file is missing, is not
   /// HDF5, has no root attribute format = "gavel-run", or is being written by a run.
-  explicit RunFile(const std::string& path);
+  explicit RunReader(const std::string& path);
 
   const std::string& path() const { return _path; }
   /// File name without directories and extension.
