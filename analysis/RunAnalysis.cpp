@@ -4,6 +4,7 @@
 #include "analysis/RunReader.hpp"
 #include "analysis/detail/Numerics.hpp"
 #include "core/Error.hpp"
+#include "core/RunFileSchema.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,24 +38,46 @@ void attempt(RunReport& report, const std::string& statistic, Function&& functio
   }
 }
 
+/// The run-file columns the analysis reads, from the schema (core/RunFileSchema.hpp): a name
+/// that is not a column of its table does not compile.
+constexpr format::Column const& kStrainY0 = format::kCatalog.column("strain_y0");
+constexpr format::Column const& kStressYMinus = format::kCatalog.column("stress_y_minus");
+constexpr format::Column const& kStressYPlus = format::kCatalog.column("stress_y_plus");
+constexpr format::Column const& kStressX0 = format::kCatalog.column("stress_x0");
+constexpr format::Column const& kEnergyDrop = format::kCatalog.column("energy_drop");
+constexpr format::Column const& kKineticPeak = format::kCatalog.column("kinetic_peak");
+constexpr format::Column const& kDuration = format::kCatalog.column("duration");
+constexpr format::Column const& kStressDrop = format::kCatalog.column("stress_drop");
+constexpr format::Column const& kDissipation = format::kCatalog.column("dissipation");
+constexpr format::Column const& kEnergyDropSquared = format::kCatalog.column("energy_drop_squared");
+constexpr format::Column const& kRestartArtefact = format::kCatalog.column("restart_artefact");
+constexpr format::Column const& kSeriesStrainY = format::kTimeseries.column("strain_y");
+constexpr format::Column const& kSeriesStressY = format::kTimeseries.column("stress_y");
+constexpr format::Column const& kSeriesStressX = format::kTimeseries.column("stress_x");
+constexpr format::Column const& kSeriesDriving = format::kTimeseries.column("driving");
+
+std::string name(const format::Column& column) {
+  return std::string(column.name);
+}
+std::string unit(const format::Column& column) {
+  return std::string(column.unit);
+}
+
 /// The catalog columns the analysis reads, restricted to the selected events.
 class Catalog {
 public:
-  /// Columns that may be read (docs/format.md /catalog).
-  static const std::vector<std::string>& names() {
-    static const std::vector<std::string> list = {
-        "strain_y0",    "stress_y_minus", "stress_y_plus", "stress_x0",   "energy_drop",
-        "kinetic_peak", "duration",       "stress_drop",   "dissipation", "energy_drop_squared"};
-    return list;
-  }
+  /// Columns that may be read.
+  static constexpr format::Column const* kRead[] = {
+      &kStrainY0,    &kStressYMinus, &kStressYPlus, &kStressX0,    &kEnergyDrop,
+      &kKineticPeak, &kDuration,     &kStressDrop,  &kDissipation, &kEnergyDropSquared};
 
-  bool has(const std::string& name) const { return _columns.count(name) > 0; }
+  bool has(const format::Column& column) const { return _columns.count(name(column)) > 0; }
 
   /// The column, or a gavel::Error saying that it is missing.
-  const std::vector<double>& operator[](const std::string& name) const {
-    const auto found = _columns.find(name);
+  const std::vector<double>& operator[](const format::Column& column) const {
+    const auto found = _columns.find(name(column));
     if (found == _columns.end()) {
-      throw Error("column '/catalog/" + name + "' is missing from " + _file);
+      throw Error("column '/catalog/" + name(column) + "' is missing from " + _file);
     }
     return found->second;
   }
@@ -191,14 +214,16 @@ void loadCatalog(const RunReader& run, const AnalysisOptions& options, RunReport
                               std::to_string(report.catalog_rows) + " rows are read");
   }
   std::map<std::string, std::vector<double>> raw;
-  for (const std::string& name : Catalog::names()) {
-    if (run.hasColumn("catalog", name)) raw[name] = run.column("catalog", name);
+  for (const format::Column* column : Catalog::kRead) {
+    if (run.hasColumn(format::kCatalog, *column)) {
+      raw[name(*column)] = run.column(format::kCatalog, *column);
+    }
   }
   // Selection: restart artefacts (docs/format.md section 6, docs/method.md section 8.2) and the
   // strain range.
   std::vector<char> keep(report.catalog_rows, 1);
-  if (options.exclude_restart_artefacts && run.hasColumn("catalog", "restart_artefact")) {
-    const std::vector<double> artefact = run.column("catalog", "restart_artefact");
+  if (options.exclude_restart_artefacts && run.hasColumn(format::kCatalog, kRestartArtefact)) {
+    const std::vector<double> artefact = run.column(format::kCatalog, kRestartArtefact);
     for (std::size_t i = 0; i < keep.size(); ++i) {
       if (artefact[i] == 1.0) {
         keep[i] = 0;
@@ -207,7 +232,7 @@ void loadCatalog(const RunReader& run, const AnalysisOptions& options, RunReport
     }
   }
   if (options.strain_min || options.strain_max) {
-    const auto strain = raw.find("strain_y0");
+    const auto strain = raw.find(name(kStrainY0));
     if (strain == raw.end()) {
       report.errors.push_back({"selection", "a strain range was asked for but column "
                                             "'/catalog/strain_y0' is missing"});
@@ -233,8 +258,8 @@ void loadCatalog(const RunReader& run, const AnalysisOptions& options, RunReport
   }
   report.events = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), 1));
   // Events in onset order (docs/format.md); repair and say so if the file is not.
-  if (catalog.has("strain_y0")) {
-    const std::vector<double>& strain = catalog["strain_y0"];
+  if (catalog.has(kStrainY0)) {
+    const std::vector<double>& strain = catalog[kStrainY0];
     bool ordered = true;
     for (std::size_t i = 1; i < strain.size() && ordered; ++i) {
       ordered = !(strain[i] < strain[i - 1]);
@@ -252,7 +277,7 @@ void loadCatalog(const RunReader& run, const AnalysisOptions& options, RunReport
       report.warnings.push_back("/catalog is not in onset-strain order; events were sorted by "
                                 "strain_y0");
     }
-    const std::vector<double> finite = finiteValues(catalog["strain_y0"]);
+    const std::vector<double> finite = finiteValues(catalog[kStrainY0]);
     if (!finite.empty()) {
       report.strain_first = *std::min_element(finite.begin(), finite.end());
       report.strain_last = *std::max_element(finite.begin(), finite.end());
@@ -292,12 +317,12 @@ void determineSample(const RunReader& run, const AnalysisOptions& options, const
   }
   // No attribute: the mean measured confining stress, at the onsets or over the time series.
   std::vector<double> stress_x;
-  if (catalog.has("stress_x0")) {
-    stress_x = finiteValues(catalog["stress_x0"]);
+  if (catalog.has(kStressX0)) {
+    stress_x = finiteValues(catalog[kStressX0]);
     report.confining_stress_source = "mean of /catalog/stress_x0";
   }
-  if (stress_x.empty() && run.hasColumn("timeseries", "stress_x")) {
-    stress_x = finiteValues(run.column("timeseries", "stress_x"));
+  if (stress_x.empty() && run.hasColumn(format::kTimeseries, kSeriesStressX)) {
+    stress_x = finiteValues(run.column(format::kTimeseries, kSeriesStressX));
     report.confining_stress_source = "mean of /timeseries/stress_x";
   }
   if (stress_x.empty()) {
@@ -350,13 +375,13 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
   attempt(report, "kappa", [&] {
     const auto [particles, stress] = sampleScales(report);
     report.kappa =
-        fitExponent("energy_drop", catalog["energy_drop"], options.energy_scaling, energy_window,
+        fitExponent(name(kEnergyDrop), catalog[kEnergyDrop], options.energy_scaling, energy_window,
                     high, particles, stress, options, report.file, energy_option);
   });
   attempt(report, "epsilon", [&] {
     const auto [particles, stress] = sampleScales(report);
     report.epsilon =
-        fitExponent("kinetic_peak", catalog["kinetic_peak"], options.kinetic_scaling,
+        fitExponent(name(kKineticPeak), catalog[kKineticPeak], options.kinetic_scaling,
                     kinetic_window, high, particles, stress, options, report.file, kinetic_option);
   });
   // <K~ | Delta U~> and <T | Delta U~> in log bins tiling the Delta U~ window (section 3).
@@ -365,7 +390,7 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
   const auto conditionalOnEnergy = [&](const std::vector<double>& y, bool rescale_y) {
     const auto [particles, stress] = sampleScales(report);
     const std::vector<double> energy =
-        options.energy_scaling.rescale(catalog["energy_drop"], particles, stress);
+        options.energy_scaling.rescale(catalog[kEnergyDrop], particles, stress);
     const std::vector<double> value =
         rescale_y ? options.kinetic_scaling.rescale(y, particles, stress) : y;
     return conditionalAverage(energy, value,
@@ -376,7 +401,7 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
            ": ";
   };
   attempt(report, "gamma", [&] {
-    const ConditionalAverage average = conditionalOnEnergy(catalog["kinetic_peak"], true);
+    const ConditionalAverage average = conditionalOnEnergy(catalog[kKineticPeak], true);
     attempt(report, "gamma_weighted", [&] {
       try {
         report.gamma_weighted = fitConditionalExponent(average, lower, upper, true);
@@ -391,7 +416,7 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
     }
   });
   attempt(report, "duration_exponent", [&] {
-    const ConditionalAverage average = conditionalOnEnergy(catalog["duration"], false);
+    const ConditionalAverage average = conditionalOnEnergy(catalog[kDuration], false);
     try {
       report.duration_exponent = fitConditionalExponent(average, lower, upper, false);
     } catch (const Error& error) {
@@ -416,9 +441,9 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
   // Fig. 4: Delta U ~ c N sigma_x^0.85 Delta sigma_y (paper section "Energy partition").
   attempt(report, "energy_stress", [&] {
     const auto [particles, stress] = sampleScales(report);
-    const std::vector<double>& drop = catalog["stress_drop"];
-    const std::vector<double>& energy = catalog["energy_drop"];
-    const std::vector<double>& dissipation = catalog["dissipation"];
+    const std::vector<double>& drop = catalog[kStressDrop];
+    const std::vector<double>& energy = catalog[kEnergyDrop];
+    const std::vector<double>& dissipation = catalog[kDissipation];
     std::vector<double> positive_drops;
     for (double value : drop) {
       if (value > 0.0 && std::isfinite(value)) positive_drops.push_back(value);
@@ -449,7 +474,7 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
 void analyzeInterevents(const Catalog& catalog, const AnalysisOptions& options, RunReport& report) {
   std::vector<double> strain, energy;
   try {
-    finitePairs(catalog["strain_y0"], catalog["kinetic_peak"], strain, energy);
+    finitePairs(catalog[kStrainY0], catalog[kKineticPeak], strain, energy);
   } catch (const Error& error) {
     report.errors.push_back({"interevent", error.what()});
     return;
@@ -494,11 +519,12 @@ void analyzeInterevents(const Catalog& catalog, const AnalysisOptions& options, 
 void analyzeCorrelations(const Catalog& catalog, const AnalysisOptions& options,
                          RunReport& report) {
   // Autocorrelations of sigma_y(t-) and sigma_y(t+) with stretched-exponential fits (section 6).
-  for (const std::string series : {"stress_y_minus", "stress_y_plus"}) {
+  for (const format::Column* column : {&kStressYMinus, &kStressYPlus}) {
+    const std::string series = name(*column);
     AutocorrelationResult result;
     result.series = series;
     attempt(report, "acf[" + series + "]", [&] {
-      const std::vector<double> values = finiteValues(catalog[series]);
+      const std::vector<double> values = finiteValues(catalog[*column]);
       result.acf = autocorrelation(values, options.acf_lag_max, options.acf_estimator);
     });
     if (!result.acf.empty()) {
@@ -516,9 +542,9 @@ void analyzeCorrelations(const Catalog& catalog, const AnalysisOptions& options,
   }
   // Windowed macro quantities and their Pearson correlations with E_y (section 7).
   attempt(report, "windowed_macro", [&] {
-    const std::vector<double>& strain = catalog["strain_y0"];
-    const std::vector<double>& minus = catalog["stress_y_minus"];
-    const std::vector<double>& plus = catalog["stress_y_plus"];
+    const std::vector<double>& strain = catalog[kStrainY0];
+    const std::vector<double>& minus = catalog[kStressYMinus];
+    const std::vector<double>& plus = catalog[kStressYPlus];
     std::vector<double> e, m, p;
     for (std::size_t i = 0; i < strain.size(); ++i) {
       if (std::isfinite(strain[i]) && std::isfinite(minus[i]) && std::isfinite(plus[i])) {
@@ -557,8 +583,8 @@ void analyzeCorrelations(const Catalog& catalog, const AnalysisOptions& options,
   }
   // Time predictability (Fig. 10 c, d).
   attempt(report, "time_predictability", [&] {
-    const std::vector<double>& strain = catalog["strain_y0"];
-    const std::vector<double>& drop = catalog["stress_drop"];
+    const std::vector<double>& strain = catalog[kStrainY0];
+    const std::vector<double>& drop = catalog[kStressDrop];
     std::vector<double> interval, previous, next;
     for (std::size_t k = 0; k + 1 < strain.size(); ++k) {
       const double delta = strain[k + 1] - strain[k];
@@ -604,14 +630,17 @@ void analyzeSmft(const RunReader& run, const Catalog& catalog, const AnalysisOpt
   attempt(report, "smft", [&] {
     std::vector<double> strain, stress;
     const bool deviatoric = options.smft_stress == SmftStress::Deviatoric;
-    if (run.hasColumn("timeseries", "strain_y") && run.hasColumn("timeseries", "stress_y") &&
-        run.rows("timeseries") >= 10 && (!deviatoric || run.hasColumn("timeseries", "stress_x"))) {
-      const std::vector<double> eps = run.column("timeseries", "strain_y");
-      const std::vector<double> sigma_y = run.column("timeseries", "stress_y");
-      const std::vector<double> sigma_x =
-          deviatoric ? run.column("timeseries", "stress_x") : std::vector<double>(eps.size(), 0.0);
+    if (run.hasColumn(format::kTimeseries, kSeriesStrainY) &&
+        run.hasColumn(format::kTimeseries, kSeriesStressY) && run.rows("timeseries") >= 10 &&
+        (!deviatoric || run.hasColumn(format::kTimeseries, kSeriesStressX))) {
+      const std::vector<double> eps = run.column(format::kTimeseries, kSeriesStrainY);
+      const std::vector<double> sigma_y = run.column(format::kTimeseries, kSeriesStressY);
+      const std::vector<double> sigma_x = deviatoric
+                                              ? run.column(format::kTimeseries, kSeriesStressX)
+                                              : std::vector<double>(eps.size(), 0.0);
       std::vector<double> driving;
-      if (run.hasColumn("timeseries", "driving")) driving = run.column("timeseries", "driving");
+      if (run.hasColumn(format::kTimeseries, kSeriesDriving))
+        driving = run.column(format::kTimeseries, kSeriesDriving);
       const bool use_driving = !driving.empty() && std::any_of(driving.begin(), driving.end(),
                                                                [](double v) { return v == 1.0; });
       for (std::size_t i = 0; i < eps.size(); ++i) {
@@ -626,10 +655,10 @@ void analyzeSmft(const RunReader& run, const Catalog& catalog, const AnalysisOpt
       report.smft_source =
           std::string("/timeseries") + (use_driving ? " rows with driving = 1" : "");
     } else {
-      const std::vector<double>& eps = catalog["strain_y0"];
-      const std::vector<double>& sigma_y = catalog["stress_y_minus"];
+      const std::vector<double>& eps = catalog[kStrainY0];
+      const std::vector<double>& sigma_y = catalog[kStressYMinus];
       const std::vector<double> sigma_x =
-          deviatoric ? catalog["stress_x0"] : std::vector<double>(eps.size(), 0.0);
+          deviatoric ? catalog[kStressX0] : std::vector<double>(eps.size(), 0.0);
       for (std::size_t i = 0; i < eps.size(); ++i) {
         strain.push_back(eps[i]);
         stress.push_back(sigma_y[i] - sigma_x[i]);
@@ -661,85 +690,88 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
   const bool have_scales = report.particles && report.confining_stress;
   const double particles = have_scales ? *report.particles : nan;
   const double stress = have_scales ? *report.confining_stress : nan;
-  const std::string energy_unit = rescaledUnit("J", options.energy_scaling);
-  const std::string kinetic_unit = rescaledUnit("J", options.kinetic_scaling);
-  if (catalog.has("energy_drop")) addDensity("energy_drop", "J", catalog["energy_drop"]);
-  if (catalog.has("kinetic_peak")) addDensity("kinetic_peak", "J", catalog["kinetic_peak"]);
-  if (catalog.has("duration")) addDensity("duration", "s", catalog["duration"]);
-  if (have_scales && catalog.has("energy_drop")) {
-    addDensity("energy_drop_rescaled", energy_unit,
-               options.energy_scaling.rescale(catalog["energy_drop"], particles, stress));
+  const std::string energy_unit = rescaledUnit(unit(kEnergyDrop), options.energy_scaling);
+  const std::string kinetic_unit = rescaledUnit(unit(kKineticPeak), options.kinetic_scaling);
+  for (const format::Column* column : {&kEnergyDrop, &kKineticPeak, &kDuration}) {
+    if (catalog.has(*column)) addDensity(name(*column), unit(*column), catalog[*column]);
   }
-  if (have_scales && catalog.has("kinetic_peak")) {
+  if (have_scales && catalog.has(kEnergyDrop)) {
+    addDensity("energy_drop_rescaled", energy_unit,
+               options.energy_scaling.rescale(catalog[kEnergyDrop], particles, stress));
+  }
+  if (have_scales && catalog.has(kKineticPeak)) {
     addDensity("kinetic_peak_rescaled", kinetic_unit,
-               options.kinetic_scaling.rescale(catalog["kinetic_peak"], particles, stress));
+               options.kinetic_scaling.rescale(catalog[kKineticPeak], particles, stress));
   }
   // Stages A and B (Fig. 5): before and after a strain split (default: the median onset).
-  if (catalog.has("strain_y0")) {
-    const std::vector<double>& strain = catalog["strain_y0"];
+  if (catalog.has(kStrainY0)) {
+    const std::vector<double>& strain = catalog[kStrainY0];
     details.stage_split = options.stage_split ? *options.stage_split : median(finiteValues(strain));
-    for (const std::string column : {"energy_drop", "kinetic_peak"}) {
-      if (!catalog.has(column)) continue;
+    for (const format::Column* column : {&kEnergyDrop, &kKineticPeak}) {
+      if (!catalog.has(*column)) continue;
       std::vector<double> stage_a, stage_b;
       for (std::size_t i = 0; i < strain.size(); ++i) {
-        (strain[i] < details.stage_split ? stage_a : stage_b).push_back(catalog[column][i]);
+        (strain[i] < details.stage_split ? stage_a : stage_b).push_back(catalog[*column][i]);
       }
-      addDensity(column + "_stage_A", "J", stage_a);
-      addDensity(column + "_stage_B", "J", stage_b);
+      addDensity(name(*column) + "_stage_A", unit(*column), stage_a);
+      addDensity(name(*column) + "_stage_B", unit(*column), stage_b);
     }
   }
-  if (have_scales && catalog.has("energy_drop")) {
+  if (have_scales && catalog.has(kEnergyDrop)) {
     const std::vector<double> energy =
-        options.energy_scaling.rescale(catalog["energy_drop"], particles, stress);
+        options.energy_scaling.rescale(catalog[kEnergyDrop], particles, stress);
     const bool high = stress >= options.high_pressure_from;
     const double anchor = std::pow(10.0, windowsFor(report, options, high).first.log10_lower);
-    if (catalog.has("kinetic_peak")) {
+    if (catalog.has(kKineticPeak)) {
       addConditional("kinetic_rescaled_given_energy_rescaled", energy_unit, kinetic_unit, energy,
-                     options.kinetic_scaling.rescale(catalog["kinetic_peak"], particles, stress),
+                     options.kinetic_scaling.rescale(catalog[kKineticPeak], particles, stress),
                      anchor);
     }
-    if (catalog.has("duration")) {
-      addConditional("duration_given_energy_rescaled", energy_unit, "s", energy,
-                     catalog["duration"], anchor);
+    if (catalog.has(kDuration)) {
+      addConditional("duration_given_energy_rescaled", energy_unit, unit(kDuration), energy,
+                     catalog[kDuration], anchor);
     }
     attempt(report, "details[energy_map]", [&] {
       details.energy_map = exponentMap(energy, options.map_points, options.minimum_events);
     });
   }
-  if (have_scales && catalog.has("kinetic_peak")) {
+  if (have_scales && catalog.has(kKineticPeak)) {
     attempt(report, "details[kinetic_map]", [&] {
       details.kinetic_map =
-          exponentMap(options.kinetic_scaling.rescale(catalog["kinetic_peak"], particles, stress),
+          exponentMap(options.kinetic_scaling.rescale(catalog[kKineticPeak], particles, stress),
                       options.map_points, options.minimum_events);
     });
   }
-  if (report.confining_stress && catalog.has("stress_drop")) {
-    std::vector<double> normalised = catalog["stress_drop"];
+  if (report.confining_stress && catalog.has(kStressDrop)) {
+    std::vector<double> normalised = catalog[kStressDrop];
     for (double& value : normalised) value /= *report.confining_stress;
     addDensity("stress_drop_normalised", "1", normalised);
-    if (catalog.has("energy_drop")) {
-      addConditional("energy_given_stress_drop", "1", "J", normalised, catalog["energy_drop"], 1.0);
+    if (catalog.has(kEnergyDrop)) {
+      addConditional("energy_given_stress_drop", "1", unit(kEnergyDrop), normalised,
+                     catalog[kEnergyDrop], 1.0);
     }
-    if (catalog.has("dissipation")) {
-      addConditional("dissipation_given_stress_drop", "1", "J", normalised, catalog["dissipation"],
-                     1.0);
+    if (catalog.has(kDissipation)) {
+      addConditional("dissipation_given_stress_drop", "1", unit(kDissipation), normalised,
+                     catalog[kDissipation], 1.0);
     }
   }
-  if (catalog.has("kinetic_peak") && catalog.has("energy_drop_squared")) {
-    addConditional("energy_squared_given_kinetic", "J", "J^2/s", catalog["kinetic_peak"],
-                   catalog["energy_drop_squared"], 1.0);
+  if (catalog.has(kKineticPeak) && catalog.has(kEnergyDropSquared)) {
+    addConditional("energy_squared_given_kinetic", unit(kKineticPeak), unit(kEnergyDropSquared),
+                   catalog[kKineticPeak], catalog[kEnergyDropSquared], 1.0);
   }
-  if (catalog.has("strain_y0") && catalog.has("stress_drop")) {
-    const std::vector<double>& strain = catalog["strain_y0"];
-    const std::vector<double>& drop = catalog["stress_drop"];
+  if (catalog.has(kStrainY0) && catalog.has(kStressDrop)) {
+    const std::vector<double>& strain = catalog[kStrainY0];
+    const std::vector<double>& drop = catalog[kStressDrop];
     std::vector<double> interval, previous, next;
     for (std::size_t k = 0; k + 1 < strain.size(); ++k) {
       interval.push_back(strain[k + 1] - strain[k]);
       previous.push_back(drop[k]);
       next.push_back(drop[k + 1]);
     }
-    addConditional("interval_given_previous_drop", "N/m", "1", previous, interval, 1.0);
-    addConditional("interval_given_next_drop", "N/m", "1", next, interval, 1.0);
+    addConditional("interval_given_previous_drop", unit(kStressDrop), unit(kStrainY0), previous,
+                   interval, 1.0);
+    addConditional("interval_given_next_drop", unit(kStressDrop), unit(kStrainY0), next, interval,
+                   1.0);
   }
   // Interevent curves and the KS plot per threshold; the completeness curve of Fig. S6a.
   for (const IntereventResult& result : report.interevents) {
@@ -754,9 +786,9 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
     });
     details.interevents.push_back(std::move(curve));
   }
-  if (catalog.has("strain_y0") && catalog.has("kinetic_peak")) {
+  if (catalog.has(kStrainY0) && catalog.has(kKineticPeak)) {
     std::vector<double> strain, energy;
-    finitePairs(catalog["strain_y0"], catalog["kinetic_peak"], strain, energy);
+    finitePairs(catalog[kStrainY0], catalog[kKineticPeak], strain, energy);
     for (int tenth = 10; tenth >= 1; --tenth) {
       try {
         const double fraction = 0.1 * tenth;

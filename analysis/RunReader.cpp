@@ -21,19 +21,22 @@ RunReader::RunReader(const std::string& path)
     : _path(path)
     , _lock(sharedLock(path))
     , _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
+  const std::string expected(format::kRunFormat);
   if (!_file.hasAttribute("format")) {
-    throw Error(path + ": not a gavel run file (the root attribute 'format' is missing; "
-                       "expected \"gavel-run\", docs/format.md)");
+    throw Error(path +
+                ": not a gavel run file (the root attribute 'format' is missing; "
+                "expected \"" +
+                expected + "\", docs/format.md)");
   }
-  std::string format;
+  std::string found;
   try {
-    format = _file.readAttribute<std::string>("format");
+    found = _file.readAttribute<std::string>("format");
   } catch (const Error&) {
     throw Error(path + ": not a gavel run file (the root attribute 'format' is not a string)");
   }
-  if (format != "gavel-run") {
-    throw Error(path + ": not a gavel run file (root attribute format = \"" + format +
-                "\", expected \"gavel-run\")");
+  if (found != expected) {
+    throw Error(path + ": not a gavel run file (root attribute format = \"" + found +
+                "\", expected \"" + expected + "\")");
   }
 }
 

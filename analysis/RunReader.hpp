@@ -6,6 +6,7 @@
 /// /config/toml. Columns are read on demand and converted to double.
 #include "core/FileLock.hpp"
 #include "core/Hdf5.hpp"
+#include "core/RunFileSchema.hpp"
 
 #include <cstdint>
 #include <map>
@@ -17,11 +18,13 @@ namespace gavel::analysis {
 
 class RunReader {
 public:
-  /// The format this reader knows (docs/format.md); newer files are read with a warning.
-  static constexpr std::int64_t supported_format_version = 1;
+  /// The format this reader knows (docs/format.md, core/RunFileSchema.hpp); newer files are
+  /// read with a warning.
+  static constexpr std::int64_t supported_format_version = format::kRunFormatVersion;
 
   /// Opens read-only under a shared lock; throws gavel::Error when the file is missing, is not
-  /// HDF5, has no root attribute format = "gavel-run", or is being written by a run.
+  /// HDF5, has no root attribute format = "gavel-run" (format::kRunFormat), or is being written
+  /// by a run.
   explicit RunReader(const std::string& path);
 
   const std::string& path() const { return _path; }
@@ -48,6 +51,13 @@ public:
   std::size_t longestColumn(const std::string& group) const;
   /// The first rows(group) entries of the column; throws gavel::Error when it is absent.
   std::vector<double> column(const std::string& group, const std::string& name) const;
+  /// hasColumn and column for a column of the run-file schema (core/RunFileSchema.hpp).
+  bool hasColumn(const format::Table& table, const format::Column& c) const {
+    return hasColumn(std::string(table.group), std::string(c.name));
+  }
+  std::vector<double> column(const format::Table& table, const format::Column& c) const {
+    return column(std::string(table.group), std::string(c.name));
+  }
   /// The column's `unit` attribute ("" when absent).
   std::string unit(const std::string& group, const std::string& name) const;
 

@@ -77,17 +77,34 @@ def shade(ax, t, mask, color="0.88"):
         ax.axvspan(t[begin], t[end - 1], color=color, lw=0, zorder=0)
 
 
-def read_group(path, group, names):
-    """Columns of a group to their common length; missing ones are None."""
+class Columns:
+    """The 1-D columns of a run-file group, named as the file names them (docs/format.md), read
+    on demand (once each) to the group's common length; a name the file lacks gives None."""
+
+    def __init__(self, path, group, names, length):
+        self._path, self._group, self._length = path, group, length
+        self._read = {}
+        self.names = names
+
+    def __getitem__(self, name):
+        if name not in self.names:
+            return None
+        if name not in self._read:
+            with h5py.File(self._path, "r") as f:
+                self._read[name] = np.asarray(f[self._group][name][:self._length], dtype=float)
+        return self._read[name]
+
+
+def read_group(path, group):
+    """The columns the file holds in `group` (None when it has no such group or no column)."""
     with h5py.File(path, "r") as f:
         if group not in f:
             return None
         g = f[group]
-        present = [n for n in names if n in g]
-        if not present:
+        names = [n for n in g if isinstance(g[n], h5py.Dataset) and g[n].ndim == 1]
+        if not names:
             return None
-        length = min(g[n].shape[0] for n in present)
-        return {n: (np.asarray(g[n][:length], dtype=float) if n in g else None) for n in names}
+        return Columns(path, group, names, min(g[n].shape[0] for n in names))
 
 
 def traces_of(path):
@@ -152,7 +169,7 @@ def fig_stress_strain(report, runs, out, made):
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     drawn = False
     for run, color in zip(runs, colors(len(runs))):
-        ts = read_group(run["file"], "timeseries", ["strain_y", "stress_y", "stress_x", "driving"])
+        ts = read_group(run["file"], "timeseries")
         if ts is None or ts["strain_y"] is None or ts["stress_y"] is None:
             continue
         sigma_x = run.get("confining_stress") or 1.0
@@ -191,13 +208,11 @@ def fig_closeup(report, runs, out, made):
     else:
         raise Skip("no /traces in any run file")
     names = names[:2]
-    catalog = read_group(run["file"], "catalog", ["index", "kinetic_reference", "time0"])
+    catalog = read_group(run["file"], "catalog")
     fig, axes = plt.subplots(4, len(names), figsize=(5.2 * len(names), 8.4), squeeze=False,
                              sharex="col")
     for column, name in enumerate(names):
-        tr = read_group(run["file"], "traces/" + name,
-                        ["time", "kinetic_energy", "elastic_energy", "friction_dissipation",
-                         "damping_dissipation", "work_x", "work_y", "stress_y", "strain_y", "driving"])
+        tr = read_group(run["file"], "traces/" + name)
         if tr is None or tr["time"] is None:
             continue
         ax = axes[:, column]
@@ -526,11 +541,11 @@ def fig_correlations(report, runs, out, made):
     if not usable:
         raise Skip("no autocorrelations")
     run = next((r for k in ("L5kSc5", "D5kSc5") for r in usable if k in (r["preset"] + r["name"])), usable[0])
-    cat = read_group(run["file"], "catalog", ["strain_y0", "stress_y_minus", "stress_y_plus", "stress_drop"])
+    cat = read_group(run["file"], "catalog")
     if cat is None or cat["strain_y0"] is None or len(cat["strain_y0"]) == 0:
         raise Skip("no avalanches in %s" % run["file"])
     fig, axes = plt.subplots(2, 2, figsize=(10, 8))
-    ts = read_group(run["file"], "timeseries", ["strain_y", "stress_y"])
+    ts = read_group(run["file"], "timeseries")
     if cat is not None and cat["strain_y0"] is not None and cat["stress_y_minus"] is not None:
         n = len(cat["strain_y0"])
         a, b = n // 2, min(n, n // 2 + 25)
@@ -653,7 +668,7 @@ def fig_energy_squared(report, runs, out, made):
         if not c:
             continue
         if not drawn:
-            cat = read_group(run["file"], "catalog", ["kinetic_peak", "energy_drop_squared"])
+            cat = read_group(run["file"], "catalog")
             if cat is not None and cat["energy_drop_squared"] is not None:
                 ax.plot(cat["kinetic_peak"], cat["energy_drop_squared"], ".", color="gold", ms=2,
                         label=run_label(run) + " events", zorder=0)

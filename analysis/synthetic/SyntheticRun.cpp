@@ -3,6 +3,7 @@
 #include "analysis/Sampling.hpp"
 #include "core/Error.hpp"
 #include "core/Hdf5.hpp"
+#include "core/RunFileSchema.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,28 +15,27 @@ namespace gavel::analysis {
 
 namespace {
 
-/// One column of a group: values, unit and description as docs/format.md names them.
+/// The values of one column of a group.
 struct ColumnData {
-  std::string unit;
-  std::string description;
   std::vector<double> values;
 };
 
-void writeColumns(hdf5::Group& group,
-                  const std::vector<std::pair<std::string, ColumnData>>& columns,
-                  const std::vector<std::string>& integer_columns) {
+/// The columns of `table` (core/RunFileSchema.hpp) named in `columns`, with the schema's type,
+/// unit and description; a name that is not in the table throws gavel::Error.
+void writeColumns(hdf5::Group& group, const format::Table& table,
+                  const std::vector<std::pair<std::string, ColumnData>>& columns) {
   for (const auto& [name, column] : columns) {
-    const bool integer =
-        std::find(integer_columns.begin(), integer_columns.end(), name) != integer_columns.end();
-    if (integer) {
-      auto dataset = group.createColumn<std::int64_t>(name, column.unit, column.description);
+    const format::Column& schema = table.column(name);
+    const std::string unit(schema.unit), description(schema.description);
+    if (schema.type == format::ColumnType::Int64) {
+      auto dataset = group.createColumn<std::int64_t>(name, unit, description);
       std::vector<std::int64_t> values(column.values.size());
       for (std::size_t i = 0; i < values.size(); ++i) {
         values[i] = static_cast<std::int64_t>(std::llround(column.values[i]));
       }
       dataset.append(values);
     } else {
-      auto dataset = group.createColumn<double>(name, column.unit, column.description);
+      auto dataset = group.createColumn<double>(name, unit, description);
       dataset.append(column.values);
     }
   }
@@ -78,35 +78,14 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
   const std::vector<double> onsets =
       sampleWeibullRenewalTimes(spec.theta, spec.mean_interval, spec.events, generator);
   const std::size_t n = spec.events;
-  ColumnData c_index{"1", "avalanche index", {}}, c_step{"1", "step at the onset", {}},
-      c_time{"s", "onset time t0", {}}, c_strain_y{"1", "axial strain at the onset", {}},
-      c_strain_x{"1", "lateral strain at the onset", {}},
-      c_minus{"N/m", "sigma_y at the onset", {}}, c_plus{"N/m", "sigma_y at t0 + T", {}},
-      c_resume{"N/m", "sigma_y when driving resumes", {}},
-      c_sigma_x{"N/m", "sigma_x at the onset", {}}, c_duration{"s", "T from U", {}},
-      c_duration_stress{"s", "T from sigma_y", {}}, c_energy{"J", "Delta U", {}},
-      c_stress_drop{"N/m", "Delta sigma_y", {}}, c_kinetic{"J", "K = E_K max - K_D", {}},
-      c_kinetic_max{"J", "E_K max", {}}, c_reference{"J", "K_D at the onset", {}},
-      c_friction{"J", "D_f", {}}, c_damping{"J", "D_d", {}}, c_dissipation{"J", "D", {}},
-      c_work_x{"J", "W_x over [t0, t0+T]", {}}, c_work_x_relax{"J", "W_x over [t0, t_r]", {}},
-      c_energy_squared{"J^2/s", "Delta(U^2)", {}}, c_relaxation{"s", "relaxation time", {}},
-      c_coordination{"1", "coordination at the onset", {}},
-      c_rigidity{"1", "rigidity ratio at the onset", {}},
-      c_anisotropy{"1", "fabric anisotropy at the onset", {}},
-      c_artefact{"1", "1 if flagged as a restart artefact", {}};
+  ColumnData c_index, c_step, c_time, c_strain_y, c_strain_x, c_minus, c_plus, c_resume, c_sigma_x,
+      c_duration, c_duration_stress, c_energy, c_stress_drop, c_kinetic, c_kinetic_max, c_reference,
+      c_friction, c_damping, c_dissipation, c_work_x, c_work_x_relax, c_energy_squared,
+      c_relaxation, c_coordination, c_rigidity, c_anisotropy, c_artefact;
   // Time series and stress path.
-  ColumnData t_step{"1", "step", {}}, t_time{"s", "time", {}},
-      t_strain_x{"1", "lateral strain", {}}, t_strain_y{"1", "axial strain", {}},
-      t_strain_v{"1", "volumetric strain", {}}, t_stress_x{"N/m", "lateral wall stress", {}},
-      t_stress_y{"N/m", "axial wall stress", {}}, t_porosity{"1", "porosity", {}},
-      t_elastic{"J", "elastic energy U", {}}, t_kinetic{"J", "kinetic energy E_K", {}},
-      t_friction{"J", "friction dissipation D_f", {}},
-      t_damping{"J", "damping dissipation D_d", {}}, t_work_x{"J", "work W_x", {}},
-      t_work_y{"J", "work W_y", {}}, t_residual{"J", "energy residual", {}},
-      t_coordination{"1", "coordination number", {}},
-      t_coordination_mechanical{"1", "mechanical coordination number", {}},
-      t_rigidity{"1", "rigidity ratio", {}}, t_anisotropy{"1", "fabric anisotropy", {}},
-      t_driving{"1", "1 while the platens move", {}};
+  ColumnData t_step, t_time, t_strain_x, t_strain_y, t_strain_v, t_stress_x, t_stress_y, t_porosity,
+      t_elastic, t_kinetic, t_friction, t_damping, t_work_x, t_work_y, t_residual, t_coordination,
+      t_coordination_mechanical, t_rigidity, t_anisotropy, t_driving;
   const auto deviator = [&spec](double eps) {
     return spec.critical_stress * -std::expm1(-eps / spec.strain_scale);
   };
@@ -206,8 +185,8 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
   }
 
   hdf5::File file = hdf5::File::create(path);
-  file.writeAttribute("format", "gavel-run");
-  file.writeAttribute("format_version", 1);
+  file.writeAttribute("format", std::string(format::kRunFormat));
+  file.writeAttribute("format_version", format::kRunFormatVersion);
   file.writeAttribute("gavel_version", "synthetic");
   file.writeAttribute("git_commit", "unknown");
   file.writeAttribute("created", "1970-01-01T00:00:00Z");
@@ -232,7 +211,7 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
     sample.writeDataset("radius", radius, "m", "disk radii");
   }
   hdf5::Group catalog = file.createGroup("catalog");
-  writeColumns(catalog,
+  writeColumns(catalog, format::kCatalog,
                {{"index", c_index},
                 {"step0", c_step},
                 {"time0", c_time},
@@ -259,14 +238,13 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
                 {"coordination0", c_coordination},
                 {"rigidity_ratio0", c_rigidity},
                 {"anisotropy0", c_anisotropy},
-                {"restart_artefact", c_artefact}},
-               {"index", "step0", "restart_artefact"});
+                {"restart_artefact", c_artefact}});
   if (spec.extra_rows_one_column > 0) {
     auto column = catalog.openColumn<double>("energy_drop");
     column.append(std::vector<double>(spec.extra_rows_one_column, 1.0));
   }
   hdf5::Group timeseries = file.createGroup("timeseries");
-  writeColumns(timeseries,
+  writeColumns(timeseries, format::kTimeseries,
                {{"step", t_step},
                 {"time", t_time},
                 {"strain_x", t_strain_x},
@@ -286,8 +264,7 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
                 {"coordination_mechanical", t_coordination_mechanical},
                 {"rigidity_ratio", t_rigidity},
                 {"anisotropy", t_anisotropy},
-                {"driving", t_driving}},
-               {"step", "driving"});
+                {"driving", t_driving}});
   // High-rate traces of the first avalanches (paper Fig. 3): E_K rises to K + K_D over T and
   // decays to K_r = 0.15 K_D at the relaxation time; U and sigma_y drop over T.
   for (std::size_t k = 0; k < std::min(spec.traces, n); ++k) {
@@ -295,11 +272,8 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
     const double before = 0.2 * relaxation;
     const double peak = kinetic_peak[k] + kinetic_reference;
     const double decay_rate = std::log(peak / (0.15 * kinetic_reference)) / (relaxation - T);
-    ColumnData r_time{"s", "time", {}}, r_kinetic{"J", "kinetic energy E_K", {}},
-        r_elastic{"J", "elastic energy U", {}}, r_friction{"J", "friction dissipation D_f", {}},
-        r_damping{"J", "damping dissipation D_d", {}}, r_work_x{"J", "work W_x", {}},
-        r_work_y{"J", "work W_y", {}}, r_stress{"N/m", "axial wall stress", {}},
-        r_strain{"1", "axial strain", {}}, r_driving{"1", "1 while the platens move", {}};
+    ColumnData r_time, r_kinetic, r_elastic, r_friction, r_damping, r_work_x, r_work_y, r_stress,
+        r_strain, r_driving;
     const double dissipated = c_dissipation.values[k];
     for (std::size_t r = 0; r < spec.trace_rows; ++r) {
       const double t = t0 - before +
@@ -337,7 +311,7 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
     }
     hdf5::Group trace = file.createGroup("traces/" + std::to_string(k));
     trace.writeAttribute("avalanche", static_cast<std::int64_t>(k));
-    writeColumns(trace,
+    writeColumns(trace, format::kTraces,
                  {{"time", r_time},
                   {"kinetic_energy", r_kinetic},
                   {"elastic_energy", r_elastic},
@@ -347,8 +321,7 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
                   {"work_y", r_work_y},
                   {"stress_y", r_stress},
                   {"strain_y", r_strain},
-                  {"driving", r_driving}},
-                 {"driving"});
+                  {"driving", r_driving}});
   }
   file.flush();
 }

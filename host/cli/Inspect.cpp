@@ -2,6 +2,7 @@
 #include "core/Error.hpp"
 #include "core/FileLock.hpp"
 #include "core/Hdf5.hpp"
+#include "core/RunFileSchema.hpp"
 #include "host/config/Config.hpp"
 #include "host/run/RunFile.hpp"
 #include <algorithm>
@@ -25,10 +26,11 @@ hdf5::File openRun(std::string const& path, std::string const& who, FileLock& lo
     throw Error("gavel: " + path + " is not an HDF5 file (or does not exist)");
   lock = FileLock::acquire(path, FileLock::Mode::Shared, who);
   auto f = hdf5::File::open(path, hdf5::Access::ReadOnly);
-  if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != "gavel-run")
-    throw Error(
-        "gavel: " + path +
-        " is an HDF5 file but not a gavel run file (no root attribute format = \"gavel-run\")");
+  const std::string expected(format::kRunFormat);
+  if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != expected)
+    throw Error("gavel: " + path +
+                " is an HDF5 file but not a gavel run file (no root attribute format = \"" +
+                expected + "\")");
   return f;
 }
 
@@ -40,8 +42,9 @@ std::string attr(hdf5::Object const& o, std::string const& name) {
   return s.str();
 }
 
-std::int64_t rows(hdf5::File const& f, std::string const& group, std::string const& column) {
-  const std::string p = group + "/" + column;
+/// The rows of a table of the run-file schema, as its column `column` holds them (0 when absent).
+std::int64_t rows(hdf5::File const& f, format::Table const& table, std::string_view column) {
+  const std::string p = std::string(table.group) + "/" + std::string(table.column(column).name);
   return f.isDataset(p) ? static_cast<std::int64_t>(f.openDataset(p).rows()) : 0;
 }
 
@@ -437,8 +440,8 @@ void printRunInfo(std::string const& path) {
   } else {
     std::cout << "  sample: not prepared yet\n";
   }
-  std::cout << "  timeseries: " << rows(f, "timeseries", "step")
-            << " rows; catalog: " << rows(f, "catalog", "index") << " avalanches; traces: "
+  std::cout << "  timeseries: " << rows(f, format::kTimeseries, "step")
+            << " rows; catalog: " << rows(f, format::kCatalog, "index") << " avalanches; traces: "
             << (f.isGroup("traces") ? f.openGroup("traces").members().size() : 0) << "; snapshots: "
             << (f.isGroup("snapshots") ? f.openGroup("snapshots").members().size() : 0) << "\n";
   std::cout << "  summary: steps " << attr<std::int64_t>(f, "steps") << ", final eps_y "

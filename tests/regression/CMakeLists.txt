@@ -27,13 +27,15 @@ endif()
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${_work})
 # `gavel run ci`: at least 20 avalanches, energy residual below 1e-3 of the input work and
-# sigma_x error below 1e-3 while driving; then the file read with h5py against docs/format.md, and
+# sigma_x error below 1e-3 while driving; then the file read with h5py against the run-file schema
+# (generated/run_file_schema.json, the tables of docs/format.md), and
 # /sample against the disks and the configuration (ci, compacted without friction, misses its
 # porosity 0.17 and must say so)
 add_test(NAME run.ci COMMAND gavel run ci --out ${_work}/ci.h5 --overwrite --quiet)
 set_tests_properties(run.ci PROPERTIES FIXTURES_SETUP ci_run TIMEOUT 600)
 add_test(NAME run.ci.h5py
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_run_file.py ${_work}/ci.h5
+                 --schema ${GAVEL_RUN_FILE_SCHEMA}
                  --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3
                  --gavel $<TARGET_FILE:gavel> --expect-porosity-warning yes)
 set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Reads a gavel run file with h5py and checks it against docs/format.md: root
-attributes, groups, every column of /timeseries and /catalog present with its `unit` and
-`description`, equal column lengths per group, traces, checkpoint. With --expect, also checks
-the results of a run: avalanche count, energy residual, servo error.
+"""Reads a gavel run file with h5py and checks it against the run-file schema (the JSON that
+`gavel_format_reference --json` writes from core/RunFileSchema.hpp, the tables of
+docs/format.md): root attributes, groups, every column of /timeseries, /catalog and each
+/traces/<k> present with the schema's type, `unit` and `description`, equal column lengths per
+group, checkpoint. With --expect, also checks the results of a run: avalanche count, energy
+residual, servo error.
 
 The sample's metadata against the disks and the configuration: /sample mean_mass equals the
 mean of the checkpoint's masses and the configuration's <m> = mean_mass_over_stiffness k_n, and
@@ -10,12 +12,13 @@ rate_parameter_S equals strain_rate sqrt(mean_mass_over_stiffness); porosity_tar
 exactly when porosity0 misses porosity_target by more than porosity_tolerance, and then the
 warning is in /sample and in `gavel info` (with --gavel).
 
-Usage: check_run_file.py RUN.h5 [--min-avalanches N] [--max-residual X] [--max-servo-error X]
+Usage: check_run_file.py RUN.h5 --schema SCHEMA.json [--min-avalanches N] [--max-residual X] [--max-servo-error X]
                          [--gavel GAVEL] [--expect-porosity-warning yes|no]
 """
+import argparse
+import json
 import re
 import subprocess
-import argparse
 import sys
 
 import h5py
@@ -23,22 +26,6 @@ import numpy as np
 
 ROOT_ATTRIBUTES = ["format", "format_version", "gavel_version", "git_commit", "created",
                    "backend", "preset", "seed"]
-TIMESERIES = {"step": "1", "time": "s", "strain_x": "1", "strain_y": "1", "strain_v": "1",
-              "stress_x": "N/m", "stress_y": "N/m", "porosity": "1", "elastic_energy": "J",
-              "kinetic_energy": "J", "friction_dissipation": "J", "damping_dissipation": "J",
-              "work_x": "J", "work_y": "J", "energy_residual": "J", "coordination": "1",
-              "coordination_mechanical": "1", "rigidity_ratio": "1", "anisotropy": "1",
-              "driving": "1"}
-CATALOG = {"index": "1", "step0": "1", "time0": "s", "strain_y0": "1", "strain_x0": "1",
-           "stress_y_minus": "N/m", "stress_y_plus": "N/m", "stress_y_resume": "N/m",
-           "stress_x0": "N/m", "duration": "s", "duration_stress": "s", "energy_drop": "J",
-           "stress_drop": "N/m", "kinetic_peak": "J", "kinetic_max": "J",
-           "kinetic_reference": "J", "friction_dissipation": "J", "damping_dissipation": "J",
-           "dissipation": "J", "work_x": "J", "work_x_relax": "J",
-           "energy_drop_squared": "J^2/s", "relaxation_time": "s", "coordination0": "1",
-           "rigidity_ratio0": "1", "anisotropy0": "1", "restart_artefact": "1"}
-TRACE = ["time", "kinetic_energy", "elastic_energy", "friction_dissipation",
-         "damping_dissipation", "work_x", "work_y", "stress_y", "strain_y", "driving"]
 SAMPLE_ATTRIBUTES = ["N", "porosity0", "friction_compaction", "width0", "height0", "mean_mass"]
 
 failures = []
@@ -53,19 +40,26 @@ def text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
-def check_columns(group, expected, name):
+DTYPES = {"int64": np.int64, "float64": np.float64}
+
+
+def check_columns(group, table, name):
+    """The columns of `group` against the schema's `table`; returns their common length."""
     lengths = set()
-    for column, unit in expected.items():
+    for spec in table["columns"]:
+        column, unit = spec["name"], spec["unit"]
         if column not in group:
             fail(f"/{name}/{column} is missing")
             continue
         d = group[column]
+        if d.dtype != DTYPES[spec["type"]]:
+            fail(f"/{name}/{column} is {d.dtype}, the schema says {spec['type']}")
         if "unit" not in d.attrs:
             fail(f"/{name}/{column} has no unit attribute")
         elif text(d.attrs["unit"]) != unit:
-            fail(f"/{name}/{column} has unit {text(d.attrs['unit'])!r}, docs/format.md says {unit!r}")
-        if "description" not in d.attrs or not text(d.attrs["description"]):
-            fail(f"/{name}/{column} has no description")
+            fail(f"/{name}/{column} has unit {text(d.attrs['unit'])!r}, the schema says {unit!r}")
+        if "description" not in d.attrs or text(d.attrs["description"]) != spec["description"]:
+            fail(f"/{name}/{column} has not the schema's description {spec['description']!r}")
         if d.ndim != 1 or d.maxshape[0] is not None or d.chunks is None:
             fail(f"/{name}/{column} is not a 1-D chunked extendible column")
         lengths.add(d.shape[0])
@@ -131,18 +125,25 @@ def check_sample(f, args):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run")
+    parser.add_argument("--schema", required=True,
+                        help="the run-file schema (gavel_format_reference --json)")
     parser.add_argument("--min-avalanches", type=int, default=0)
     parser.add_argument("--max-residual", type=float, default=None)
     parser.add_argument("--max-servo-error", type=float, default=None)
     parser.add_argument("--gavel", default=None, help="gavel binary, for the `gavel info` check")
     parser.add_argument("--expect-porosity-warning", choices=["yes", "no"], default=None)
     args = parser.parse_args()
+    with open(args.schema) as schema_file:
+        schema = json.load(schema_file)
+    tables = schema["tables"]
     with h5py.File(args.run, "r") as f:
         for a in ROOT_ATTRIBUTES:
             if a not in f.attrs:
                 fail(f"root attribute {a} is missing")
-        if text(f.attrs.get("format", "")) != "gavel-run":
-            fail("root attribute format is not gavel-run")
+        if text(f.attrs.get("format", "")) != schema["format"]:
+            fail(f"root attribute format is not {schema['format']}")
+        if int(f.attrs.get("format_version", -1)) != schema["format_version"]:
+            fail(f"root attribute format_version is not {schema['format_version']}")
         if "config/toml" not in f or "[loading]" not in text(f["config/toml"][()]):
             fail("/config/toml does not hold the resolved configuration")
         for a in SAMPLE_ATTRIBUTES:
@@ -151,14 +152,12 @@ def main():
         for d in ["radius", "position0"]:
             if d not in f["sample"] or "unit" not in f["sample"][d].attrs:
                 fail(f"/sample/{d} missing or without unit")
-        rows = check_columns(f["timeseries"], TIMESERIES, "timeseries")
-        events = check_columns(f["catalog"], CATALOG, "catalog")
-        print(f"{args.run}: {rows} time-series rows, {events} avalanches, every column with its unit")
+        rows = check_columns(f["timeseries"], tables["timeseries"], "timeseries")
+        events = check_columns(f["catalog"], tables["catalog"], "catalog")
         for k in f["traces"]:
-            t = f["traces"][k]
-            for c in TRACE:
-                if c not in t or "unit" not in t[c].attrs:
-                    fail(f"/traces/{k}/{c} missing or without unit")
+            check_columns(f["traces"][k], tables["traces"], "traces/" + k)
+        print(f"{args.run}: {rows} time-series rows, {events} avalanches, {len(f['traces'])} "
+              "traces, their columns checked against the schema")
         if "checkpoint" not in f or "current" not in f["checkpoint"].attrs:
             fail("no /checkpoint with a current slot")
         if events < args.min_avalanches:
