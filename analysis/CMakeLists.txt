@@ -33,7 +33,7 @@ target_include_directories(gavel_analysis PUBLIC $<BUILD_INTERFACE:${PROJECT_SOU
 target_link_libraries(gavel_analysis PUBLIC Eigen3::Eigen gavel_core)
 gavel_target_options(gavel_analysis)
 
-# The commands `gavel analyze` and `gavel plot` (host/cli/ links this into the gavel main).
+# The commands `gavel analyze` and `gavel plot` (app/ links this into the gavel executable).
 add_library(gavel_analysis_commands cli/Commands.cpp cli/Process.cpp)
 add_library(gavel::analysis_commands ALIAS gavel_analysis_commands)
 target_link_libraries(gavel_analysis_commands PUBLIC gavel_analysis CLI11::CLI11)

@@ -1,4 +1,5 @@
-# Host layer: owns state, orders kernel calls, I/O, configuration, the command line.
+# Host layer: owns state, orders kernel calls, writes run files, configuration. The gavel
+# executable that drives it is in app/.
 add_subdirectory(config)
 
 # The run driver: preparation, biaxial loading, catalog, run file (templates instantiated here
@@ -7,17 +8,9 @@ add_library(gavel_run
   run/AvalancheRecorder.cpp
   run/RunFile.cpp
   run/RunCommand.cpp
-  cli/Inspect.cpp
 )
 target_include_directories(gavel_run PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gavel_run PUBLIC gavel::kernels gavel_config gavel_core)
 target_include_directories(gavel_run PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(gavel_run gavel_version_header)
 gavel_target_options(gavel_run KERNELS)
-
-add_executable(gavel cli/Main.cpp)
-target_link_libraries(gavel PRIVATE gavel_run gavel_analysis_commands CLI11::CLI11)
-target_include_directories(gavel PRIVATE ${PROJECT_BINARY_DIR}/generated)
-add_dependencies(gavel gavel_version_header)
-gavel_target_options(gavel KERNELS)
-# installed (and exported as gavel::gavel) by cmake/GavelInstall.cmake

@@ -12,7 +12,7 @@ root=$(cd "$here/.." && pwd)
 "$here/install-system-deps.sh"
 "$here/build.sh" "$root/build" -DGAVEL_BUILD_TESTS=OFF -DGAVEL_BUILD_BENCH=OFF
 mkdir -p "$root/out"
-gavel="$root/build/host/gavel"
+gavel="$root/build/app/gavel"
 "$gavel" run demo --out "$root/out/demo.h5" --overwrite "$@"
 "$gavel" analyze "$root/out/demo.h5" --format md --out "$root/out/demo-report.md" --overwrite || true
 "$gavel" plot "$root/out/demo.h5" --out "$root/out/figures" || echo "gavel demo: some figures need more events than this run has (messages above); the others are in out/figures/"

@@ -12,10 +12,6 @@ set(_forbidden_analysis host kernels app)
 set(_forbidden_host analysis app)
 set(_forbidden_kernels host analysis app)
 
-# host/cli/ holds the gavel executable, which links both host and analysis: exempt while it is
-# there.
-set(_exempt host/cli)
-
 # Sets ${out} to the "file: line" of every #include in `root` that breaks a rule.
 function(gavel_layer_violations root out)
   set(_found)
@@ -23,15 +19,6 @@ function(gavel_layer_violations root out)
     file(GLOB_RECURSE _files ${root}/${_layer}/*.cpp ${root}/${_layer}/*.hpp ${root}/${_layer}/*.h)
     foreach(_file ${_files})
       file(RELATIVE_PATH _rel ${root} ${_file})
-      set(_skip OFF)
-      foreach(_dir ${_exempt})
-        if(_rel MATCHES "^${_dir}/")
-          set(_skip ON)
-        endif()
-      endforeach()
-      if(_skip)
-        continue()
-      endif()
       file(STRINGS ${_file} _includes REGEX "^[ \t]*#[ \t]*include[ \t]*[\"<]")
       foreach(_line ${_includes})
         foreach(_target ${_forbidden_${_layer}})

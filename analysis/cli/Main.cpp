@@ -1,4 +1,4 @@
-// gavel-analysis: the analysis subcommands on their own (the `gavel` main of host/cli/ registers
+// gavel-analysis: the analysis subcommands on their own (the `gavel` executable of app/ registers
 // the same commands through gavel::analysis::addCommands).
 #include "analysis/cli/Commands.hpp"
 

@@ -15,7 +15,7 @@ out=${OUT:-$root/build-gpu/logs}
 mkdir -p "$out"
 what=${1:-all}
 bench="$build/bench/gavel-bench"
-gavel="$build/host/gavel"
+gavel="$build/app/gavel"
 [ -x "$bench" ] && [ -x "$gavel" ] || { echo "run-gpu-bench.sh: no $bench or $gavel (run scripts/gpu/run-on-gpu.sh first)" >&2; exit 1; }
 cache="$root/.carry/bench"
 [ -d "$cache" ] || cache="$root/build-gpu/bench-cache"

@@ -9,7 +9,7 @@ build=${1:-$root/build-cuda}
 shift || true
 dest="$root/.gpu-bin"
 rm -rf "$dest"; mkdir -p "$dest/runs"
-for f in host/gavel bench/gavel-bench tests/unit/gavel_unit_tests tests/host/gavel_config_tests \
+for f in app/gavel bench/gavel-bench tests/unit/gavel_unit_tests tests/host/gavel_config_tests \
          tests/analysis/gavel_analysis_tests; do
   if [ -x "$build/$f" ]; then cp "$build/$f" "$dest/"; strip --strip-unneeded "$dest/$(basename "$f")"
   else echo "pack-prebuilt.sh: $build/$f not built (skipped)" >&2; fi

@@ -488,7 +488,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("command", choices=["run", "reduce", "report", "all"])
-    parser.add_argument("--gavel", default=str(ROOT / "build/host/gavel"))
+    parser.add_argument("--gavel", default=str(ROOT / "build/app/gavel"))
     parser.add_argument("--runs", default=str(Path.home() / "gavel-runs"),
                         help="folder of the full run files (outside the repository)")
     parser.add_argument("--into", default=str(ROOT / "docs/reproduction"),

@@ -1,9 +1,9 @@
 // gavel: the command line. `gavel run`, `gavel presets`, `gavel info`, `gavel export`, and the
 // analysis commands `gavel analyze` and `gavel plot` (analysis/cli).
 #include "analysis/cli/Commands.hpp"
+#include "app/Inspect.hpp"
 #include "core/Error.hpp"
 #include "core/Hdf5.hpp"
-#include "host/cli/Inspect.hpp"
 #include "host/config/Config.hpp"
 #include "host/run/RunCommand.hpp"
 #include <CLI/CLI.hpp>

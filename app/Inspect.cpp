@@ -1,4 +1,4 @@
-#include "host/cli/Inspect.hpp"
+#include "app/Inspect.hpp"
 #include "core/Error.hpp"
 #include "core/FileLock.hpp"
 #include "core/Hdf5.hpp"
