@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Syntax-checks every header and translation unit of kernels/ and host/ against the headers of
-# a Kokkos release other than the 3.4.01 that the build uses: Debian sid's libkokkos-dev
+# Syntax-checks every header and translation unit of kernels/, core/, host/ and app/ against the
+# headers of a Kokkos release other than the 3.4.01 that the build uses: Debian sid's libkokkos-dev
 # (Kokkos 5.2.2, package 5.2.2-2, in December 2026), fetched with apt-get download from the
 # machine's own Debian mirror (its sources with the suite set to sid) into the dependency cache
 # ($GAVEL_CACHE, default ~/.cache/gavel), keyed by the package version. A cached copy of the
@@ -89,7 +89,7 @@ echo "   KOKKOS_VERSION $number (Kokkos $version)"
 
 # every header (included alone, so that each is self-contained) and every translation unit
 cd "$root"
-units=$(ls kernels/*.hpp host/*.hpp host/*/*.hpp host/*/*.cpp)
+units=$(ls kernels/*.hpp core/*.hpp core/*.cpp host/*.hpp host/*/*.hpp host/*/*.cpp app/*.hpp app/*.cpp)
 check_one() {
   local unit=$1 log
   log=$(mktemp)
@@ -116,4 +116,4 @@ if [ "$status" -ne 0 ]; then
   echo "check-kokkos-headers.sh: some of the $count files do not compile against Kokkos $version"
   exit 1
 fi
-echo "check-kokkos-headers.sh: all $count kernels/ and host/ files compile against Kokkos $version"
+echo "check-kokkos-headers.sh: all $count kernels/, core/, host/ and app/ files compile against Kokkos $version"

@@ -28,9 +28,9 @@ add_test(NAME tests.environment
          COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_environment.cmake)
 
-# The sources against a newer Kokkos than the 3.4.01 of the build: every kernels/ and host/ file
-# syntax-checked against Kokkos 5.2.2's headers (Debian sid's libkokkos-dev, fetched into the
-# dependency cache; scripts/check-kokkos-headers.sh). Needs apt-get and the network to the
+# The sources against a newer Kokkos than the 3.4.01 of the build: every kernels/, core/, host/
+# and app/ file syntax-checked against Kokkos 5.2.2's headers (Debian sid's libkokkos-dev,
+# fetched into the dependency cache; scripts/check-kokkos-headers.sh). Needs apt-get and the network to the
 # machine's Debian mirror when the cache lacks that version.
 find_program(GAVEL_APT_GET NAMES apt-get)
 if(GAVEL_APT_GET AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
