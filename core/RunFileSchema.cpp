@@ -5,6 +5,16 @@
 namespace gavel::format {
 
 namespace {
+/// Whether every column name of `table` is there once (Table::column finds the first).
+constexpr bool namesUnique(Table const& table) {
+  for (std::size_t a = 0; a < table.size; ++a)
+    for (std::size_t b = a + 1; b < table.size; ++b)
+      if (table.columns[a].name == table.columns[b].name) return false;
+  return true;
+}
+static_assert(namesUnique(kTimeseries) && namesUnique(kCatalog) && namesUnique(kTraces),
+              "a run-file table names a column twice");
+
 /// A JSON string literal of `text` (quotes, backslashes and control characters escaped).
 std::string quoted(std::string_view text) {
   std::string out = "\"";

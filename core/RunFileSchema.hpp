@@ -191,8 +191,8 @@ inline constexpr Table const* kTables[] = {&kTimeseries, &kCatalog, &kTraces};
 /// group and the expected names for another one.
 Table const& table(std::string_view group);
 
-/// The schema as JSON, for tools outside C++ (tests/regression/check_run_file.py,
-/// analysis/plot/gavel_plot.py): {"format", "format_version", "history": [{"version",
+/// The schema as JSON, for tools outside C++ (tests/regression/check_run_file.py reads it from
+/// build/generated/run_file_schema.json): {"format", "format_version", "history": [{"version",
 /// "change"}], "tables": {group: {"path", "columns": [{"name", "type", "unit",
 /// "description"}]}}}.
 std::string schemaJson();

@@ -8,6 +8,7 @@ add_executable(gavel_analysis_tests
   IntereventTest.cpp
   PowerLawFitTest.cpp
   RunAnalysisTest.cpp
+  RunFileSchemaTest.cpp
 )
 target_link_libraries(gavel_analysis_tests PRIVATE gavel_analysis_commands gavel_analysis_synthetic
                       gavel_analysis gavel_core Catch2::Catch2)
