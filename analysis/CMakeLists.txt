@@ -18,7 +18,7 @@ add_library(gavel_analysis
   PearsonCorrelation.cpp
   PowerLawFit.cpp
   RunAnalysis.cpp
-  RunFile.cpp
+  RunReader.cpp
   Sampling.cpp
   Report.cpp
   ResultStore.cpp
@@ -30,10 +30,10 @@ add_library(gavel_analysis
 )
 add_library(gavel::analysis ALIAS gavel_analysis)
 target_include_directories(gavel_analysis PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(gavel_analysis PUBLIC Eigen3::Eigen gavel_hdf5io)
+target_link_libraries(gavel_analysis PUBLIC Eigen3::Eigen gavel_core)
 gavel_target_options(gavel_analysis)
 
-# The commands `gavel analyze` and `gavel plot` (host/cli/ links this into the gavel main).
+# The commands `gavel analyze` and `gavel plot` (app/ links this into the gavel executable).
 add_library(gavel_analysis_commands cli/Commands.cpp cli/Process.cpp)
 add_library(gavel::analysis_commands ALIAS gavel_analysis_commands)
 target_link_libraries(gavel_analysis_commands PUBLIC gavel_analysis CLI11::CLI11)
@@ -50,7 +50,7 @@ gavel_target_options(gavel_analysis_cli)
 
 # Synthetic run files with known statistics (tests, benchmark, demonstrations).
 add_library(gavel_analysis_synthetic synthetic/SyntheticRun.cpp)
-target_link_libraries(gavel_analysis_synthetic PUBLIC gavel_analysis gavel_hdf5io)
+target_link_libraries(gavel_analysis_synthetic PUBLIC gavel_analysis gavel_core)
 gavel_target_options(gavel_analysis_synthetic)
 add_executable(gavel_synthetic_run synthetic/MakeSyntheticRun.cpp)
 set_target_properties(gavel_synthetic_run PROPERTIES OUTPUT_NAME gavel-synthetic-run)

@@ -2,7 +2,7 @@
 /// \file DiskPlacement.hpp
 /// Particle sets without overlaps for tests and benchmarks: one disk of given density, and random
 /// sequential placement in a box. Host data only (HostParticles of host/System.hpp).
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 #include "host/System.hpp"
 #include <algorithm>
 #include <cstdint>

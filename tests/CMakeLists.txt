@@ -28,9 +28,9 @@ add_test(NAME tests.environment
          COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_environment.cmake)
 
-# The sources against a newer Kokkos than the 3.4.01 of the build: every kernels/ and host/ file
-# syntax-checked against Kokkos 5.2.2's headers (Debian sid's libkokkos-dev, fetched into the
-# dependency cache; scripts/check-kokkos-headers.sh). Needs apt-get and the network to the
+# The sources against a newer Kokkos than the 3.4.01 of the build: every kernels/, core/, host/
+# and app/ file syntax-checked against Kokkos 5.2.2's headers (Debian sid's libkokkos-dev,
+# fetched into the dependency cache; scripts/check-kokkos-headers.sh). Needs apt-get and the network to the
 # machine's Debian mirror when the cache lacks that version.
 find_program(GAVEL_APT_GET NAMES apt-get)
 if(GAVEL_APT_GET AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -45,6 +45,12 @@ if(GAVEL_APT_GET AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 else()
   message(STATUS "gavel: no apt-get or not GCC; kokkos.headers_5 not registered")
 endif()
+
+# The layers include only downwards (core/ <- kernels/, host/, analysis/ <- app/).
+add_test(NAME layers.direction
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/layers-planted
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
 
 # The version in one place: CITATION.cff and CHANGELOG.md repeat CMakeLists.txt's.
 add_test(NAME meta.version

@@ -4,8 +4,8 @@
 /// cached on disk outside the clone and copied side by side. Particles on a tile's
 /// boundary touch its wall within ~1e-7 m, so neighbouring copies meet with overlaps of that
 /// order: a packing with ~4 contacts per disk everywhere, seams included.
+#include "core/Error.hpp"
 #include "host/DiskPlacement.hpp"
-#include "host/Error.hpp"
 #include "host/System.hpp"
 #include <cmath>
 #include <cstdint>

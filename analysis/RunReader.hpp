@@ -1,11 +1,12 @@
 #pragma once
-/// \file RunFile.hpp
+/// \file RunReader.hpp
 /// Read access to a gavel run file (docs/format.md): root and /sample attributes, the
 /// column groups /timeseries and /catalog (read to their common, i.e. minimum, length, since a
 /// run that stopped early may leave columns of unequal length), the /traces/<k> groups and
 /// /config/toml. Columns are read on demand and converted to double.
-#include "host/io/FileLock.hpp"
-#include "host/io/Hdf5.hpp"
+#include "core/FileLock.hpp"
+#include "core/Hdf5.hpp"
+#include "core/RunFileSchema.hpp"
 
 #include <cstdint>
 #include <map>
@@ -15,14 +16,16 @@
 
 namespace gavel::analysis {
 
-class RunFile {
+class RunReader {
 public:
-  /// The format this reader knows (docs/format.md); newer files are read with a warning.
-  static constexpr std::int64_t supported_format_version = 1;
+  /// The format this reader knows (docs/format.md, core/RunFileSchema.hpp); newer files are
+  /// read with a warning.
+  static constexpr std::int64_t supported_format_version = format::kRunFormatVersion;
 
   /// Opens read-only under a shared lock; throws gavel::Error when the file is missing, is not
-  /// HDF5, has no root attribute format = "gavel-run", or is being written by a run.
-  explicit RunFile(const std::string& path);
+  /// HDF5, has no root attribute format = "gavel-run" (format::kRunFormat), or is being written
+  /// by a run.
+  explicit RunReader(const std::string& path);
 
   const std::string& path() const { return _path; }
   /// File name without directories and extension.
@@ -48,6 +51,13 @@ public:
   std::size_t longestColumn(const std::string& group) const;
   /// The first rows(group) entries of the column; throws gavel::Error when it is absent.
   std::vector<double> column(const std::string& group, const std::string& name) const;
+  /// hasColumn and column for a column of the run-file schema (core/RunFileSchema.hpp).
+  bool hasColumn(const format::Table& table, const format::Column& c) const {
+    return hasColumn(std::string(table.group), std::string(c.name));
+  }
+  std::vector<double> column(const format::Table& table, const format::Column& c) const {
+    return column(std::string(table.group), std::string(c.name));
+  }
   /// The column's `unit` attribute ("" when absent).
   std::string unit(const std::string& group, const std::string& name) const;
 
@@ -60,8 +70,8 @@ private:
   void measure(const std::string& group) const;
 
   std::string _path;
-  host::FileLock _lock; ///< shared: a file a run is writing is refused
-  host::hdf5::File _file;
+  FileLock _lock; ///< shared: a file a run is writing is refused
+  hdf5::File _file;
   mutable std::map<std::string, std::pair<std::size_t, std::size_t>> _lengths; ///< min, max
 };
 

@@ -1,6 +1,6 @@
-#include "analysis/RunFile.hpp"
+#include "analysis/RunReader.hpp"
 
-#include "host/Error.hpp"
+#include "core/Error.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -8,52 +8,53 @@
 
 namespace gavel::analysis {
 
-namespace hdf5 = host::hdf5;
-
 namespace {
 /// A shared lock on an existing file (a missing one is reported by the HDF5 open that follows).
-host::FileLock sharedLock(const std::string& path) {
+FileLock sharedLock(const std::string& path) {
   std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) return host::FileLock();
-  return host::FileLock::acquire(path, host::FileLock::Mode::Shared, "gavel");
+  if (!std::filesystem::is_regular_file(path, error)) return FileLock();
+  return FileLock::acquire(path, FileLock::Mode::Shared, "gavel");
 }
 } // namespace
 
-RunFile::RunFile(const std::string& path)
+RunReader::RunReader(const std::string& path)
     : _path(path)
     , _lock(sharedLock(path))
     , _file(hdf5::File::open(path, hdf5::Access::ReadOnly)) {
+  const std::string expected(format::kRunFormat);
   if (!_file.hasAttribute("format")) {
-    throw Error(path + ": not a gavel run file (the root attribute 'format' is missing; "
-                       "expected \"gavel-run\", docs/format.md)");
+    throw Error(path +
+                ": not a gavel run file (the root attribute 'format' is missing; "
+                "expected \"" +
+                expected + "\", docs/format.md)");
   }
-  std::string format;
+  std::string found;
   try {
-    format = _file.readAttribute<std::string>("format");
+    found = _file.readAttribute<std::string>("format");
   } catch (const Error&) {
     throw Error(path + ": not a gavel run file (the root attribute 'format' is not a string)");
   }
-  if (format != "gavel-run") {
-    throw Error(path + ": not a gavel run file (root attribute format = \"" + format +
-                "\", expected \"gavel-run\")");
+  if (found != expected) {
+    throw Error(path + ": not a gavel run file (root attribute format = \"" + found +
+                "\", expected \"" + expected + "\")");
   }
 }
 
-std::string RunFile::stem() const {
+std::string RunReader::stem() const {
   return std::filesystem::path(_path).stem().string();
 }
 
-std::string RunFile::preset() const {
+std::string RunReader::preset() const {
   return stringAttribute("preset").value_or("");
 }
 
-std::int64_t RunFile::formatVersion() const {
+std::int64_t RunReader::formatVersion() const {
   if (!_file.hasAttribute("format_version")) return 0;
   return _file.readAttribute<std::int64_t>("format_version");
 }
 
-std::optional<double> RunFile::numberAttribute(const std::string& group,
-                                               const std::string& name) const {
+std::optional<double> RunReader::numberAttribute(const std::string& group,
+                                                 const std::string& name) const {
   if (group != "/" && !_file.isGroup(group)) return std::nullopt;
   const hdf5::Group location = group == "/" ? _file.openGroup("/") : _file.openGroup(group);
   if (!location.hasAttribute(name)) return std::nullopt;
@@ -64,12 +65,12 @@ std::optional<double> RunFile::numberAttribute(const std::string& group,
   }
 }
 
-std::optional<double> RunFile::numberAttribute(const std::string& name) const {
+std::optional<double> RunReader::numberAttribute(const std::string& name) const {
   if (auto root = numberAttribute("/", name)) return root;
   return numberAttribute("sample", name);
 }
 
-std::optional<std::string> RunFile::stringAttribute(const std::string& name) const {
+std::optional<std::string> RunReader::stringAttribute(const std::string& name) const {
   if (!_file.hasAttribute(name)) return std::nullopt;
   try {
     return _file.readAttribute<std::string>(name);
@@ -78,11 +79,11 @@ std::optional<std::string> RunFile::stringAttribute(const std::string& name) con
   }
 }
 
-bool RunFile::hasGroup(const std::string& group) const {
+bool RunReader::hasGroup(const std::string& group) const {
   return _file.isGroup(group);
 }
 
-std::vector<std::string> RunFile::columnNames(const std::string& group) const {
+std::vector<std::string> RunReader::columnNames(const std::string& group) const {
   std::vector<std::string> names;
   if (!hasGroup(group)) return names;
   const hdf5::Group location = _file.openGroup(group);
@@ -93,11 +94,11 @@ std::vector<std::string> RunFile::columnNames(const std::string& group) const {
   return names;
 }
 
-bool RunFile::hasColumn(const std::string& group, const std::string& name) const {
+bool RunReader::hasColumn(const std::string& group, const std::string& name) const {
   return hasGroup(group) && _file.isDataset(group + "/" + name);
 }
 
-void RunFile::measure(const std::string& group) const {
+void RunReader::measure(const std::string& group) const {
   if (_lengths.count(group) > 0) return;
   std::size_t shortest = std::numeric_limits<std::size_t>::max(), longest = 0;
   for (const std::string& name : columnNames(group)) {
@@ -109,17 +110,17 @@ void RunFile::measure(const std::string& group) const {
   _lengths[group] = {shortest, longest};
 }
 
-std::size_t RunFile::rows(const std::string& group) const {
+std::size_t RunReader::rows(const std::string& group) const {
   measure(group);
   return _lengths[group].first;
 }
 
-std::size_t RunFile::longestColumn(const std::string& group) const {
+std::size_t RunReader::longestColumn(const std::string& group) const {
   measure(group);
   return _lengths[group].second;
 }
 
-std::vector<double> RunFile::column(const std::string& group, const std::string& name) const {
+std::vector<double> RunReader::column(const std::string& group, const std::string& name) const {
   if (!hasColumn(group, name)) {
     throw Error(_path + ": column '/" + group + "/" + name + "' is missing");
   }
@@ -130,12 +131,12 @@ std::vector<double> RunFile::column(const std::string& group, const std::string&
   return dataset.readRows<double>(rows(group));
 }
 
-std::string RunFile::unit(const std::string& group, const std::string& name) const {
+std::string RunReader::unit(const std::string& group, const std::string& name) const {
   if (!hasColumn(group, name)) return "";
   return _file.openDataset(group + "/" + name).unit();
 }
 
-std::vector<std::string> RunFile::traces() const {
+std::vector<std::string> RunReader::traces() const {
   std::vector<std::string> names;
   if (!hasGroup("traces")) return names;
   const hdf5::Group traces = _file.openGroup("traces");
@@ -145,7 +146,7 @@ std::vector<std::string> RunFile::traces() const {
   return names;
 }
 
-std::string RunFile::configToml() const {
+std::string RunReader::configToml() const {
   if (!_file.isDataset("config/toml")) return "";
   return _file.openDataset("config/toml").readString();
 }
