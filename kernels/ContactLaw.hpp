@@ -49,6 +49,15 @@ struct PairContact {
 struct LinearSpringCoulomb {
   LinearContactParameters p;
 
+  /// F_n = k_n delta [N] of a pair whose centres are sqrt(distance2) [m] apart, with radius sum
+  /// radius_sum [m]; 0 when the disks do not touch (distance2 >= radius_sum^2). The same
+  /// operations, and so the same bits, as F_n in evaluate.
+  KOKKOS_INLINE_FUNCTION double normalForce(double distance2, double radius_sum) const {
+    return distance2 < radius_sum * radius_sum
+               ? p.normal_stiffness * (radius_sum - sqrtd(distance2))
+               : 0.0;
+  }
+
   /// Branch-free (a pair that does not touch is evaluated too and its results are selected
   /// away), so that a loop over pairs vectorises; a touching pair gets the same IEEE operations,
   /// and so the same bits, as with an early return.

@@ -450,5 +450,28 @@ void resetReference(ExecSpace const& space, ParticleState<MemorySpace> const& pa
       });
 }
 
+/// The largest radius r_max [m] (the cell size of a rebuild is 2 r_max + s).
+template <class ExecSpace, class MemorySpace>
+double maxRadius(ExecSpace const& space, ParticleState<MemorySpace> const& particles) {
+  double r_max = 0.0;
+  auto radius = particles.radius;
+  Kokkos::parallel_reduce(
+      "gavel::System::maxRadius", Kokkos::RangePolicy<ExecSpace>(space, 0, particles.size()),
+      KOKKOS_LAMBDA(int i, double& m) {
+        if (radius(i) > m) m = radius(i);
+      },
+      Kokkos::Max<double>(r_max));
+  return r_max;
+}
+
+/// index(i) = i for i in [0, n): the cell order of particles already in cell order, or the old
+/// index of particles that were not moved.
+template <class ExecSpace, class MemorySpace>
+void fillIdentity(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const& index, int n,
+                  char const* label) {
+  Kokkos::parallel_for(
+      label, Kokkos::RangePolicy<ExecSpace>(space, 0, n), KOKKOS_LAMBDA(int i) { index(i) = i; });
+}
+
 } // namespace kernels
 } // namespace gavel

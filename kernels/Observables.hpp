@@ -3,6 +3,7 @@
 /// State observables of docs/method.md sections 9 and 6.1, reduced per block in fixed order:
 /// internal stress tensor (Love-Weber, ball-ball and ball-wall contacts), Satake fabric tensor,
 /// contact counts for Z and Thornton's Z_m, mean overlap, solid area, unbalanced-force ratio.
+#include "kernels/BlockReduce.hpp"
 #include "kernels/ContactLaw.hpp"
 #include "kernels/Control.hpp"
 #include "kernels/NeighborList.hpp"
@@ -150,3 +151,19 @@ struct reduction_identity<gavel::kernels::ObservableTally> {
   }
 };
 } // namespace Kokkos
+
+namespace gavel {
+namespace kernels {
+
+/// The sums of `evaluator` over the particles [0, n), in fixed block order (blockReduce).
+template <class ExecSpace, class MemorySpace>
+ObservableTally reduceObservables(ExecSpace const& space,
+                                  ObservableEvaluator<MemorySpace> const& evaluator, int n) {
+  const ObservableEvaluator<MemorySpace> f = evaluator;
+  return blockReduce<ObservableTally>(
+      space, n, KOKKOS_LAMBDA(int i, ObservableTally& acc) { f.accumulate(i, acc); },
+      "gavel::System::observe");
+}
+
+} // namespace kernels
+} // namespace gavel
