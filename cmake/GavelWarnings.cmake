@@ -9,7 +9,7 @@ function(gavel_target_options target)
     # nvcc_wrapper passes host warnings through -Xcompiler.
     target_compile_options(${target} PRIVATE -Wall -Wextra)
     # Value-safe: no errno from sqrt and no FP traps assumed (gavel never enables them), so the
-    # branch-free contact law vectorises (StepKernel.hpp, PairFunctor); no reassociation and no
+    # branch-free contact law vectorises (kernels/PairPass.hpp, PairFunctor); no reassociation and no
     # contraction, so results keep their bits (docs/benchmarks.md).
     target_compile_options(${target} PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
     if(_gto_KERNELS AND GAVEL_NATIVE AND NOT "CUDA" IN_LIST GAVEL_BACKENDS)

@@ -3,7 +3,7 @@
 /// Deterministic reductions: elements are cut into fixed blocks, each block is reduced in index
 /// order by one team, and the block results are combined in block order on the host. The
 /// result does not depend on the number of threads (OMP_NUM_THREADS=1 and 2 give the same bits).
-#include "kernels/StepKernel.hpp"
+#include "kernels/StepLaunch.hpp"
 #include <Kokkos_Core.hpp>
 #include <string>
 

@@ -9,6 +9,7 @@
 #include "kernels/Math.hpp"
 #include "kernels/StepTally.hpp"
 #include <Kokkos_Core.hpp>
+#include <climits>
 #include <cstdint>
 
 namespace gavel {
@@ -233,6 +234,41 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   c.time.add(dt);
   if (c.stop_reason != 0) c.kinematics.stop = 1;
 }
+
+/// Reduces the block tallies in block order and runs the controller (one team).
+template <class ExecSpace, class MemorySpace>
+struct ControlFunctor {
+  using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
+  Kokkos::View<ControlState, MemorySpace> control;
+  Kokkos::View<StepTally*, MemorySpace> block_tally;
+  Kokkos::View<StepRecord*, MemorySpace> records;
+  Kokkos::View<int*, MemorySpace> errors;
+  int blocks;
+
+  KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
+    if (control().kinematics.stop) return;
+    StepTally total;
+    Kokkos::parallel_reduce(
+        Kokkos::TeamThreadRange(team, 0, blocks),
+        [&](int b, StepTally& acc) { acc += block_tally(b); }, total);
+    Kokkos::single(Kokkos::PerTeam(team), [&]() { finish(total); });
+  }
+
+  /// The same on the host thread, for host memory spaces (saves a parallel launch per step).
+  void runOnHost() const {
+    if (control().kinematics.stop) return;
+    StepTally total;
+    for (int b = 0; b < blocks; ++b) total += block_tally(b);
+    finish(total);
+  }
+
+  KOKKOS_INLINE_FUNCTION void finish(StepTally const& total) const {
+    ControlState& c = control();
+    bool failed = false;
+    for (int k = 0; k < kErrorKinds; ++k) failed = failed || errors(k) != INT_MAX;
+    controlStep(c, total, records(c.step - c.batch_base), failed);
+  }
+};
 
 } // namespace kernels
 } // namespace gavel

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Wavefront.hpp
-/// The plan of the fused step on the host backends (StepKernel.hpp, WavefrontStep).
+/// The plan of the fused step on the host backends (WavefrontStep.hpp).
 ///
 /// A step is a pair pass (every pair once, results into both of its slots) and a particle pass
 /// (each particle reads its own row and integrates). Run as two sweeps over all particles, the
