@@ -6,6 +6,7 @@
 /// lets the host read state back in batches while the gate still acts on the exact step where
 /// E_K crosses a threshold (docs/method.md sections 8.2 and 13). Section numbers in the comments
 /// below are those of docs/method.md.
+#include "kernels/LoadingReference.hpp"
 #include "kernels/Math.hpp"
 #include "kernels/StepTally.hpp"
 #include <Kokkos_Core.hpp>
@@ -160,7 +161,7 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, Ste
   // the gate (docs/method.md section 8.2), on this step's E_K^{n+1/2}
   int transition = 0;
   c.kinetic_reference =
-      c.particle_count * c.mean_mass * (ly * c.strain_rate) * (ly * c.strain_rate) / 6.0;
+      referenceKineticEnergy(c.particle_count, c.mean_mass, ly * c.strain_rate); // K_D^n
   if (c.gate_enabled) {
     if (c.driving && c.kinetic_energy_gate >= c.halt_factor * c.kinetic_reference) {
       c.driving = 0;

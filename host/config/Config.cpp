@@ -4,6 +4,7 @@
 #include "host/Error.hpp"
 #include "host/config/ConfigDetail.hpp"
 #include "host/config/ConfigKeys.hpp"
+#include "kernels/LoadingReference.hpp"
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -720,12 +721,13 @@ double Config::solidDensity() const {
 }
 
 double Config::scaledStrainRate() const {
-  return loading.strain_rate * std::sqrt(sample.mean_mass_over_stiffness);
+  return kernels::scaledStrainRate(loading.strain_rate, sample.mean_mass_over_stiffness);
 }
 
 double Config::referenceKineticEnergy() const {
   const double platen_speed = boxHeight() * loading.strain_rate;
-  return static_cast<double>(sample.particles) * meanMass() * platen_speed * platen_speed / 6.0;
+  return kernels::referenceKineticEnergy(static_cast<double>(sample.particles), meanMass(),
+                                         platen_speed);
 }
 
 std::vector<std::string> differingKeys(const Config& a, const Config& b) {

@@ -7,7 +7,9 @@
 #include "host/System.hpp"
 #include "host/Timestep.hpp"
 #include "host/config/Config.hpp"
+#include "host/run/ConfigParameters.hpp"
 #include "host/run/Progress.hpp"
+#include "kernels/LoadingReference.hpp"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -190,17 +192,7 @@ private:
   double sigma0() const { return _config.preparationConfiningStress(); }
 
   SystemParameters parameters(double friction, double alpha) const {
-    SystemParameters p;
-    p.contact.normal_stiffness = _config.contact.normal_stiffness;
-    p.contact.tangential_stiffness = _config.contact.tangential_stiffness;
-    p.contact.wall_stiffness = _config.contact.wall_stiffness;
-    p.contact.friction = friction;
-    p.damping.translational = p.damping.rotational = alpha;
-    p.skin = _config.neighbor.skin;
-    p.neighbor_capacity = _config.neighbor.capacity;
-    p.reorder = _config.neighbor.reorder;
-    p.batch_steps = _config.neighbor.batch_steps;
-    return p;
+    return systemParameters(_config, friction, alpha);
   }
 
   double timestepFor(double smallest_mass) const {
@@ -209,10 +201,12 @@ private:
                             _config.timestep.safety);
   }
 
-  /// K_r of the coming deviatoric stage for the current box height [J].
+  /// K_r of the coming deviatoric stage for the current box height [J]: resume_factor K_D,
+  /// evaluated as the K_D of resume_factor N disks (the product in the order it has always had).
   double resumeThreshold(double height, double mean_mass) const {
     const double v = height * _config.loading.strain_rate;
-    return _config.loading.resume_factor * _config.sample.particles * mean_mass * v * v / 6.0;
+    return kernels::referenceKineticEnergy(_config.loading.resume_factor * _config.sample.particles,
+                                           mean_mass, v);
   }
 
   struct Walls {

@@ -3,9 +3,11 @@
 #include "host/config/Config.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include "host/run/BiaxialRun.hpp"
+#include "host/run/ConfigParameters.hpp"
 #include "host/run/Preparation.hpp"
 #include "host/run/Progress.hpp"
 #include "host/run/RunFile.hpp"
+#include "kernels/LoadingReference.hpp"
 #include <Kokkos_Core.hpp>
 #include <algorithm>
 #include <chrono>
@@ -96,17 +98,7 @@ std::string defaultOutput(Config const& config, std::string const& target) {
 }
 
 SystemParameters loadingParameters(Config const& c) {
-  SystemParameters p;
-  p.contact.normal_stiffness = c.contact.normal_stiffness;
-  p.contact.tangential_stiffness = c.contact.tangential_stiffness;
-  p.contact.wall_stiffness = c.contact.wall_stiffness;
-  p.contact.friction = c.contact.friction;
-  p.damping.translational = p.damping.rotational = c.damping.alpha;
-  p.skin = c.neighbor.skin;
-  p.neighbor_capacity = c.neighbor.capacity;
-  p.reorder = c.neighbor.reorder;
-  p.batch_steps = c.neighbor.batch_steps;
-  return p;
+  return systemParameters(c, c.contact.friction, c.damping.alpha);
 }
 
 template <class ExecSpace>
@@ -280,8 +272,8 @@ int runCommand(RunOptions const& options) {
           sample.mean_mass = prep.mean_mass;
           sample.confining_stress = config.loading.confining_stress;
           sample.strain_rate = config.loading.strain_rate;
-          sample.rate_parameter = config.loading.strain_rate *
-                                  std::sqrt(prep.mean_mass / config.contact.normal_stiffness);
+          sample.rate_parameter = kernels::scaledStrainRate(
+              config.loading.strain_rate, prep.mean_mass / config.contact.normal_stiffness);
           sample.timestep = prep.timestep;
           sample.coordination0 = prep.observables.coordination;
           sample.coordination_mechanical0 = prep.observables.coordination_mechanical;
