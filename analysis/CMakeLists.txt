@@ -1,4 +1,4 @@
-# Avalanche analysis (issue 4): plain host C++17 over run files (docs/format.md), with the
+# Avalanche analysis: plain host C++17 over run files (docs/format.md), with the
 # statistics of docs/statistics.md. Never includes Kokkos or kernels/.
 add_library(gavel_analysis
   detail/Numerics.cpp

@@ -40,21 +40,21 @@ void attempt(RunReport& report, const std::string& statistic, Function&& functio
 
 /// The run-file columns the analysis reads, from the schema (core/RunFileSchema.hpp): a name
 /// that is not a column of its table does not compile.
-constexpr format::Column const& kStrainY0 = format::kCatalog.column("strain_y0");
-constexpr format::Column const& kStressYMinus = format::kCatalog.column("stress_y_minus");
-constexpr format::Column const& kStressYPlus = format::kCatalog.column("stress_y_plus");
-constexpr format::Column const& kStressX0 = format::kCatalog.column("stress_x0");
-constexpr format::Column const& kEnergyDrop = format::kCatalog.column("energy_drop");
-constexpr format::Column const& kKineticPeak = format::kCatalog.column("kinetic_peak");
-constexpr format::Column const& kDuration = format::kCatalog.column("duration");
-constexpr format::Column const& kStressDrop = format::kCatalog.column("stress_drop");
-constexpr format::Column const& kDissipation = format::kCatalog.column("dissipation");
-constexpr format::Column const& kEnergyDropSquared = format::kCatalog.column("energy_drop_squared");
-constexpr format::Column const& kRestartArtefact = format::kCatalog.column("restart_artefact");
-constexpr format::Column const& kSeriesStrainY = format::kTimeseries.column("strain_y");
-constexpr format::Column const& kSeriesStressY = format::kTimeseries.column("stress_y");
-constexpr format::Column const& kSeriesStressX = format::kTimeseries.column("stress_x");
-constexpr format::Column const& kSeriesDriving = format::kTimeseries.column("driving");
+constexpr const format::Column& kStrainY0 = format::kCatalog.column("strain_y0");
+constexpr const format::Column& kStressYMinus = format::kCatalog.column("stress_y_minus");
+constexpr const format::Column& kStressYPlus = format::kCatalog.column("stress_y_plus");
+constexpr const format::Column& kStressX0 = format::kCatalog.column("stress_x0");
+constexpr const format::Column& kEnergyDrop = format::kCatalog.column("energy_drop");
+constexpr const format::Column& kKineticPeak = format::kCatalog.column("kinetic_peak");
+constexpr const format::Column& kDuration = format::kCatalog.column("duration");
+constexpr const format::Column& kStressDrop = format::kCatalog.column("stress_drop");
+constexpr const format::Column& kDissipation = format::kCatalog.column("dissipation");
+constexpr const format::Column& kEnergyDropSquared = format::kCatalog.column("energy_drop_squared");
+constexpr const format::Column& kRestartArtefact = format::kCatalog.column("restart_artefact");
+constexpr const format::Column& kSeriesStrainY = format::kTimeseries.column("strain_y");
+constexpr const format::Column& kSeriesStressY = format::kTimeseries.column("stress_y");
+constexpr const format::Column& kSeriesStressX = format::kTimeseries.column("stress_x");
+constexpr const format::Column& kSeriesDriving = format::kTimeseries.column("driving");
 
 std::string name(const format::Column& column) {
   return std::string(column.name);
@@ -67,7 +67,7 @@ std::string unit(const format::Column& column) {
 class Catalog {
 public:
   /// Columns that may be read.
-  static constexpr format::Column const* kRead[] = {
+  static constexpr const format::Column* kRead[] = {
       &kStrainY0,    &kStressYMinus, &kStressYPlus, &kStressX0,    &kEnergyDrop,
       &kKineticPeak, &kDuration,     &kStressDrop,  &kDissipation, &kEnergyDropSquared};
 

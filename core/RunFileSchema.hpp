@@ -58,20 +58,20 @@ struct Column {
 struct Table {
   std::string_view group; ///< "timeseries", "catalog" or "traces"
   std::string_view path;  ///< where it is in the file: "/timeseries", "/catalog", "/traces/<k>"
-  Column const* columns;
+  const Column* columns;
   std::size_t size;
 
-  constexpr Column const* begin() const { return columns; }
-  constexpr Column const* end() const { return columns + size; }
+  constexpr const Column* begin() const { return columns; }
+  constexpr const Column* end() const { return columns + size; }
   constexpr bool has(std::string_view name) const {
-    for (Column const& c : *this)
+    for (const Column& c : *this)
       if (c.name == name) return true;
     return false;
   }
   /// The column `name`; throws gavel::Error when the table has none (a compile error where it is
   /// evaluated as a constant).
-  constexpr Column const& column(std::string_view name) const {
-    for (Column const& c : *this)
+  constexpr const Column& column(std::string_view name) const {
+    for (const Column& c : *this)
       if (c.name == name) return c;
     throw Error("gavel::format: the run-file table /" + std::string(group) + " has no column '" +
                 std::string(name) + "' (docs/format.md)");
@@ -185,11 +185,11 @@ inline constexpr Table kCatalog{"catalog", "/catalog", detail::kCatalogColumns,
 inline constexpr Table kTraces{"traces", "/traces/<k>", detail::kTraceColumns,
                                std::size(detail::kTraceColumns)};
 /// Every table, in the order of docs/format.md.
-inline constexpr Table const* kTables[] = {&kTimeseries, &kCatalog, &kTraces};
+inline constexpr const Table* kTables[] = {&kTimeseries, &kCatalog, &kTraces};
 
 /// The table of `group` ("timeseries", "catalog" or "traces"); throws gavel::Error naming the
 /// group and the expected names for another one.
-Table const& table(std::string_view group);
+const Table& table(std::string_view group);
 
 /// The schema as JSON, for tools outside C++ (tests/regression/check_run_file.py reads it from
 /// build/generated/run_file_schema.json): {"format", "format_version", "history": [{"version",

@@ -17,8 +17,7 @@
 #include <tuple>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// Particle data on the host, in any order; `id` is the global ID.
 struct HostParticles {
@@ -42,7 +41,7 @@ struct HostParticles {
 /// The particle arrays and the HostParticles vectors that mirror them (HostTransfer.hpp);
 /// `Host` is HostParticles, or HostParticles const for copies to the device.
 template <class MemorySpace, class Host>
-auto particleFields(kernels::ParticleState<MemorySpace> const& p, Host& h) {
+auto particleFields(const kernels::ParticleState<MemorySpace>& p, Host& h) {
   return std::make_tuple(columns(p.position, h.x, h.y), columns(p.velocity, h.vx, h.vy),
                          columns(p.angular_velocity, h.omega), columns(p.radius, h.radius),
                          columns(p.mass, h.mass), columns(p.inertia, h.inertia),
@@ -110,8 +109,7 @@ struct DeviceState {
   }
 
   /// Writes every particle array (p holds all of them, in memory order).
-  void setParticles(HostParticles const& p) { copyToDevice(particleFields(particles, p)); }
+  void setParticles(const HostParticles& p) { copyToDevice(particleFields(particles, p)); }
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

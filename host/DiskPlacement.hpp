@@ -10,8 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// A disk of radius r and areal density rho (unit thickness): m = rho pi r^2, I = m r^2 / 2.
 inline void addDisk(HostParticles& p, double x, double y, double r, double rho, double vx = 0,
@@ -77,5 +76,4 @@ inline HostParticles randomDisks(int n, double w, double h, double r_min, double
   return p;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

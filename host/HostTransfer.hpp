@@ -13,8 +13,7 @@
 #include <tuple>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// A View (rank 1, or rank 2 with `Columns` columns) and one host vector per column. `Vector`
 /// is std::vector<T> (copied both ways) or std::vector<T> const (to the device only).
@@ -24,7 +23,7 @@ struct ColumnField {
   std::array<Vector*, Columns> host;
 
   template <class Mirror>
-  void read(Mirror const& m) const {
+  void read(const Mirror& m) const {
     const std::size_t n = m.extent(0);
     for (std::size_t c = 0; c < Columns; ++c) host[c]->resize(n);
     for (std::size_t i = 0; i < n; ++i)
@@ -32,7 +31,7 @@ struct ColumnField {
   }
 
   template <class Mirror>
-  void write(Mirror const& m) const {
+  void write(const Mirror& m) const {
     const std::size_t n = m.extent(0);
     for (std::size_t c = 0; c < Columns; ++c)
       if (host[c]->size() != n)
@@ -44,7 +43,7 @@ struct ColumnField {
 
 private:
   template <class Mirror>
-  static auto& at(Mirror const& m, std::size_t i, std::size_t c) {
+  static auto& at(const Mirror& m, std::size_t i, std::size_t c) {
     if constexpr (ViewType::rank == 1) {
       (void)c;
       return m(i);
@@ -61,7 +60,7 @@ struct RowField {
   Vector* host;
 
   template <class Mirror>
-  void read(Mirror const& m) const {
+  void read(const Mirror& m) const {
     const std::size_t n = m.extent(0), width = m.extent(1);
     host->resize(n * width);
     for (std::size_t i = 0; i < n; ++i)
@@ -69,7 +68,7 @@ struct RowField {
   }
 
   template <class Mirror>
-  void write(Mirror const& m) const {
+  void write(const Mirror& m) const {
     const std::size_t n = m.extent(0), width = m.extent(1);
     if (host->size() != n * width)
       throw Error("gavel::HostTransfer: '" + view.label() + "' needs " + std::to_string(n * width) +
@@ -81,7 +80,7 @@ struct RowField {
 
 /// Binds `view` to one host vector per column (one vector for a rank-1 View).
 template <class ViewType, class Vector, class... More>
-ColumnField<ViewType, Vector, 1 + sizeof...(More)> columns(ViewType const& view, Vector& first,
+ColumnField<ViewType, Vector, 1 + sizeof...(More)> columns(const ViewType& view, Vector& first,
                                                            More&... more) {
   static_assert(ViewType::rank == 1 || ViewType::rank == 2, "columns: rank-1 or rank-2 Views");
   static_assert(ViewType::rank == 2 || sizeof...(More) == 0, "columns: one vector for rank 1");
@@ -90,7 +89,7 @@ ColumnField<ViewType, Vector, 1 + sizeof...(More)> columns(ViewType const& view,
 
 /// Binds a rank-2 `view` to one host vector, row-major.
 template <class ViewType, class Vector>
-RowField<ViewType, Vector> rows(ViewType const& view, Vector& host) {
+RowField<ViewType, Vector> rows(const ViewType& view, Vector& host) {
   static_assert(ViewType::rank == 2, "rows: rank-2 Views");
   return {view, &host};
 }
@@ -98,9 +97,9 @@ RowField<ViewType, Vector> rows(ViewType const& view, Vector& host) {
 /// Copies every field of `fields` (a std::tuple of columns()/rows()) from its View to its host
 /// vectors, resizing them.
 template <class Fields>
-void copyToHost(Fields const& fields) {
+void copyToHost(const Fields& fields) {
   std::apply(
-      [](auto const&... field) {
+      [](const auto&... field) {
         (field.read(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), field.view)), ...);
       },
       fields);
@@ -109,9 +108,9 @@ void copyToHost(Fields const& fields) {
 /// Copies every field of `fields` from its host vectors to its View; each vector must hold as
 /// many values as the View.
 template <class Fields>
-void copyToDevice(Fields const& fields) {
+void copyToDevice(const Fields& fields) {
   std::apply(
-      [](auto const&... field) {
+      [](const auto&... field) {
         (
             [&field] {
               auto mirror = Kokkos::create_mirror_view(field.view);
@@ -123,5 +122,4 @@ void copyToDevice(Fields const& fields) {
       fields);
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -7,8 +7,7 @@
 #include "kernels/Observables.hpp"
 #include <cmath>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// Observables of docs/method.md section 9 and the internal stress tensor (section 6.1).
 struct Observables {
@@ -30,8 +29,8 @@ struct Observables {
 
 /// The observables of N = `particles` disks in the box of `kinematics`' walls from the device's
 /// sums `t`; `mean_diameter` <d> [m] scales the rigidity ratio.
-inline Observables finishObservables(kernels::ObservableTally const& t,
-                                     kernels::StepKinematics const& kinematics, int particles,
+inline Observables finishObservables(const kernels::ObservableTally& t,
+                                     const kernels::StepKinematics& kinematics, int particles,
                                      double mean_diameter) {
   Observables o;
   const auto& k = kinematics;
@@ -73,5 +72,4 @@ inline Observables finishObservables(kernels::ObservableTally const& t,
   return o;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -25,8 +25,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 struct SystemParameters {
   kernels::LinearContactParameters contact; ///< k_n, k_t, mu, k_n^bw
@@ -46,7 +45,7 @@ struct AdvanceResult {
   int stop_reason = 0; ///< kernels::StopReason bits of the stop that ended the call (0: all done)
 };
 
-using RecordSink = std::function<void(kernels::StepRecord const*, std::size_t)>;
+using RecordSink = std::function<void(const kernels::StepRecord*, std::size_t)>;
 
 template <class ExecSpace>
 class System {
@@ -55,7 +54,7 @@ public:
   using memory_space = typename ExecSpace::memory_space;
   using Launch = kernels::StepLaunch<ExecSpace>;
 
-  System(ExecSpace const& space, SystemParameters const& parameters, HostParticles const& init)
+  System(const ExecSpace& space, const SystemParameters& parameters, const HostParticles& init)
       : _space(space)
       , _parameters(parameters) {
     const int n = static_cast<int>(init.size());
@@ -66,17 +65,17 @@ public:
   }
 
   int size() const { return _state.size(); }
-  ExecSpace const& space() const { return _space; }
-  SystemParameters const& parameters() const { return _parameters; }
-  kernels::ParticleState<memory_space> const& particles() const { return _state.particles; }
-  kernels::NeighborList<memory_space> const& neighbors() const { return _state.list; }
+  const ExecSpace& space() const { return _space; }
+  const SystemParameters& parameters() const { return _parameters; }
+  const kernels::ParticleState<memory_space>& particles() const { return _state.particles; }
+  const kernels::NeighborList<memory_space>& neighbors() const { return _state.list; }
   /// The fused step's plan (segments == 0: two passes), rebuilt with the half list.
-  kernels::WavefrontPlan<memory_space> const& wavefront() const { return _state.plan; }
+  const kernels::WavefrontPlan<memory_space>& wavefront() const { return _state.plan; }
   std::int64_t rebuilds() const { return _rebuilds; }
 
   /// The controller state as last synchronised; modify it, then call pushControl().
   kernels::ControlState& control() { return _state.control_host(); }
-  kernels::ControlState const& control() const { return _state.control_host(); }
+  const kernels::ControlState& control() const { return _state.control_host(); }
   void pushControl() {
     Kokkos::deep_copy(_space, _state.control, _state.control_host);
     _space.fence();
@@ -102,7 +101,7 @@ public:
   /// Replaces the particle state (positions, radii, masses; velocities, spins and IDs where
   /// given, else zero and the index) and rebuilds the lists; forces and tangential history are
   /// cleared.
-  void setParticles(HostParticles const& p) {
+  void setParticles(const HostParticles& p) {
     const int n = size();
     if (static_cast<int>(p.size()) != n)
       throw Error("gavel::System: " + std::to_string(p.size()) + " particles given, expected " +
@@ -146,7 +145,7 @@ public:
   void rebuildNeighbors(bool allow_reorder = true) {
     const int n = size();
     auto& st = _state;
-    auto const& k = control().kinematics;
+    const auto& k = control().kinematics;
     const double r_max = kernels::maxRadius(_space, st.particles);
     double x_lo = k.wall_position[kernels::kLeft], x_hi = k.wall_position[kernels::kRight];
     double y_lo = k.wall_position[kernels::kBottom], y_hi = k.wall_position[kernels::kTop];
@@ -192,7 +191,7 @@ public:
 
   /// Advances up to `steps` steps in batches. Stops early after a gate transition when
   /// control().stop_on_gate is set. Every step's record goes to `sink` (may be empty).
-  AdvanceResult advance(std::int64_t steps, RecordSink const& sink = RecordSink()) {
+  AdvanceResult advance(std::int64_t steps, const RecordSink& sink = RecordSink()) {
     AdvanceResult result;
     auto& st = _state;
     while (result.steps < steps) {
@@ -260,11 +259,11 @@ public:
   }
 
   /// Changes the local damping coefficients (e.g. from the preparation's to the loading's).
-  void setDamping(kernels::DampingParameters const& damping) { _parameters.damping = damping; }
+  void setDamping(const kernels::DampingParameters& damping) { _parameters.damping = damping; }
 
   /// Sets the translational velocities [m/s] (memory order, as hostParticles() lists them);
   /// positions, spins, lists and tangential history are kept.
-  void setVelocities(std::vector<double> const& vx, std::vector<double> const& vy) {
+  void setVelocities(const std::vector<double>& vx, const std::vector<double>& vy) {
     const int n = size();
     if (static_cast<int>(vx.size()) != n || static_cast<int>(vy.size()) != n)
       throw Error("gavel::System: " + std::to_string(vx.size()) + " velocities given, expected " +
@@ -295,8 +294,8 @@ public:
 
   /// Observables of the current state (positions x^n, stored F_t, last force array).
   Observables observe() const {
-    auto const& p = _state.particles;
-    auto const& l = _state.list;
+    const auto& p = _state.particles;
+    const auto& l = _state.list;
     kernels::ObservableEvaluator<memory_space> f;
     f.position = p.position;
     f.force = p.force;
@@ -329,7 +328,7 @@ public:
 
   /// Restores a state captured by captureState (same particle count); nothing is rebuilt, so
   /// the run continues bitwise.
-  void restoreState(SystemState const& s) {
+  void restoreState(const SystemState& s) {
     restoreArrays(s, _state);
     _state.list.skin = _parameters.skin;
     buildPairs();
@@ -345,7 +344,7 @@ public:
   /// The two passes of a step wired to this system's state (System::advance launches them; the
   /// benchmark launches them alone with its own controller copy).
   kernels::StepKernels<ExecSpace, memory_space> makeStepKernels() const {
-    auto const& st = _state;
+    const auto& st = _state;
     kernels::StepKernels<ExecSpace, memory_space> k;
     kernels::PairFunctor<ExecSpace, memory_space>& p = k.pairs;
     kernels::StepFunctor<ExecSpace, memory_space>& f = k.particles;
@@ -427,5 +426,4 @@ private:
   double _mean_diameter = 2.0e-3; ///< <d> = 2 <r>, for the rigidity ratio [m]
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

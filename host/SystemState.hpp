@@ -17,8 +17,7 @@
 #include <tuple>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// Everything a System needs to continue bitwise as if never stopped: particle arrays in memory
 /// order, neighbour rows with their tangential history, the controller state, the parameters
@@ -42,9 +41,9 @@ struct SystemState {
 /// The device arrays a checkpoint holds and where SystemState keeps them (HostTransfer.hpp);
 /// `State` is SystemState, or SystemState const for copies to the device.
 template <class ExecSpace, class State>
-auto checkpointFields(DeviceState<ExecSpace> const& d, State& s) {
-  auto const& p = d.particles;
-  auto const& l = d.list;
+auto checkpointFields(const DeviceState<ExecSpace>& d, State& s) {
+  const auto& p = d.particles;
+  const auto& l = d.list;
   return std::tuple_cat(particleFields(p, s.particles),
                         std::make_tuple(columns(p.reference_position, s.reference_x, s.reference_y),
                                         columns(p.reference_radius, s.reference_radius),
@@ -57,7 +56,7 @@ auto checkpointFields(DeviceState<ExecSpace> const& d, State& s) {
 /// Fills the arrays, the row capacity and the controller of `s` from `d` (as last synchronised
 /// to the host); the System adds its own scalars.
 template <class ExecSpace>
-void captureArrays(DeviceState<ExecSpace> const& d, SystemState& s) {
+void captureArrays(const DeviceState<ExecSpace>& d, SystemState& s) {
   copyToHost(checkpointFields(d, s));
   s.capacity = d.list.capacity;
   s.control = d.control_host();
@@ -67,7 +66,7 @@ void captureArrays(DeviceState<ExecSpace> const& d, SystemState& s) {
 /// capacity and copies the arrays to `d`, and the controller to its host copy (pushed by the
 /// caller). Nothing is rebuilt.
 template <class ExecSpace>
-void restoreArrays(SystemState const& s, DeviceState<ExecSpace>& d) {
+void restoreArrays(const SystemState& s, DeviceState<ExecSpace>& d) {
   const int n = d.size();
   if (static_cast<int>(s.particles.size()) != n || static_cast<int>(s.neighbor_count.size()) != n ||
       s.capacity < 1 || s.neighbor_partner.size() != static_cast<std::size_t>(n) * s.capacity)
@@ -79,5 +78,4 @@ void restoreArrays(SystemState const& s, DeviceState<ExecSpace>& d) {
   d.control_host() = s.control;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

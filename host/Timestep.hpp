@@ -8,8 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// \param smallest_mass m_min [kg]; \param normal_stiffness k_n [N/m];
 /// \param tangential_stiffness k_t [N/m]; returns dt [s].
@@ -24,5 +23,4 @@ inline double criticalTimestep(double smallest_mass, double normal_stiffness,
   return safety * std::min(translation, rotation);
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -7,13 +7,12 @@
 #include <Kokkos_Core.hpp>
 #include <string>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// Calls body(i, value&) for i in [0, n) and returns the sum, combining in fixed order.
 /// Value needs operator+= and a Kokkos::reduction_identity specialisation (or be arithmetic).
 template <class Value, class ExecSpace, class Body>
-Value blockReduce(ExecSpace const& space, int n, Body const& body, char const* label) {
+Value blockReduce(const ExecSpace& space, int n, const Body& body, const char* label) {
   using Launch = StepLaunch<ExecSpace>;
   using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
   const int block_size = Launch::block_size;
@@ -25,7 +24,7 @@ Value blockReduce(ExecSpace const& space, int n, Body const& body, char const* l
   if (blocks > 0) {
     Kokkos::parallel_for(
         label, Kokkos::TeamPolicy<ExecSpace>(space, blocks, Launch::team_size),
-        KOKKOS_LAMBDA(member_type const& team) {
+        KOKKOS_LAMBDA(const member_type& team) {
           const int begin = team.league_rank() * block_size;
           const int end = (begin + block_size < n) ? begin + block_size : n;
           Value block{};
@@ -39,5 +38,4 @@ Value blockReduce(ExecSpace const& space, int n, Body const& body, char const* l
   return total;
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -5,8 +5,7 @@
 /// Units.hpp.
 #include "kernels/Math.hpp"
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// Parameters of the PFC linear contact model without dashpots; contact values, not per disk
 /// (docs/method.md section 2.1).
@@ -122,5 +121,4 @@ KOKKOS_INLINE_FUNCTION double wallNormalForce(double distance_to_wall, double ra
   return overlap > 0.0 ? wall_stiffness * overlap : 0.0;
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

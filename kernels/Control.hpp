@@ -13,8 +13,7 @@
 #include <climits>
 #include <cstdint>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// Neumaier-compensated sum, for accumulators over ~1e8 steps (docs/method.md section 10.5).
 struct CompensatedSum {
@@ -133,7 +132,7 @@ enum StepErrorKind : int {
 };
 
 /// The controller's work for step n, given the tally of the particle kernel.
-KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, StepTally const& t, StepRecord& record,
+KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, const StepTally& t, StepRecord& record,
                                         bool errors) {
   const double dt = c.kinematics.dt;
   double* p = c.kinematics.wall_position;
@@ -246,7 +245,7 @@ struct ControlFunctor {
   Kokkos::View<int*, MemorySpace> errors;
   int blocks;
 
-  KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
+  KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
     if (control().kinematics.stop) return;
     StepTally total;
     Kokkos::parallel_reduce(
@@ -263,7 +262,7 @@ struct ControlFunctor {
     finish(total);
   }
 
-  KOKKOS_INLINE_FUNCTION void finish(StepTally const& total) const {
+  KOKKOS_INLINE_FUNCTION void finish(const StepTally& total) const {
     ControlState& c = control();
     bool failed = false;
     for (int k = 0; k < kErrorKinds; ++k) failed = failed || errors(k) != INT_MAX;
@@ -271,5 +270,4 @@ struct ControlFunctor {
   }
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

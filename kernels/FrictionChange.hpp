@@ -11,17 +11,16 @@
 #include "kernels/ParticleState.hpp"
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// Clips F_t in every slot of the rows to [-mu F_n, mu F_n], mu = law.p.friction and F_n from
 /// law.normalForce at the current positions; returns the released energy
 /// sum (F_t_old^2 - F_t^2) / (2 k_t) over pairs, each booked once by its lower-ID side [J].
 /// The rows' slots only: the caller reloads the half list's copy (loadPairHistory).
 template <class ExecSpace, class MemorySpace>
-double clipTangentialHistory(ExecSpace const& space, ParticleState<MemorySpace> const& particles,
-                             NeighborList<MemorySpace> const& list,
-                             LinearSpringCoulomb const& law) {
+double clipTangentialHistory(const ExecSpace& space, const ParticleState<MemorySpace>& particles,
+                             const NeighborList<MemorySpace>& list,
+                             const LinearSpringCoulomb& law) {
   auto pos = particles.position;
   auto radius = particles.radius;
   auto id = particles.id;
@@ -49,5 +48,4 @@ double clipTangentialHistory(ExecSpace const& space, ParticleState<MemorySpace> 
       "gavel::System::setFriction");
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -12,8 +12,7 @@
 #define GAVEL_HOST_DEVICE
 #endif
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// K_D = N <m> v^2 / 6 [J]: the kinetic energy of N disks of mean mass <m> [kg] in the affine
 /// velocity field of a box whose platens approach at v = h strain_rate [m/s] (the gate's
@@ -29,5 +28,4 @@ inline double scaledStrainRate(double strain_rate, double mean_mass_over_stiffne
   return strain_rate * std::sqrt(mean_mass_over_stiffness);
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -4,8 +4,7 @@
 /// later in Kokkos::. These wrappers give one spelling for all of them.
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 #if KOKKOS_VERSION >= 40000
 KOKKOS_INLINE_FUNCTION double sqrtd(double x) {
@@ -54,5 +53,4 @@ KOKKOS_INLINE_FUNCTION double mind(double a, double b) {
   return a < b ? a : b;
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -20,8 +20,7 @@
 #include "kernels/ParticleState.hpp"
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// The listing predicate, shared by the kernels and the brute-force oracle of the tests.
 KOKKOS_INLINE_FUNCTION bool withinCutoff(double dx, double dy, double ri, double rj, double skin) {
@@ -112,8 +111,8 @@ struct NeighborList {
 
 /// Bins the particles into the grid: counts, prefix sum, fill, then sorts each cell by ID.
 template <class ExecSpace, class MemorySpace>
-void buildCellList(ExecSpace const& space, ParticleState<MemorySpace> const& particles,
-                   CellGrid const& grid, CellList<MemorySpace>& cells) {
+void buildCellList(const ExecSpace& space, const ParticleState<MemorySpace>& particles,
+                   const CellGrid& grid, CellList<MemorySpace>& cells) {
   const int n = particles.size();
   const int ncells = grid.cellCount();
   cells.grid = grid;
@@ -175,8 +174,8 @@ void buildCellList(ExecSpace const& space, ParticleState<MemorySpace> const& par
 /// needed; when it exceeds list.capacity the rows are incomplete and the host must grow and
 /// build again. The return value is read on the host, hence the implicit fence.
 template <class ExecSpace, class MemorySpace>
-int buildVerletRows(ExecSpace const& space, ParticleState<MemorySpace> const& particles,
-                    CellList<MemorySpace> const& cells, NeighborList<MemorySpace>& list) {
+int buildVerletRows(const ExecSpace& space, const ParticleState<MemorySpace>& particles,
+                    const CellList<MemorySpace>& cells, NeighborList<MemorySpace>& list) {
   const int n = particles.size();
   const int capacity = list.capacity;
   const double skin = list.skin;
@@ -230,7 +229,7 @@ int buildVerletRows(ExecSpace const& space, ParticleState<MemorySpace> const& pa
 
 /// The first slot in [lo, hi) of the (ID-sorted) row `row` whose partner ID is >= key.
 template <class IdView>
-KOKKOS_INLINE_FUNCTION int lowerBoundInRow(IdView const& partner_id, int row, int lo, int hi,
+KOKKOS_INLINE_FUNCTION int lowerBoundInRow(const IdView& partner_id, int row, int lo, int hi,
                                            int key) {
   while (lo < hi) {
     const int mid = (lo + hi) / 2;
@@ -248,7 +247,7 @@ KOKKOS_INLINE_FUNCTION int lowerBoundInRow(IdView const& partner_id, int row, in
 /// buildVerletRows; the host treats anything else as a broken invariant). Deterministic: the
 /// pair order is fixed by the rows, and the offsets are integer scans.
 template <class ExecSpace, class MemorySpace>
-int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const& id,
+int buildPairList(const ExecSpace& space, const Kokkos::View<int*, MemorySpace>& id,
                   NeighborList<MemorySpace>& list) {
   const int n = list.size();
   auto count = list.count;
@@ -335,7 +334,7 @@ int buildPairList(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const&
 /// Writes pair_tangential into both slots of every pair (for the code that reads the rows:
 /// observables, checkpoints, history transfer at a rebuild).
 template <class ExecSpace, class MemorySpace>
-void syncSlotHistory(ExecSpace const& space, NeighborList<MemorySpace> const& list) {
+void syncSlotHistory(const ExecSpace& space, const NeighborList<MemorySpace>& list) {
   auto count = list.count;
   auto row_start = list.row_start;
   auto slot_pair = list.slot_pair;
@@ -351,7 +350,7 @@ void syncSlotHistory(ExecSpace const& space, NeighborList<MemorySpace> const& li
 
 /// Reads pair_tangential back from a's slot of every pair (after the rows' F_t were changed).
 template <class ExecSpace, class MemorySpace>
-void loadPairHistory(ExecSpace const& space, NeighborList<MemorySpace> const& list) {
+void loadPairHistory(const ExecSpace& space, const NeighborList<MemorySpace>& list) {
   auto pair = list.pair;
   auto pair_slot = list.pair_slot;
   auto pair_tangential = list.pair_tangential;
@@ -365,8 +364,8 @@ void loadPairHistory(ExecSpace const& space, NeighborList<MemorySpace> const& li
 /// found starts at zero. old_index(i) is the old local index of the particle now at i (the
 /// identity unless the particles were reordered).
 template <class ExecSpace, class MemorySpace>
-void transferHistory(ExecSpace const& space, NeighborList<MemorySpace> const& old_list,
-                     Kokkos::View<int*, MemorySpace> const& old_index,
+void transferHistory(const ExecSpace& space, const NeighborList<MemorySpace>& old_list,
+                     const Kokkos::View<int*, MemorySpace>& old_index,
                      NeighborList<MemorySpace>& list) {
   const int n = list.size();
   auto old_count = old_list.count;
@@ -393,7 +392,7 @@ void transferHistory(ExecSpace const& space, NeighborList<MemorySpace> const& ol
 /// Fills `old_index` (new -> old) and leaves the permuted state in `particles`; `scratch` is a
 /// state of the same size whose buffers are exchanged with those of `particles`.
 template <class ExecSpace, class MemorySpace>
-void reorderParticles(ExecSpace const& space, CellList<MemorySpace> const& cells,
+void reorderParticles(const ExecSpace& space, const CellList<MemorySpace>& cells,
                       ParticleState<MemorySpace>& particles, ParticleState<MemorySpace>& scratch,
                       Kokkos::View<int*, MemorySpace>& old_index) {
   const int n = particles.size();
@@ -436,7 +435,7 @@ void reorderParticles(ExecSpace const& space, CellList<MemorySpace> const& cells
 /// Local indices of partners after a rebuild are stored with the rows; the reference
 /// positions and radii are reset so that the displacement criterion restarts.
 template <class ExecSpace, class MemorySpace>
-void resetReference(ExecSpace const& space, ParticleState<MemorySpace> const& particles) {
+void resetReference(const ExecSpace& space, const ParticleState<MemorySpace>& particles) {
   auto position = particles.position;
   auto radius = particles.radius;
   auto reference_position = particles.reference_position;
@@ -452,7 +451,7 @@ void resetReference(ExecSpace const& space, ParticleState<MemorySpace> const& pa
 
 /// The largest radius r_max [m] (the cell size of a rebuild is 2 r_max + s).
 template <class ExecSpace, class MemorySpace>
-double maxRadius(ExecSpace const& space, ParticleState<MemorySpace> const& particles) {
+double maxRadius(const ExecSpace& space, const ParticleState<MemorySpace>& particles) {
   double r_max = 0.0;
   auto radius = particles.radius;
   Kokkos::parallel_reduce(
@@ -467,11 +466,10 @@ double maxRadius(ExecSpace const& space, ParticleState<MemorySpace> const& parti
 /// index(i) = i for i in [0, n): the cell order of particles already in cell order, or the old
 /// index of particles that were not moved.
 template <class ExecSpace, class MemorySpace>
-void fillIdentity(ExecSpace const& space, Kokkos::View<int*, MemorySpace> const& index, int n,
-                  char const* label) {
+void fillIdentity(const ExecSpace& space, const Kokkos::View<int*, MemorySpace>& index, int n,
+                  const char* label) {
   Kokkos::parallel_for(
       label, Kokkos::RangePolicy<ExecSpace>(space, 0, n), KOKKOS_LAMBDA(int i) { index(i) = i; });
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

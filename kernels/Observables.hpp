@@ -10,8 +10,7 @@
 #include "kernels/ParticleState.hpp"
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 struct ObservableTally {
   double stress[4] = {0, 0, 0, 0}; ///< sum over contacts of lever_a force_b: xx, xy, yx, yy [N m]
@@ -27,7 +26,7 @@ struct ObservableTally {
   long with_one = 0;  ///< N_1: particles with one ball-ball contact
   long sliding = 0;   ///< contacts at the Coulomb limit
 
-  KOKKOS_INLINE_FUNCTION void operator+=(ObservableTally const& o) {
+  KOKKOS_INLINE_FUNCTION void operator+=(const ObservableTally& o) {
     for (int k = 0; k < 4; ++k) stress[k] += o.stress[k];
     for (int k = 0; k < 3; ++k) fabric[k] += o.fabric[k];
     overlap_sum += o.overlap_sum;
@@ -42,7 +41,7 @@ struct ObservableTally {
     sliding += o.sliding;
   }
 #if KOKKOS_VERSION < 40000
-  KOKKOS_INLINE_FUNCTION void operator+=(volatile ObservableTally const& o) volatile {
+  KOKKOS_INLINE_FUNCTION void operator+=(const volatile ObservableTally& o) volatile {
     for (int k = 0; k < 4; ++k) stress[k] = stress[k] + o.stress[k];
     for (int k = 0; k < 3; ++k) fabric[k] = fabric[k] + o.fabric[k];
     overlap_sum = overlap_sum + o.overlap_sum;
@@ -140,8 +139,7 @@ struct ObservableEvaluator {
   }
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels
 
 namespace Kokkos {
 template <>
@@ -152,18 +150,16 @@ struct reduction_identity<gavel::kernels::ObservableTally> {
 };
 } // namespace Kokkos
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// The sums of `evaluator` over the particles [0, n), in fixed block order (blockReduce).
 template <class ExecSpace, class MemorySpace>
-ObservableTally reduceObservables(ExecSpace const& space,
-                                  ObservableEvaluator<MemorySpace> const& evaluator, int n) {
+ObservableTally reduceObservables(const ExecSpace& space,
+                                  const ObservableEvaluator<MemorySpace>& evaluator, int n) {
   const ObservableEvaluator<MemorySpace> f = evaluator;
   return blockReduce<ObservableTally>(
       space, n, KOKKOS_LAMBDA(int i, ObservableTally& acc) { f.accumulate(i, acc); },
       "gavel::System::observe");
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -11,8 +11,7 @@
 #include <Kokkos_Core.hpp>
 #include <type_traits>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// What the pair pass leaves for the particle pass. Forces go to both slots of the pair in the
 /// compact rows (NeighborList::pair_target), so that each particle then reads its own row in
@@ -63,7 +62,7 @@ struct PairFunctor {
   int pairs = 0;
   int forces_only = 0; ///< non-zero: F_t is stored back unchanged (StepFunctor::forces_only)
 
-  KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
+  KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
     const StepKinematics kin = control().kinematics;
     if (kin.stop) return;
     const int begin = team.league_rank() * Launch::pair_block_size;
@@ -73,7 +72,7 @@ struct PairFunctor {
   }
 
   /// Pairs [begin, end) by the team, in chunks; their energies go to entries p - energy_shift.
-  KOKKOS_INLINE_FUNCTION void evaluate(member_type const& team, int begin, int end, double dt,
+  KOKKOS_INLINE_FUNCTION void evaluate(const member_type& team, int begin, int end, double dt,
                                        int energy_shift) const {
     const int chunks = (end - begin + chunk - 1) / chunk;
     Kokkos::parallel_for(Kokkos::TeamThreadRange(team, 0, chunks), [&](int k) {
@@ -173,8 +172,8 @@ struct PairFunctor {
 
   /// F_t and the energies of pairs [first, first + width), one at a time.
   KOKKOS_INLINE_FUNCTION void storeKept(int first, int width, int energy_shift,
-                                        double const* ft_new, double const* elastic,
-                                        double const* slip) const {
+                                        const double* ft_new, const double* elastic,
+                                        const double* slip) const {
     for (int l = 0; l < width; ++l) {
       const int p = first + l;
       result.energy(p - energy_shift, 0) = elastic[l];
@@ -184,5 +183,4 @@ struct PairFunctor {
   }
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

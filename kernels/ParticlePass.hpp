@@ -13,8 +13,7 @@
 #include "kernels/StepTally.hpp"
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 struct DampingParameters {
   double translational = 0.05; ///< alpha for x, y [1]
@@ -58,7 +57,7 @@ struct StepFunctor {
     Kokkos::atomic_fetch_min(&errors(kind), particle_id);
   }
 
-  KOKKOS_INLINE_FUNCTION void operator()(member_type const& team) const {
+  KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
     const StepKinematics kin = control().kinematics;
     if (kin.stop) return;
     integrate(team, team.league_rank(), kin, 0, 0);
@@ -66,7 +65,7 @@ struct StepFunctor {
 
   /// Block m by the team; its results are read from slot k - slot_shift and energy entry
   /// p - energy_shift (WavefrontPlan; 0 for the compact layout).
-  KOKKOS_INLINE_FUNCTION void integrate(member_type const& team, int m, StepKinematics const& kin,
+  KOKKOS_INLINE_FUNCTION void integrate(const member_type& team, int m, const StepKinematics& kin,
                                         int slot_shift, int energy_shift) const {
     const int begin = m * block_size;
     const int end = (begin + block_size < n) ? begin + block_size : n;
@@ -96,7 +95,7 @@ struct StepFunctor {
   /// added in particle order. Every particle gets the same IEEE operations, and every tally the
   /// same additions in the same order, as with one particle at a time.
   GAVEL_SIMD_CLONES KOKKOS_INLINE_FUNCTION void advance(int first, int width,
-                                                        StepKinematics const& kin,
+                                                        const StepKinematics& kin,
                                                         StepTally& block_sum, int slot_shift,
                                                         int energy_shift) const {
     const double dt = kin.dt;
@@ -239,5 +238,4 @@ struct StepFunctor {
   }
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -8,8 +8,7 @@
 #include <cstdint>
 #include <string>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 template <class MemorySpace>
 struct ParticleState {
@@ -50,5 +49,4 @@ struct ParticleState {
   }
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -6,13 +6,12 @@
 #include "kernels/ParticleState.hpp"
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// Multiplies every radius by `factor` [1], the mass by factor^2 and the moment of inertia by
 /// factor^4 (constant density of disks of unit thickness).
 template <class ExecSpace, class MemorySpace>
-void scaleRadii(ExecSpace const& space, ParticleState<MemorySpace> const& particles,
+void scaleRadii(const ExecSpace& space, const ParticleState<MemorySpace>& particles,
                 double factor) {
   auto radius = particles.radius;
   auto mass = particles.mass;
@@ -31,8 +30,8 @@ void scaleRadii(ExecSpace const& space, ParticleState<MemorySpace> const& partic
 /// rows' slots by `factor` [1], the masses by `mass_factor` [1] and the moments of inertia by
 /// mass_factor factor^2. The half list's copy of F_t is not touched (loadPairHistory).
 template <class ExecSpace, class MemorySpace>
-void scaleGeometry(ExecSpace const& space, ParticleState<MemorySpace> const& particles,
-                   NeighborList<MemorySpace> const& list, double factor, double mass_factor) {
+void scaleGeometry(const ExecSpace& space, const ParticleState<MemorySpace>& particles,
+                   const NeighborList<MemorySpace>& list, double factor, double mass_factor) {
   auto pos = particles.position;
   auto ref = particles.reference_position;
   auto radius = particles.radius;
@@ -56,5 +55,4 @@ void scaleGeometry(ExecSpace const& space, ParticleState<MemorySpace> const& par
       });
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

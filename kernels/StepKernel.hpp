@@ -34,8 +34,7 @@
 #include "kernels/WavefrontStep.hpp"
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// The passes of a step, launched in order on one execution space instance: the fused step
 /// when a plan is set (host backends), else the pair pass and then the particle pass.
@@ -52,15 +51,15 @@ struct StepKernels {
   int particleBlocks() const { return (particles.n + Launch::block_size - 1) / Launch::block_size; }
   /// Contacts and walls only, no change of state (the benchmark's split of a step).
   void setForcesOnly(bool on) { pairs.forces_only = particles.forces_only = on ? 1 : 0; }
-  void setControl(Kokkos::View<ControlState, MemorySpace> const& control,
-                  Kokkos::View<StepTally*, MemorySpace> const& block_tally,
-                  Kokkos::View<int*, MemorySpace> const& errors) {
+  void setControl(const Kokkos::View<ControlState, MemorySpace>& control,
+                  const Kokkos::View<StepTally*, MemorySpace>& block_tally,
+                  const Kokkos::View<int*, MemorySpace>& errors) {
     pairs.control = particles.control = control;
     pairs.errors = particles.errors = errors;
     particles.block_tally = block_tally;
   }
 
-  void launch(ExecSpace const& space) const {
+  void launch(const ExecSpace& space) const {
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemorySpace>::accessible) {
       if (plan.segments > 0) {
         using Fused = WavefrontStep<ExecSpace, MemorySpace>;
@@ -88,5 +87,4 @@ struct StepKernels {
   }
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -18,8 +18,7 @@
 #define GAVEL_SIMD_CLONES
 #endif
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// Team and block sizes per backend: host teams have one thread that walks a block in order.
 template <class ExecSpace>
@@ -41,5 +40,4 @@ struct StepLaunch<Kokkos::Cuda> {
 };
 #endif
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -6,8 +6,7 @@
 #include <Kokkos_Core.hpp>
 #include <cstdint>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 enum WallIndex : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3, kWallCount = 4 };
 
@@ -49,7 +48,7 @@ struct StepTally {
     return (hi + lo * (1.0 / 4294967296.0)) * (1.0 / 4294967296.0);
   }
 
-  KOKKOS_INLINE_FUNCTION void operator+=(StepTally const& o) {
+  KOKKOS_INLINE_FUNCTION void operator+=(const StepTally& o) {
     elastic_energy += o.elastic_energy;
     friction_increment += o.friction_increment;
     damping_increment += o.damping_increment;
@@ -65,7 +64,7 @@ struct StepTally {
   }
 #if KOKKOS_VERSION < 40000
   // Kokkos 3.x joins reductions through volatile references.
-  KOKKOS_INLINE_FUNCTION void operator+=(volatile StepTally const& o) volatile {
+  KOKKOS_INLINE_FUNCTION void operator+=(const volatile StepTally& o) volatile {
     elastic_energy = elastic_energy + o.elastic_energy;
     friction_increment = friction_increment + o.friction_increment;
     damping_increment = damping_increment + o.damping_increment;
@@ -82,8 +81,7 @@ struct StepTally {
 #endif
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels
 
 namespace Kokkos {
 template <>

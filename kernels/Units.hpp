@@ -10,8 +10,6 @@
 /// Time is in seconds; under the default density scaling (docs/method.md section 4.3) this
 /// is "scaled" (PFC-like) time, and the dimensionless rate S = strain_rate * sqrt(<m>/k_n) is
 /// reported for every run. Strains are dimensionless, compression positive.
-namespace gavel {
-namespace units {
+namespace gavel::units {
 constexpr double pi = 3.14159265358979323846;
-} // namespace units
-} // namespace gavel
+} // namespace gavel::units

@@ -32,8 +32,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 template <class MemorySpace>
 struct WavefrontPlan {
@@ -60,7 +59,7 @@ struct WavefrontPlan {
 namespace detail {
 /// Grows v to `extent`, initialised on `space` (not on the default host space: see blockReduce).
 template <class ExecSpace, class View>
-void ensureExtent(ExecSpace const& space, View& v, std::size_t extent, char const* label) {
+void ensureExtent(const ExecSpace& space, View& v, std::size_t extent, const char* label) {
   if (v.extent(0) < extent)
     v = View(Kokkos::view_alloc(std::string("gavel::WavefrontPlan::") + label, space), extent);
 }
@@ -69,7 +68,7 @@ void ensureExtent(ExecSpace const& space, View& v, std::size_t extent, char cons
 /// Plans the fused step over the current half list (after buildPairList) with `segments`
 /// segments (at most one per block). Host memory spaces only: the plan is walked by host threads.
 template <class ExecSpace, class MemorySpace>
-void planWavefront(ExecSpace const& space, NeighborList<MemorySpace> const& list, int block_size,
+void planWavefront(const ExecSpace& space, const NeighborList<MemorySpace>& list, int block_size,
                    int segments, WavefrontPlan<MemorySpace>& plan) {
   static_assert(Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemorySpace>::accessible,
                 "the fused step runs on host backends only");
@@ -212,5 +211,4 @@ void planWavefront(ExecSpace const& space, NeighborList<MemorySpace> const& list
   space.fence();
 }
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -9,8 +9,7 @@
 #include "kernels/Wavefront.hpp"
 #include <Kokkos_Core.hpp>
 
-namespace gavel {
-namespace kernels {
+namespace gavel::kernels {
 
 /// The fused step of the host backends (Wavefront.hpp): one team per segment walks its pair
 /// blocks in order and integrates each block as soon as its last pair block is done; a second
@@ -25,7 +24,7 @@ struct WavefrontStep {
   StepFunctor<ExecSpace, MemorySpace> particles;
   WavefrontPlan<MemorySpace> plan;
 
-  KOKKOS_INLINE_FUNCTION void operator()(Segments, member_type const& team) const {
+  KOKKOS_INLINE_FUNCTION void operator()(Segments, const member_type& team) const {
     const StepKinematics kin = particles.control().kinematics;
     if (kin.stop) return;
     const int t = team.league_rank();
@@ -65,7 +64,7 @@ struct WavefrontStep {
 #endif
   }
 
-  KOKKOS_INLINE_FUNCTION void operator()(Deferred, member_type const& team) const {
+  KOKKOS_INLINE_FUNCTION void operator()(Deferred, const member_type& team) const {
     const StepKinematics kin = particles.control().kinematics;
     if (kin.stop) return;
     const int m = plan.deferred(team.league_rank());
@@ -73,5 +72,4 @@ struct WavefrontStep {
   }
 };
 
-} // namespace kernels
-} // namespace gavel
+} // namespace gavel::kernels

@@ -4,8 +4,7 @@
 #include <tuple>
 #include <utility>
 
-namespace gavel {
-namespace test {
+namespace gavel::test {
 
 #ifdef KOKKOS_ENABLE_SERIAL
 using SerialBackend = std::tuple<Kokkos::Serial>;
@@ -26,5 +25,4 @@ using CudaBackend = std::tuple<>;
 using Backends = decltype(std::tuple_cat(
     std::declval<SerialBackend>(), std::declval<OpenMPBackend>(), std::declval<CudaBackend>()));
 
-} // namespace test
-} // namespace gavel
+} // namespace gavel::test

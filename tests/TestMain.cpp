@@ -25,7 +25,7 @@
 namespace {
 bool listingOnly(int argc, char* argv[]) {
   for (int i = 1; i < argc; ++i)
-    for (char const* option : {"--list-test-names-only", "--list-tests", "-l", "--list-tags", "-t",
+    for (const char* option : {"--list-test-names-only", "--list-tests", "-l", "--list-tags", "-t",
                                "--list-reporters", "-h", "-?", "--help"})
       if (std::strcmp(argv[i], option) == 0) return true;
   return false;
@@ -35,7 +35,7 @@ bool listingOnly(int argc, char* argv[]) {
 /// not a number of seconds >= 0.
 bool startWatchdog(int argc, char* argv[]) {
   double seconds = 900.0; // [s]
-  if (char const* text = std::getenv("GAVEL_TEST_WATCHDOG_S")) {
+  if (const char* text = std::getenv("GAVEL_TEST_WATCHDOG_S")) {
     char* end = nullptr;
     seconds = std::strtod(text, &end);
     if (end == text || *end != '\0' || !(seconds >= 0.0)) {

@@ -1,5 +1,5 @@
 # Fails when a C++ source of the project differs from what clang-format makes of it with the
-# repository's .clang-format. Run by CTest as style.clang_format (tests/CMakeLists.txt).
+# repository's .clang-format, or nests namespaces in the pre-C++17 form. Run by CTest as style.clang_format (tests/CMakeLists.txt).
 #   cmake -DCLANG_FORMAT=<program> -DSOURCE_DIR=<repository root> -P tests/check_format.cmake
 set(_files)
 foreach(_dir core kernels host analysis app tests bench scripts python)
@@ -17,6 +17,13 @@ foreach(_file ${_files})
   if(NOT _rc EQUAL 0)
     file(RELATIVE_PATH _rel ${SOURCE_DIR} ${_file})
     list(APPEND _bad ${_rel})
+  endif()
+  # the dialect of CONTRIBUTING.md: nested namespaces in the C++17 form (namespace a::b {), not
+  # as two adjacent blocks, which clang-format does not rewrite
+  file(READ ${_file} _text)
+  if(_text MATCHES "(^|\n)namespace [A-Za-z_][A-Za-z_0-9:]* {\nnamespace [A-Za-z_][A-Za-z_0-9:]* {")
+    file(RELATIVE_PATH _rel ${SOURCE_DIR} ${_file})
+    list(APPEND _bad "${_rel} (namespace a { namespace b {: write namespace a::b {)")
   endif()
 endforeach()
 if(_bad)

@@ -1,4 +1,4 @@
-// gavel-bench-analysis: times `gavel analyze` on a synthetic catalog of 1e6 events (issue 4:
+// gavel-bench-analysis: times `gavel analyze` on a synthetic catalog of 1e6 events (goal:
 // at most 10 s on 2 cores). Writes the run file once (analysis/synthetic/SyntheticRun.hpp), then
 // runs the real command line as a user would, and prints the wall-clock time.
 #include "analysis/cli/Process.hpp"

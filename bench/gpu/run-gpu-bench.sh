@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Run ON the GPU machine after scripts/gpu/run-on-gpu.sh has built gavel in build-gpu/project
-# (a warm machine keeps it). Benchmarks of issue 5, every log written to $OUT as it goes:
+# (a warm machine keeps it). The GPU benchmarks, every log written to $OUT as it goes:
 #   1. the card (nvidia-smi) and the copy bandwidth (gavel-bench --stream);
 #   2. throughput of the step on dense confined packings, N = 1e3 ... 1e7 (gavel-bench, Cuda);
 #   3. the paper's sizes under the full protocol: `gavel run` of D2kSc5, D5kSc5, D20kSc5 (servo,

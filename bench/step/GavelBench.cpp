@@ -1,4 +1,4 @@
-// gavel-bench: throughput of the fused DEM step on dense confined polydisperse packings (issue 2).
+// gavel-bench: throughput of the fused DEM step on dense confined polydisperse packings.
 //
 // For each N: tiles a cached jammed packing (Packing.hpp) to N disks, checks it (contacts per
 // disk, overlaps, a quiet warm-up), then times
@@ -59,7 +59,7 @@ std::string cpuModel() {
   return "unknown";
 }
 
-std::string env(char const* name) {
+std::string env(const char* name) {
   const char* v = std::getenv(name);
   return v ? v : "";
 }
@@ -107,11 +107,11 @@ struct CaseResult {
 
 struct EmptyTeamFunctor {
   template <class Member>
-  KOKKOS_INLINE_FUNCTION void operator()(Member const&) const {}
+  KOKKOS_INLINE_FUNCTION void operator()(const Member&) const {}
 };
 
 template <class Space>
-CaseResult runCase(Options const& opt, bench::Packing const& tile, int n) {
+CaseResult runCase(const Options& opt, const bench::Packing& tile, int n) {
   using System = host::System<Space>;
   using memory_space = typename Space::memory_space;
   using Launch = kernels::StepLaunch<Space>;
@@ -304,7 +304,7 @@ void printHeader() {
               "KE/U");
 }
 
-void printCase(CaseResult const& r, int threads) {
+void printCase(const CaseResult& r, int threads) {
   const double per = 1e6 / r.steps;
   const double step = r.best_full * per;
   const double nb_step = r.rebuilds_in_run * r.rebuild_best * per;
@@ -319,7 +319,7 @@ void printCase(CaseResult const& r, int threads) {
               r.warm_kinetic / r.warm_elastic);
 }
 
-std::string caseJson(CaseResult const& r, int threads, Options const& opt) {
+std::string caseJson(const CaseResult& r, int threads, const Options& opt) {
   const double per = 1.0 / r.steps;
   const double step = r.best_full * per;
   const double nb_step = r.rebuilds_in_run * r.rebuild_best * per;
@@ -409,7 +409,7 @@ int main(int argc, char** argv) {
   using Space = Kokkos::DefaultExecutionSpace;
   const int threads = Space().concurrency();
   std::FILE* json = opt.json_path.empty() ? nullptr : std::fopen(opt.json_path.c_str(), "a");
-  auto emit = [&](std::string const& line) {
+  auto emit = [&](const std::string& line) {
     std::printf("%s\n", line.c_str());
     if (json) {
       std::fprintf(json, "%s\n", line.c_str());
@@ -449,8 +449,8 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       lines.push_back(caseJson(r, threads, opt));
     }
-    for (auto const& l : lines) emit(l);
-  } catch (std::exception const& e) {
+    for (const auto& l : lines) emit(l);
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     if (json) std::fclose(json);
     return 1;

@@ -16,8 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace bench {
+namespace gavel::bench {
 
 struct Packing {
   host::HostParticles particles;  ///< zero velocities
@@ -40,8 +39,8 @@ namespace detail {
 constexpr char kTileMagic[8] = {'G', 'V', 'L', 'T', 'I', 'L', 'E', '1'};
 
 template <class T>
-void writeVector(std::ofstream& out, std::vector<T> const& v) {
-  out.write(reinterpret_cast<char const*>(v.data()),
+void writeVector(std::ofstream& out, const std::vector<T>& v) {
+  out.write(reinterpret_cast<const char*>(v.data()),
             static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
 template <class T>
@@ -73,7 +72,7 @@ struct PreparationOptions {
 /// them. The tile's walls have stiffness 2 k_n: a disk touching a wall with overlap delta then
 /// carries 2 k_n delta, exactly what it carries against its mirror image (overlap 2 delta,
 /// stiffness k_n) when tilePacking mirrors the copies across the seams.
-inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& o, bool verbose) {
+inline Packing prepareTile(int n, std::uint64_t seed, const PreparationOptions& o, bool verbose) {
   using Space = Kokkos::DefaultHostExecutionSpace;
   constexpr double pi = 3.14159265358979323846;
   const double lambda0 = 1.5;
@@ -107,7 +106,7 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
     return 0.25 * (wallStress(0) + wallStress(1) + wallStress(2) + wallStress(3));
   };
   long step = 0;
-  auto report = [&](char const* phase) {
+  auto report = [&](const char* phase) {
     if (!verbose) return;
     const auto ob = s.observe();
     std::printf(
@@ -199,8 +198,8 @@ inline Packing prepareTile(int n, std::uint64_t seed, PreparationOptions const& 
 
 /// The tile of `n` disks for `seed` (prepareTile), read from `cache_dir` when present,
 /// otherwise prepared (minutes on 2 cores for 5000 disks) and stored there.
-inline Packing loadOrPrepareTile(int n, std::uint64_t seed, PreparationOptions const& o,
-                                 std::string const& cache_dir, bool verbose) {
+inline Packing loadOrPrepareTile(int n, std::uint64_t seed, const PreparationOptions& o,
+                                 const std::string& cache_dir, bool verbose) {
   namespace fs = std::filesystem;
   char name[160];
   std::snprintf(name, sizeof name, "tile-v4-n%d-seed%llu-sigma%.3g-mu%.3g.bin", n,
@@ -248,9 +247,9 @@ inline Packing loadOrPrepareTile(int n, std::uint64_t seed, PreparationOptions c
     std::ofstream out(partial, std::ios::binary);
     const std::int32_t stored_n = n;
     out.write(detail::kTileMagic, 8);
-    out.write(reinterpret_cast<char const*>(&stored_n), sizeof stored_n);
-    out.write(reinterpret_cast<char const*>(tile.walls), sizeof tile.walls);
-    out.write(reinterpret_cast<char const*>(&tile.dt), sizeof tile.dt);
+    out.write(reinterpret_cast<const char*>(&stored_n), sizeof stored_n);
+    out.write(reinterpret_cast<const char*>(tile.walls), sizeof tile.walls);
+    out.write(reinterpret_cast<const char*>(&tile.dt), sizeof tile.dt);
     detail::writeVector(out, p.x);
     detail::writeVector(out, p.y);
     detail::writeVector(out, p.radius);
@@ -270,7 +269,7 @@ inline Packing loadOrPrepareTile(int n, std::uint64_t seed, PreparationOptions c
 /// head-on (overlap twice its wall overlap, ~2e-7 m): shifted copies would leave the seams
 /// open, since two disks tangent to a line from opposite sides rarely touch, and the tiles
 /// would rearrange into each other's boundary layers. Walls around the whole.
-inline Packing tilePacking(Packing const& tile, int copies) {
+inline Packing tilePacking(const Packing& tile, int copies) {
   if (copies < 1) throw Error("gavel-bench: at least one tile, got " + std::to_string(copies));
   int ty = 1;
   for (int d = 1; d * d <= copies; ++d)
@@ -314,9 +313,9 @@ inline Packing tilePacking(Packing const& tile, int copies) {
 /// 29Sep2021 (Debian 12) turns the density column into a mass as 4/3 pi r^3 rho in 2D as in
 /// 3D (AtomVecSphere::data_atom_post), so the column holds m / (4/3 pi r^3): the masses
 /// LAMMPS computes equal gavel's m = rho pi r^2 (unit thickness) to rounding.
-inline void writeLammpsData(Packing const& packing, std::string const& path, double timestep) {
+inline void writeLammpsData(const Packing& packing, const std::string& path, double timestep) {
   constexpr double pi = 3.14159265358979323846; // LAMMPS' MY_PI
-  auto const& p = packing.particles;
+  const auto& p = packing.particles;
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
   const double margin = 4.0 * r_max; // atoms beyond a fixed ('f') boundary are lost
@@ -353,5 +352,4 @@ inline void writeLammpsData(Packing const& packing, std::string const& path, dou
   std::fclose(v);
 }
 
-} // namespace bench
-} // namespace gavel
+} // namespace gavel::bench

@@ -9,8 +9,7 @@
 #include <chrono>
 #include <cstddef>
 
-namespace gavel {
-namespace bench {
+namespace gavel::bench {
 
 struct StreamResult {
   std::size_t elements = 0;
@@ -23,7 +22,7 @@ struct StreamResult {
 };
 
 template <class ExecSpace>
-StreamResult measureStream(ExecSpace const& space, std::size_t elements, int passes) {
+StreamResult measureStream(const ExecSpace& space, std::size_t elements, int passes) {
   using View = Kokkos::View<double*, typename ExecSpace::memory_space>;
   View a("gavel::bench::stream::a", elements), b("gavel::bench::stream::b", elements),
       c("gavel::bench::stream::c", elements);
@@ -57,5 +56,4 @@ StreamResult measureStream(ExecSpace const& space, std::size_t elements, int pas
   return r;
 }
 
-} // namespace bench
-} // namespace gavel
+} // namespace gavel::bench

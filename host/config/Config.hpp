@@ -23,8 +23,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// The value of a required real key that no preset, file or --set has given (NaN).
 inline constexpr double unset_real = std::numeric_limits<double>::quiet_NaN();
@@ -231,5 +230,4 @@ std::string formatPresetTable();
 /// The same table in Markdown (docs/configuration.md).
 std::string formatPresetTableMarkdown();
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

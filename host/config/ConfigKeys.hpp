@@ -6,8 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 enum class KeyKind {
   Real,           ///< a finite number (a TOML integer is accepted when exactly representable)
@@ -70,5 +69,4 @@ std::string replaceGeneratedReference(const std::string& document);
 /// floats get a ".0" where the text would read as an integer (toml = true).
 std::string formatReal(double value, bool toml = false);
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

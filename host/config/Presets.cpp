@@ -12,8 +12,7 @@
 #include <optional>
 #include <sstream>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 namespace {
 
@@ -205,5 +204,4 @@ std::string formatPresetTableMarkdown() {
   return out.str();
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -1,9 +1,8 @@
 #include "host/run/AvalancheRecorder.hpp"
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
-void AvalancheRecorder::consume(StepState const& s, RowSink const& sink) {
+void AvalancheRecorder::consume(const StepState& s, const RowSink& sink) {
   if (_pending) { // resume observables never came (the caller did not stop): emit as is
     _pending = false;
     sink(_closed);
@@ -49,7 +48,7 @@ void AvalancheRecorder::consume(StepState const& s, RowSink const& sink) {
   }
 }
 
-void AvalancheRecorder::sample(StepState const& s) {
+void AvalancheRecorder::sample(const StepState& s) {
   CatalogRow& r = _s.row;
   const double span = s.time - _s.previous_time;
   const double rate = (s.elastic_energy - _s.previous_energy) / span;
@@ -76,7 +75,7 @@ void AvalancheRecorder::sample(StepState const& s) {
   _s.previous_sample_step = s.step;
 }
 
-void AvalancheRecorder::close(StepState const& s) {
+void AvalancheRecorder::close(const StepState& s) {
   CatalogRow& r = _s.row;
   if (!_s.duration_found) { // no rebound before the resume: the release lasts until t_r
     r.duration = _s.previous_time - r.time0;
@@ -118,7 +117,7 @@ void AvalancheRecorder::setOnsetObservables(double coordination, double coordina
 }
 
 void AvalancheRecorder::setResumeObservables(double coordination, double rigidity,
-                                             double anisotropy, RowSink const& sink) {
+                                             double anisotropy, const RowSink& sink) {
   if (!_pending) return;
   _closed.coordination_resume = coordination;
   _closed.rigidity_ratio_resume = rigidity;
@@ -127,5 +126,4 @@ void AvalancheRecorder::setResumeObservables(double coordination, double rigidit
   sink(_closed);
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -20,8 +20,7 @@
 #include <functional>
 #include <type_traits>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 struct AvalancheRecorderState {
   std::int64_t next_index = 0;
@@ -41,20 +40,20 @@ static_assert(std::is_trivially_copyable<AvalancheRecorderState>::value,
 
 class AvalancheRecorder {
 public:
-  using RowSink = std::function<void(CatalogRow const&)>;
+  using RowSink = std::function<void(const CatalogRow&)>;
 
   AvalancheRecorder(std::int64_t sample_interval, std::int64_t restart_window)
       : _sample_interval(sample_interval)
       , _restart_window(restart_window) {}
 
   /// Consumes the next step (in step order); calls `sink` when an avalanche closes.
-  void consume(StepState const& s, RowSink const& sink);
+  void consume(const StepState& s, const RowSink& sink);
 
   /// SES variables observed right after the onset / the resume step of the current avalanche.
   void setOnsetObservables(double coordination, double coordination_mechanical, double rigidity,
                            double anisotropy);
   void setResumeObservables(double coordination, double rigidity, double anisotropy,
-                            RowSink const& sink);
+                            const RowSink& sink);
 
   bool active() const { return _s.active != 0; }
   std::int64_t count() const { return _s.next_index; }
@@ -62,15 +61,15 @@ public:
   /// setResumeObservables; pending() tells whether one waits.
   bool pending() const { return _pending; }
 
-  AvalancheRecorderState const& state() const { return _s; }
-  void restore(AvalancheRecorderState const& s) {
+  const AvalancheRecorderState& state() const { return _s; }
+  void restore(const AvalancheRecorderState& s) {
     _s = s;
     _pending = false;
   }
 
 private:
-  void sample(StepState const& s);
-  void close(StepState const& s);
+  void sample(const StepState& s);
+  void close(const StepState& s);
 
   std::int64_t _sample_interval;
   std::int64_t _restart_window;
@@ -79,5 +78,4 @@ private:
   CatalogRow _closed;
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -18,8 +18,7 @@
 #include <memory>
 #include <sstream>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 struct RunLimits {
   std::int64_t stop_at_step = -1; ///< checkpoint and stop once this step is done (-1: none)
@@ -53,7 +52,7 @@ class BiaxialRun {
 public:
   using SystemType = System<ExecSpace>;
 
-  BiaxialRun(Config const& config, SystemType& system, RunFile& file, Progress& progress)
+  BiaxialRun(const Config& config, SystemType& system, RunFile& file, Progress& progress)
       : _config(config)
       , _system(system)
       , _file(file)
@@ -108,7 +107,7 @@ public:
   }
 
   /// Continues from a checkpoint (a finished run continues when until_strain was raised).
-  void resume(Checkpoint const& checkpoint) {
+  void resume(const Checkpoint& checkpoint) {
     _system.restoreState(checkpoint.system);
     _recorder.restore(checkpoint.recorder);
     _d = checkpoint.driver;
@@ -121,13 +120,13 @@ public:
     _reference_pending = checkpoint.driver.seen_any == 0;
   }
 
-  RunOutcome run(RunLimits const& limits) {
+  RunOutcome run(const RunLimits& limits) {
     const auto start = std::chrono::steady_clock::now();
     const std::int64_t first_step = _system.control().step;
     auto last_flush = start, last_checkpoint = start;
     RunOutcome out;
     const std::int64_t ts = _config.output.timeseries_interval;
-    auto sink = [this](kernels::StepRecord const* rows, std::size_t count) {
+    auto sink = [this](const kernels::StepRecord* rows, std::size_t count) {
       for (std::size_t i = 0; i < count; ++i) consume(rows[i]);
     };
     // the longest chunk and checkpoint so far: what must still fit before the deadline
@@ -206,7 +205,7 @@ public:
     return out;
   }
 
-  DriverState const& driverState() const { return _d; }
+  const DriverState& driverState() const { return _d; }
 
 private:
   static std::chrono::steady_clock::duration seconds(double s) {
@@ -223,7 +222,7 @@ private:
     return _d.finished != 0;
   }
 
-  StepState derive(kernels::StepRecord const& r) const {
+  StepState derive(const kernels::StepRecord& r) const {
     StepState s;
     s.step = r.step;
     s.time = r.time;
@@ -253,7 +252,7 @@ private:
     return s;
   }
 
-  void consume(kernels::StepRecord const& r) {
+  void consume(const kernels::StepRecord& r) {
     if (_reference_pending) {
       _d.elastic_energy0 = r.elastic_energy;
       _d.kinetic_energy0 = r.kinetic_energy_onstep;
@@ -264,7 +263,7 @@ private:
     _d.seen_any = 1;
     // the catalog
     const bool onset = s.transition < 0;
-    _recorder.consume(s, [this](CatalogRow const& row) { _file.appendCatalog(row); });
+    _recorder.consume(s, [this](const CatalogRow& row) { _file.appendCatalog(row); });
     // the time series: every timeseries_interval steps while driving, every
     // timeseries_relaxation_interval while halted, and at every gate transition
     const std::int64_t interval = s.driving && !onset
@@ -324,7 +323,7 @@ private:
     return false;
   }
 
-  void afterChunk(AdvanceResult const& result) {
+  void afterChunk(const AdvanceResult& result) {
     const bool gate = (result.stop_reason & kernels::kStopGate) != 0;
     const bool row_observed =
         !_pending_rows.empty() && _pending_rows.back().state.step == _d.last.step;
@@ -342,9 +341,9 @@ private:
                                       o.anisotropy_signed);
       if (gate && _d.last.transition > 0)
         _recorder.setResumeObservables(o.coordination, o.rigidity_ratio, o.anisotropy_signed,
-                                       [this](CatalogRow const& row) { _file.appendCatalog(row); });
+                                       [this](const CatalogRow& row) { _file.appendCatalog(row); });
     }
-    for (auto const& row : _pending_rows) _file.appendTimeseries(row);
+    for (const auto& row : _pending_rows) _file.appendTimeseries(row);
     _pending_rows.clear();
     takeSnapshot();
   }
@@ -412,7 +411,7 @@ private:
                      static_cast<long long>(_recorder.count()));
   }
 
-  Config const& _config;
+  const Config& _config;
   SystemType& _system;
   RunFile& _file;
   Progress& _progress;
@@ -426,5 +425,4 @@ private:
   std::deque<TraceRow> _trace_buffer;
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

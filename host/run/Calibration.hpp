@@ -8,8 +8,7 @@
 #include <sstream>
 #include <string>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// The porosity of a prepared sample grows with the compaction friction (rough disks jam
 /// looser), so the search brackets the target and closes in on it:
@@ -124,5 +123,4 @@ private:
   double _last_porosity = 0.0;
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -5,12 +5,11 @@
 #include "host/System.hpp"
 #include "host/config/Config.hpp"
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// The System's parameters for `config` with friction coefficient `friction` mu [1] and local
 /// damping `alpha` [1] (translational and rotational alike).
-inline SystemParameters systemParameters(Config const& config, double friction, double alpha) {
+inline SystemParameters systemParameters(const Config& config, double friction, double alpha) {
   SystemParameters p;
   p.contact.normal_stiffness = config.contact.normal_stiffness;
   p.contact.tangential_stiffness = config.contact.tangential_stiffness;
@@ -24,5 +23,4 @@ inline SystemParameters systemParameters(Config const& config, double friction, 
   return p;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -21,8 +21,7 @@
 #include <sstream>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// Set by SIGINT/SIGTERM; preparation stops at once (it has no checkpoint), loading
 /// checkpoints at the next safe point.
@@ -33,7 +32,7 @@ inline volatile std::sig_atomic_t g_stop_requested = 0;
 inline std::chrono::steady_clock::time_point g_wall_deadline =
     std::chrono::steady_clock::time_point::max();
 
-inline void stopIfRequested(char const* stage) {
+inline void stopIfRequested(const char* stage) {
   if (g_stop_requested)
     throw Error(std::string("gavel: interrupted during ") + stage +
                 "; the preparation is not checkpointed, run the command again to start over");
@@ -64,7 +63,7 @@ struct InitialSample {
   double width = 0, height = 0; ///< [m]
 };
 
-inline InitialSample placeSample(Config const& config) {
+inline InitialSample placeSample(const Config& config) {
   const auto n = static_cast<std::size_t>(config.sample.particles);
   UniformSource uniform(static_cast<std::uint64_t>(config.run.seed));
   InitialSample s;
@@ -150,7 +149,7 @@ class Preparation {
 public:
   using SystemType = System<ExecSpace>;
 
-  Preparation(ExecSpace const& space, Config const& config, Progress& progress)
+  Preparation(const ExecSpace& space, const Config& config, Progress& progress)
       : _space(space)
       , _config(config)
       , _progress(progress) {}
@@ -173,7 +172,7 @@ public:
 
   /// Empty when the porosity reached is within preparation.calibration_tolerance of the
   /// target; otherwise what was missed and by how much.
-  std::string porosityWarning(PreparationReport const& report) const {
+  std::string porosityWarning(const PreparationReport& report) const {
     const double target = _config.sample.porosity;
     const double tolerance = _config.preparation.calibration_tolerance;
     if (std::fabs(report.porosity - target) <= tolerance) return "";
@@ -217,7 +216,7 @@ private:
     double stress[kernels::kWallCount];
     double kinetic;
   };
-  static Walls wallStress(kernels::StepRecord const& r) {
+  static Walls wallStress(const kernels::StepRecord& r) {
     Walls w;
     const double lx = r.wall_position[kernels::kRight] - r.wall_position[kernels::kLeft];
     const double ly = r.wall_position[kernels::kTop] - r.wall_position[kernels::kBottom];
@@ -231,7 +230,7 @@ private:
 
   /// Per wall (servo equilibration) or for the mean of the four walls (inflation between fixed
   /// walls, where only the mean is controlled and a 2:1 box need not be isotropic).
-  bool stressReached(Walls const& w, bool per_wall) const {
+  bool stressReached(const Walls& w, bool per_wall) const {
     const double tolerance = _config.preparation.stress_tolerance * sigma0();
     if (!per_wall) {
       const double mean = 0.25 * (w.stress[0] + w.stress[1] + w.stress[2] + w.stress[3]);
@@ -247,7 +246,7 @@ private:
   /// contacts) keep their speed under local damping, which acts on forces only; once the stresses
   /// are reached and E_K is still above K_r, the velocities are zeroed (at most every `quench`
   /// steps) and the packing settles again from rest (counted in `quenches`).
-  bool settled(SystemType& system, Walls const& w, bool per_wall, double height, double mean_mass,
+  bool settled(SystemType& system, const Walls& w, bool per_wall, double height, double mean_mass,
                std::int64_t step, std::int64_t& last_quench, std::int64_t& quenches) const {
     if (!stressReached(w, per_wall)) return false;
     if (!(w.kinetic < resumeThreshold(height, mean_mass))) {
@@ -277,7 +276,7 @@ private:
   }
 
   /// One preparation with compaction friction mu_comp: inflation, then the end of compaction.
-  std::unique_ptr<SystemType> prepareWith(double mu_comp, InitialSample const& initial,
+  std::unique_ptr<SystemType> prepareWith(double mu_comp, const InitialSample& initial,
                                           PreparationReport& report) {
     const auto n = initial.radius.size();
     const double lambda = _config.preparation.initial_scale;
@@ -312,7 +311,7 @@ private:
 
     // radius inflation with fixed walls (docs/method.md section 5.3)
     kernels::StepRecord last{};
-    auto keep = [&](kernels::StepRecord const* rows, std::size_t count) { last = rows[count - 1]; };
+    auto keep = [&](const kernels::StepRecord* rows, std::size_t count) { last = rows[count - 1]; };
     const int interval = _config.preparation.growth_interval;
     double growth = _config.preparation.growth_fast * s0 / kn;
     bool reached = false;
@@ -433,7 +432,7 @@ private:
   /// The search of FrictionCalibration (host/run/Calibration.hpp) on mu_comp: porosity grows
   /// with the compaction friction (docs/method.md section 5.4). Keeps the trial closest to the
   /// target.
-  std::unique_ptr<SystemType> calibrate(InitialSample const& initial, PreparationReport& report) {
+  std::unique_ptr<SystemType> calibrate(const InitialSample& initial, PreparationReport& report) {
     const double target = _config.sample.porosity;
     FrictionCalibration search(target, _config.preparation.calibration_tolerance,
                                _config.preparation.friction_start,
@@ -470,9 +469,8 @@ private:
   }
 
   ExecSpace _space;
-  Config const& _config;
+  const Config& _config;
   Progress& _progress;
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

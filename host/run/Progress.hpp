@@ -17,8 +17,7 @@
 #include <string>
 #include <unistd.h>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// What an observer of a run receives (Progress::observe).
 struct ProgressReport {
@@ -46,21 +45,21 @@ public:
       , _log_interval(log_interval) {}
 
   /// A message on its own line (stage changes, results), unless quiet.
-  void note(std::string const& line) {
+  void note(const std::string& line) {
     if (_quiet) return;
     clear();
     std::fprintf(stderr, "%s\n", line.c_str());
   }
 
   /// A warning about the run's results or its file: printed with --quiet too.
-  void warn(std::string const& line) {
+  void warn(const std::string& line) {
     clear();
     std::fprintf(stderr, "%s\n", line.c_str());
   }
 
   /// Calls `observer` from status() at most every `interval` seconds of wall time [s] (the
   /// first status() call always reaches it); `start` is when the command started.
-  void observe(std::function<void(ProgressReport const&)> observer, double interval,
+  void observe(std::function<void(const ProgressReport&)> observer, double interval,
                std::chrono::steady_clock::time_point start) {
     _observer = std::move(observer);
     _observer_interval = interval;
@@ -70,7 +69,7 @@ public:
   /// The live line: `steps` done so far (increasing within a stage), `detail` the stage's own
   /// fields, `fraction` in [0, 1] of the stage done, for the time estimate (< 0: none).
   /// `strain_y` [1] and `avalanches` (loading only) go to the observer.
-  void status(std::string const& stage, std::string const& detail, long long steps, double fraction,
+  void status(const std::string& stage, const std::string& detail, long long steps, double fraction,
               double strain_y = std::numeric_limits<double>::quiet_NaN(),
               long long avalanches = -1) {
     const auto now = std::chrono::steady_clock::now();
@@ -130,7 +129,7 @@ public:
   /// The status line's text: "[stage] step N | detail | R steps/s | left T". A rate <= 0 or a
   /// time left < 0 (not known yet) is left out, or, with `every_field`, written as "0 steps/s"
   /// and "left unknown", so that every line of a log has the same fields.
-  static std::string line(std::string const& stage, long long steps, std::string const& detail,
+  static std::string line(const std::string& stage, long long steps, const std::string& detail,
                           double rate, double left, bool every_field) {
     std::string text = "[" + stage + "] step " + std::to_string(steps);
     if (!detail.empty()) text += " | " + detail;
@@ -160,7 +159,7 @@ public:
   }
 
 private:
-  void notify(std::chrono::steady_clock::time_point now, std::string const& stage, long long steps,
+  void notify(std::chrono::steady_clock::time_point now, const std::string& stage, long long steps,
               double fraction, double strain_y, long long avalanches) {
     const double since = std::chrono::duration<double>(now - _observed).count();
     if (_observer_called && since < _observer_interval) return;
@@ -190,7 +189,7 @@ private:
   double _stage_fraction = 0, _rate = 0; ///< [1], [steps/s]
   double _left = -1;                     ///< the last estimate of the stage's time left [s]
   long long _rate_steps = 0;
-  std::function<void(ProgressReport const&)> _observer;
+  std::function<void(const ProgressReport&)> _observer;
   double _observer_interval = 0; ///< [s]
   bool _observer_called = false;
   std::chrono::steady_clock::time_point _observer_start, _observed;
@@ -198,5 +197,4 @@ private:
   long long _observed_steps = 0;
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

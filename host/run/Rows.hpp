@@ -5,8 +5,7 @@
 #include <cstdint>
 #include <limits>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 constexpr double kNotObserved = std::numeric_limits<double>::quiet_NaN();
 
@@ -89,5 +88,4 @@ struct TraceRow {
   std::int64_t driving = 1;
 };
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

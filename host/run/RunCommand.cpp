@@ -20,8 +20,7 @@
 
 #include "host/GavelVersion.hpp"
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 namespace {
 
@@ -58,7 +57,7 @@ constexpr std::int64_t kSerialBelow = 2000;
 /// Turns the runtime backend name into a template parameter: `gavel run`, new or resumed,
 /// dispatches on run.backend through this one helper.
 template <class F>
-int withBackend(std::string const& name, [[maybe_unused]] std::int64_t particles, F&& body) {
+int withBackend(const std::string& name, [[maybe_unused]] std::int64_t particles, F&& body) {
   if (name == "default") {
 #ifdef KOKKOS_ENABLE_SERIAL
     if (Kokkos::SpaceAccessibility<Kokkos::HostSpace,
@@ -88,7 +87,7 @@ std::string isoNow() {
   return buffer;
 }
 
-std::string defaultOutput(Config const& config, std::string const& target) {
+std::string defaultOutput(const Config& config, const std::string& target) {
   if (!config.run.preset.empty() && target == config.run.preset) return config.run.preset + ".h5";
   auto slash = target.find_last_of('/');
   std::string stem = target.substr(slash == std::string::npos ? 0 : slash + 1);
@@ -97,13 +96,13 @@ std::string defaultOutput(Config const& config, std::string const& target) {
   return stem + ".h5";
 }
 
-SystemParameters loadingParameters(Config const& c) {
+SystemParameters loadingParameters(const Config& c) {
   return systemParameters(c, c.contact.friction, c.damping.alpha);
 }
 
 template <class ExecSpace>
-RunOutcome loadAndRun(Config const& config, System<ExecSpace>& system, RunFile& file,
-                      Progress& progress, RunOptions const& options, Checkpoint const* checkpoint) {
+RunOutcome loadAndRun(const Config& config, System<ExecSpace>& system, RunFile& file,
+                      Progress& progress, const RunOptions& options, const Checkpoint* checkpoint) {
   BiaxialRun<ExecSpace> run(config, system, file, progress);
   if (checkpoint)
     run.resume(*checkpoint);
@@ -117,8 +116,8 @@ RunOutcome loadAndRun(Config const& config, System<ExecSpace>& system, RunFile& 
   return run.run(limits);
 }
 
-void report(Progress& progress, Config const& config, RunOutcome const& o,
-            std::string const& path) {
+void report(Progress& progress, const Config& config, const RunOutcome& o,
+            const std::string& path) {
   std::ostringstream line;
   line.precision(4);
   line << "gavel: "
@@ -169,7 +168,7 @@ std::string availableBackends() {
 namespace {
 
 /// What a failure after the run file was created means for it, for the end of the message.
-std::string fileOutcome(RunFile const& file) {
+std::string fileOutcome(const RunFile& file) {
   if (file.isPartial())
     return "; the run had no checkpoint yet, so nothing was kept (" + file.path() +
            (std::filesystem::exists(file.path()) ? " is unchanged)" : " was not created)");
@@ -182,7 +181,7 @@ template <class Body>
 void failingWith(RunFile& file, Body&& body) {
   try {
     body();
-  } catch (Error const& e) {
+  } catch (const Error& e) {
     file.markFailed();
     throw Error(std::string(e.what()) + fileOutcome(file));
   }
@@ -190,7 +189,7 @@ void failingWith(RunFile& file, Body&& body) {
 
 } // namespace
 
-int runCommand(RunOptions const& options) {
+int runCommand(const RunOptions& options) {
   // a stop that ended an earlier run of this process (the Python package runs several) is done
   g_stop_requested = 0;
   if (!(options.max_wall_time > 0)) {
@@ -221,7 +220,7 @@ int runCommand(RunOptions const& options) {
   try {
     if (options.resume.empty()) {
       Config config = Config::load(options.target);
-      for (auto const& s : options.sets) config.set(s);
+      for (const auto& s : options.sets) config.set(s);
       // --until-strain is a stop: the configuration keeps its end (raised to the stop if that
       // lies beyond it), which a resume continues to
       if (options.until_strain_given)
@@ -300,11 +299,11 @@ int runCommand(RunOptions const& options) {
       RunFile file = RunFile::openForResume(path);
       Config config = Config::fromToml(file.configToml(), path + ":/config/toml");
       const Config stored = config;
-      for (auto const& s : options.sets) config.set(s);
+      for (const auto& s : options.sets) config.set(s);
       if (options.until_strain_given)
         config.loading.until_strain = std::max(config.loading.until_strain, options.until_strain);
       config.validate();
-      for (auto const& key : differingKeys(stored, config)) {
+      for (const auto& key : differingKeys(stored, config)) {
         if (!changeableOnResume(key))
           throw Error("gavel run --resume: key '" + key +
                       "' would change the physics of the run in " + path +
@@ -314,7 +313,7 @@ int runCommand(RunOptions const& options) {
       // the whole checkpoint is read and checked before anything is written
       std::vector<std::string> skipped;
       const Checkpoint checkpoint = file.readCheckpoint(stored, &skipped);
-      for (auto const& line : skipped)
+      for (const auto& line : skipped)
         progress.warn("gavel: warning: " + line + "; resuming from /checkpoint/" + checkpoint.slot +
                       " (step " + std::to_string(checkpoint.system.control.step) + ")");
       catchStopSignals();
@@ -354,7 +353,7 @@ int runCommand(RunOptions const& options) {
       });
       if (status != 0) return status;
     }
-  } catch (Error const& e) {
+  } catch (const Error& e) {
     // a signal that stopped the preparation (which has no checkpoint) ends with its own status
     if (!g_stop_requested) throw;
     progress.clear();
@@ -365,5 +364,4 @@ int runCommand(RunOptions const& options) {
   return outcome.out_of_time ? kExitOutOfWallTime : 0;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -9,8 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 struct RunOptions {
   std::string target;            ///< preset name or TOML file (new runs)
@@ -31,7 +30,7 @@ struct RunOptions {
   /// Receives the run's progress (preparation and loading, with quiet too) at most every
   /// on_progress_interval seconds; called on the thread of runCommand between steps, so it
   /// may call requestRunStop. Empty: none (the gavel executable). It must not throw.
-  std::function<void(ProgressReport const&)> on_progress;
+  std::function<void(const ProgressReport&)> on_progress;
   double on_progress_interval = 0.5; ///< [s]
 };
 
@@ -43,7 +42,7 @@ constexpr int kExitOutOfWallTime = 75;
 /// stopped at --max-wall-time after a checkpoint; 128 + the signal number when SIGINT (130),
 /// SIGTERM (143) or SIGHUP (129) stopped it (after a checkpoint while loading). Errors throw
 /// gavel::Error.
-int runCommand(RunOptions const& options);
+int runCommand(const RunOptions& options);
 
 /// Stops the runCommand in progress as the signal `signal` (e.g. SIGINT) would: loading
 /// checkpoints at its next safe point and runCommand returns 128 + signal; preparation (not
@@ -53,5 +52,4 @@ void requestRunStop(int signal);
 /// The Kokkos execution spaces compiled in, e.g. "serial openmp".
 std::string availableBackends();
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -6,8 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 namespace {
 
@@ -17,15 +16,15 @@ namespace {
 template <class Row>
 struct DoubleColumn {
   std::string_view name;
-  double (*get)(Row const&);
+  double (*get)(const Row&);
 };
 template <class Row>
 struct IntegerColumn {
   std::string_view name;
-  std::int64_t (*get)(Row const&);
+  std::int64_t (*get)(const Row&);
 };
 
-#define GAVEL_TS(member) [](TimeseriesRow const& r) { return r.state.member; }
+#define GAVEL_TS(member) [](const TimeseriesRow& r) { return r.state.member; }
 constexpr DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
     {"time", GAVEL_TS(time)},
     {"strain_x", GAVEL_TS(strain_x)},
@@ -44,18 +43,18 @@ constexpr DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
     {"work_y", GAVEL_TS(work_y)},
     {"energy_residual", GAVEL_TS(energy_residual)},
     {"kinetic_reference", GAVEL_TS(kinetic_reference)},
-    {"coordination", [](TimeseriesRow const& r) { return r.coordination; }},
-    {"coordination_mechanical", [](TimeseriesRow const& r) { return r.coordination_mechanical; }},
-    {"rigidity_ratio", [](TimeseriesRow const& r) { return r.rigidity_ratio; }},
-    {"anisotropy", [](TimeseriesRow const& r) { return r.anisotropy; }},
+    {"coordination", [](const TimeseriesRow& r) { return r.coordination; }},
+    {"coordination_mechanical", [](const TimeseriesRow& r) { return r.coordination_mechanical; }},
+    {"rigidity_ratio", [](const TimeseriesRow& r) { return r.rigidity_ratio; }},
+    {"anisotropy", [](const TimeseriesRow& r) { return r.anisotropy; }},
 };
 #undef GAVEL_TS
 constexpr IntegerColumn<TimeseriesRow> kTimeseriesIntegers[] = {
-    {"step", [](TimeseriesRow const& r) { return r.state.step; }},
-    {"driving", [](TimeseriesRow const& r) { return static_cast<std::int64_t>(r.state.driving); }},
+    {"step", [](const TimeseriesRow& r) { return r.state.step; }},
+    {"driving", [](const TimeseriesRow& r) { return static_cast<std::int64_t>(r.state.driving); }},
 };
 
-#define GAVEL_CAT(member) [](CatalogRow const& r) { return r.member; }
+#define GAVEL_CAT(member) [](const CatalogRow& r) { return r.member; }
 constexpr DoubleColumn<CatalogRow> kCatalogDoubles[] = {
     {"time0", GAVEL_CAT(time0)},
     {"strain_y0", GAVEL_CAT(strain_y0)},
@@ -94,13 +93,13 @@ constexpr DoubleColumn<CatalogRow> kCatalogDoubles[] = {
 };
 #undef GAVEL_CAT
 constexpr IntegerColumn<CatalogRow> kCatalogIntegers[] = {
-    {"index", [](CatalogRow const& r) { return r.index; }},
-    {"step0", [](CatalogRow const& r) { return r.step0; }},
-    {"step_resume", [](CatalogRow const& r) { return r.step_resume; }},
-    {"restart_artefact", [](CatalogRow const& r) { return r.restart_artefact; }},
+    {"index", [](const CatalogRow& r) { return r.index; }},
+    {"step0", [](const CatalogRow& r) { return r.step0; }},
+    {"step_resume", [](const CatalogRow& r) { return r.step_resume; }},
+    {"restart_artefact", [](const CatalogRow& r) { return r.restart_artefact; }},
 };
 
-#define GAVEL_TR(member) [](TraceRow const& r) { return r.member; }
+#define GAVEL_TR(member) [](const TraceRow& r) { return r.member; }
 constexpr DoubleColumn<TraceRow> kTraceDoubles[] = {
     {"time", GAVEL_TR(time)},
     {"kinetic_energy", GAVEL_TR(kinetic_energy)},
@@ -116,8 +115,8 @@ constexpr DoubleColumn<TraceRow> kTraceDoubles[] = {
 };
 #undef GAVEL_TR
 constexpr IntegerColumn<TraceRow> kTraceIntegers[] = {
-    {"step", [](TraceRow const& r) { return r.step; }},
-    {"driving", [](TraceRow const& r) { return r.driving; }},
+    {"step", [](const TraceRow& r) { return r.step; }},
+    {"driving", [](const TraceRow& r) { return r.driving; }},
 };
 
 /// How the columns are stored (docs/runs.md, "File sizes"). Each chunk is byte-shuffled and
@@ -132,18 +131,18 @@ constexpr int kDeflateLevel = 1;
 
 template <class Row>
 struct RowBinding {
-  format::Table const* table;
-  DoubleColumn<Row> const* doubles;
+  const format::Table* table;
+  const DoubleColumn<Row>* doubles;
   std::size_t double_count;
-  IntegerColumn<Row> const* integers;
+  const IntegerColumn<Row>* integers;
   std::size_t integer_count;
 
-  constexpr double (*real(std::string_view name) const)(Row const&) {
+  constexpr double (*real(std::string_view name) const)(const Row&) {
     for (std::size_t k = 0; k < double_count; ++k)
       if (doubles[k].name == name) return doubles[k].get;
     return nullptr;
   }
-  constexpr std::int64_t (*integer(std::string_view name) const)(Row const&) {
+  constexpr std::int64_t (*integer(std::string_view name) const)(const Row&) {
     for (std::size_t k = 0; k < integer_count; ++k)
       if (integers[k].name == name) return integers[k].get;
     return nullptr;
@@ -151,7 +150,7 @@ struct RowBinding {
   /// Every column of the table bound once, with the table's type, and no other column.
   constexpr bool exact() const {
     if (table->size != double_count + integer_count) return false;
-    for (format::Column const& c : *table)
+    for (const format::Column& c : *table)
       if (c.type == format::ColumnType::Float64 ? real(c.name) == nullptr
                                                 : integer(c.name) == nullptr)
         return false;
@@ -160,8 +159,8 @@ struct RowBinding {
 };
 
 template <class Row, std::size_t D, std::size_t I>
-constexpr RowBinding<Row> bind(format::Table const& table, DoubleColumn<Row> const (&doubles)[D],
-                               IntegerColumn<Row> const (&integers)[I]) {
+constexpr RowBinding<Row> bind(const format::Table& table, const DoubleColumn<Row> (&doubles)[D],
+                               const IntegerColumn<Row> (&integers)[I]) {
   return {&table, doubles, D, integers, I};
 }
 
@@ -178,8 +177,8 @@ static_assert(kTraceColumns.exact(),
 
 /// The table's columns, created empty in the table's order.
 template <class Row>
-void makeColumns(hdf5::Group& g, RowBinding<Row> const& binding, hsize_t chunk_rows) {
-  for (format::Column const& c : *binding.table) {
+void makeColumns(hdf5::Group& g, const RowBinding<Row>& binding, hsize_t chunk_rows) {
+  for (const format::Column& c : *binding.table) {
     const std::string name(c.name), unit(c.unit), description(c.description);
     if (c.type == format::ColumnType::Int64)
       g.createColumn<std::int64_t>(name, unit, description, chunk_rows, kDeflateLevel);
@@ -189,11 +188,11 @@ void makeColumns(hdf5::Group& g, RowBinding<Row> const& binding, hsize_t chunk_r
 }
 
 template <class Row>
-void appendRows(hdf5::Group& g, std::vector<Row> const& rows, RowBinding<Row> const& binding) {
+void appendRows(hdf5::Group& g, const std::vector<Row>& rows, const RowBinding<Row>& binding) {
   if (rows.empty()) return;
   std::vector<std::int64_t> ints(rows.size());
   std::vector<double> values(rows.size());
-  for (format::Column const& c : *binding.table) {
+  for (const format::Column& c : *binding.table) {
     const std::string name(c.name);
     if (c.type == format::ColumnType::Int64) {
       const auto get = binding.integer(c.name);
@@ -208,8 +207,8 @@ void appendRows(hdf5::Group& g, std::vector<Row> const& rows, RowBinding<Row> co
 }
 
 template <class Row>
-void truncateRows(hdf5::Group& g, hsize_t n, RowBinding<Row> const& binding) {
-  for (format::Column const& c : *binding.table) {
+void truncateRows(hdf5::Group& g, hsize_t n, const RowBinding<Row>& binding) {
+  for (const format::Column& c : *binding.table) {
     const std::string name(c.name);
     if (!g.exists(name)) continue;
     if (c.type == format::ColumnType::Int64)
@@ -222,8 +221,8 @@ void truncateRows(hdf5::Group& g, hsize_t n, RowBinding<Row> const& binding) {
 
 /// Writes a dataset in place when it exists with the same size, else (re)creates it.
 template <class T>
-void put(hdf5::Group& g, std::string const& name, std::vector<T> const& values, char const* unit,
-         char const* description) {
+void put(hdf5::Group& g, const std::string& name, const std::vector<T>& values, const char* unit,
+         const char* description) {
   if (g.isDataset(name)) {
     auto d = g.openDataset(name);
     hsize_t total = 1;
@@ -239,7 +238,7 @@ void put(hdf5::Group& g, std::string const& name, std::vector<T> const& values, 
 
 /// Wall positions [m] as attributes wall_left, wall_right, wall_bottom, wall_top (`gavel export`
 /// puts its walls there).
-void writeWalls(hdf5::Group& g, double const* wall_position) {
+void writeWalls(hdf5::Group& g, const double* wall_position) {
   g.writeAttribute("wall_left", wall_position[0]);
   g.writeAttribute("wall_right", wall_position[1]);
   g.writeAttribute("wall_bottom", wall_position[2]);
@@ -247,7 +246,7 @@ void writeWalls(hdf5::Group& g, double const* wall_position) {
 }
 
 template <class T>
-void putBlob(hdf5::Group& g, std::string const& name, T const& value, char const* description) {
+void putBlob(hdf5::Group& g, const std::string& name, T const& value, const char* description) {
   static_assert(std::is_trivially_copyable<T>::value, "blob");
   std::vector<std::int64_t> words((sizeof(T) + 7) / 8, 0);
   std::memcpy(words.data(), &value, sizeof(T));
@@ -256,7 +255,7 @@ void putBlob(hdf5::Group& g, std::string const& name, T const& value, char const
 }
 
 template <class T>
-T getBlob(hdf5::Group const& g, std::string const& name) {
+T getBlob(const hdf5::Group& g, const std::string& name) {
   auto d = g.openDataset(name);
   const auto bytes = d.readAttribute<std::int64_t>("bytes");
   if (bytes != static_cast<std::int64_t>(sizeof(T)))
@@ -270,7 +269,7 @@ T getBlob(hdf5::Group const& g, std::string const& name) {
 }
 
 template <class T>
-std::vector<T> getVector(hdf5::Group const& g, std::string const& name, std::size_t expected) {
+std::vector<T> getVector(const hdf5::Group& g, const std::string& name, std::size_t expected) {
   auto v = g.openDataset(name).read<T>();
   if (v.size() != expected)
     throw Error("gavel::RunFile: checkpoint dataset '" + name + "' in " + g.fileName() + " holds " +
@@ -278,7 +277,7 @@ std::vector<T> getVector(hdf5::Group const& g, std::string const& name, std::siz
   return v;
 }
 
-void checkFormat(hdf5::File const& f, std::string const& path) {
+void checkFormat(const hdf5::File& f, const std::string& path) {
   if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != format::kRunFormat)
     throw Error("gavel: " + path +
                 " is an HDF5 file but not a gavel run file (no root attribute "
@@ -291,8 +290,8 @@ void checkFormat(hdf5::File const& f, std::string const& path) {
 
 } // namespace
 
-RunFile RunFile::create(std::string const& path, bool overwrite, RunIdentity const& id,
-                        std::string const& config_toml) {
+RunFile RunFile::create(const std::string& path, bool overwrite, const RunIdentity& id,
+                        const std::string& config_toml) {
   namespace fs = std::filesystem;
   std::error_code error;
   if (fs::is_directory(path, error))
@@ -360,7 +359,7 @@ RunFile::~RunFile() {
       try {
         _file.flush();
         _file.trimReserve();
-      } catch (Error const&) {
+      } catch (const Error&) {
       }
     }
     return;
@@ -368,7 +367,7 @@ RunFile::~RunFile() {
   // a run that ends before its first checkpoint leaves nothing to resume: its file goes
   try {
     _file.close();
-  } catch (Error const&) {
+  } catch (const Error&) {
   }
   std::error_code error;
   std::filesystem::remove(_partial, error);
@@ -397,7 +396,7 @@ void RunFile::createColumns() {
   _file.createGroup("snapshots");
 }
 
-RunFile RunFile::openForResume(std::string const& path) {
+RunFile RunFile::openForResume(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error) && std::filesystem::exists(path + ".partial", error))
     throw Error("gavel run --resume: " + path + " does not exist; " + path +
@@ -422,7 +421,7 @@ std::string RunFile::configToml() const {
   return _file.openDataset("config/toml").readString();
 }
 
-void RunFile::writeSample(SampleRecord const& s) {
+void RunFile::writeSample(const SampleRecord& s) {
   _file.reserve(static_cast<std::uint64_t>(s.radius.size() * 3 * 8 +
                                            (s.calibration_friction.size() * 2 + 64) * 8));
   auto g = _file.requireGroup("sample");
@@ -461,7 +460,7 @@ void RunFile::writeSample(SampleRecord const& s) {
   _file.flush();
 }
 
-void RunFile::beginTrace(std::int64_t avalanche, std::vector<TraceRow> const& before) {
+void RunFile::beginTrace(std::int64_t avalanche, const std::vector<TraceRow>& before) {
   endTrace();
   auto g = _file.requireGroup("traces").createGroup(std::to_string(avalanche));
   makeColumns(g, kTraceColumns, kTraceChunkRows);
@@ -484,7 +483,7 @@ void RunFile::endTrace() {
   _open_trace = -1;
 }
 
-ContactList touchingPairs(HostParticles const& p, SystemState const& state) {
+ContactList touchingPairs(const HostParticles& p, const SystemState& state) {
   ContactList c;
   const std::size_t n = p.size();
   const auto cap = static_cast<std::size_t>(state.capacity);
@@ -506,7 +505,7 @@ ContactList touchingPairs(HostParticles const& p, SystemState const& state) {
 }
 
 void RunFile::writeSnapshot(std::int64_t k, double strain_y, double target_strain,
-                            std::int64_t step, HostParticles const& p, SystemState const& state) {
+                            std::int64_t step, const HostParticles& p, const SystemState& state) {
   _file.reserve(static_cast<std::uint64_t>(p.size()) * 6 * 8 +
                 static_cast<std::uint64_t>(state.tangential_force.size()) * 32);
   auto g = _file.requireGroup("snapshots").createGroup(std::to_string(k));
@@ -563,7 +562,7 @@ std::uint64_t chunkBytes(std::uint64_t rows, std::uint64_t added, std::size_t co
 } // namespace
 
 void RunFile::flush() {
-  const auto rowsOf = [this](std::string const& column) -> std::uint64_t {
+  const auto rowsOf = [this](const std::string& column) -> std::uint64_t {
     return _file.isDataset(column) ? _file.openDataset(column).rows() : 0;
   };
   std::uint64_t bytes = chunkBytes(rowsOf("timeseries/step"), _timeseries.size(),
@@ -594,7 +593,7 @@ bool RunFile::hasCheckpoint() const {
   return _file.isGroup("checkpoint") && _file.openGroup("checkpoint").hasAttribute("current");
 }
 
-void RunFile::writeCheckpoint(Checkpoint const& c) {
+void RunFile::writeCheckpoint(const Checkpoint& c) {
   flush();
   auto root = _file.requireGroup("checkpoint");
   // the slot not holding the checkpoint in use: after a resume from the older slot (the current
@@ -675,7 +674,7 @@ void RunFile::writeCheckpoint(Checkpoint const& c) {
 }
 
 namespace {
-SystemState readSystem(hdf5::Group const& g) {
+SystemState readSystem(const hdf5::Group& g) {
   SystemState s;
   const std::size_t n = g.openDataset("radius").rows();
   auto& p = s.particles;
@@ -720,24 +719,24 @@ std::string number(double x) {
 }
 
 /// Throws "what must be ..., got ..." (the caller adds the slot and file).
-void require(bool ok, std::string const& what) {
+void require(bool ok, const std::string& what) {
   if (!ok) throw Error(what);
 }
 
 template <class T>
-void requireFinite(std::vector<T> const& v, std::string const& name) {
+void requireFinite(const std::vector<T>& v, const std::string& name) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(static_cast<double>(v[i])))
       throw Error("dataset '" + name + "' must be finite, got " + number(v[i]) + " at index " +
                   std::to_string(i));
 }
 
-void requireFinite(double x, std::string const& name) {
+void requireFinite(double x, const std::string& name) {
   require(std::isfinite(x), "'" + name + "' must be finite, got " + number(x));
 }
 
 /// Shapes, finiteness and ranges of a system state on its own.
-void checkSystem(SystemState const& s) {
+void checkSystem(const SystemState& s) {
   const auto& p = s.particles;
   const std::size_t n = p.size();
   require(n >= 2, "it must hold at least 2 particles, got " + std::to_string(n));
@@ -825,9 +824,9 @@ void checkSystem(SystemState const& s) {
 }
 
 /// The driver and recorder against the file's columns and the system.
-void checkDriver(Checkpoint const& c, hdf5::File const& f) {
+void checkDriver(const Checkpoint& c, const hdf5::File& f) {
   const auto& d = c.driver;
-  const auto rows = [&f](std::string const& p) {
+  const auto rows = [&f](const std::string& p) {
     return f.isDataset(p) ? static_cast<std::int64_t>(f.openDataset(p).rows()) : 0;
   };
   const std::int64_t ts = rows("timeseries/step"), cat = rows("catalog/index");
@@ -876,7 +875,7 @@ void checkDriver(Checkpoint const& c, hdf5::File const& f) {
           "recorder: 'active' must be 0 or 1, got " + std::to_string(r.active));
 }
 
-Checkpoint readSlot(hdf5::Group const& root, std::string const& name, hdf5::File const& f) {
+Checkpoint readSlot(const hdf5::Group& root, const std::string& name, const hdf5::File& f) {
   auto g = root.openGroup(name);
   require(g.hasAttribute("complete") && g.readAttribute<std::int64_t>("complete") == 1,
           "it is incomplete (a checkpoint was being written)");
@@ -907,7 +906,7 @@ Checkpoint readSlot(hdf5::Group const& root, std::string const& name, hdf5::File
 }
 
 /// The state against the configuration the run continues with.
-void checkAgainstConfig(Checkpoint const& c, Config const& config) {
+void checkAgainstConfig(const Checkpoint& c, const Config& config) {
   const auto& s = c.system;
   const auto n = static_cast<std::int64_t>(s.particles.size());
   require(n == config.sample.particles, "it holds " + std::to_string(n) +
@@ -939,7 +938,7 @@ void checkAgainstConfig(Checkpoint const& c, Config const& config) {
   }
 }
 
-hdf5::Group currentSlot(hdf5::File const& f, std::string const& path) {
+hdf5::Group currentSlot(const hdf5::File& f, const std::string& path) {
   auto root = f.openGroup("checkpoint");
   auto g = root.openGroup(root.readAttribute<std::string>("current"));
   if (g.readAttribute<std::int64_t>("complete") != 1)
@@ -948,12 +947,12 @@ hdf5::Group currentSlot(hdf5::File const& f, std::string const& path) {
 }
 } // namespace
 
-bool changeableOnResume(std::string const& key) {
+bool changeableOnResume(const std::string& key) {
   return key == "loading.until_strain" || key == "loading.max_avalanches" ||
          key.rfind("output.", 0) == 0 || key == "run.backend";
 }
 
-std::string physicsToml(Config const& config) {
+std::string physicsToml(const Config& config) {
   std::string text;
   std::istringstream lines(config.toToml());
   std::string line;
@@ -976,7 +975,7 @@ std::string physicsToml(Config const& config) {
   return text;
 }
 
-Checkpoint readValidCheckpoint(hdf5::File const& f, std::string const& path, Config const& config,
+Checkpoint readValidCheckpoint(const hdf5::File& f, const std::string& path, const Config& config,
                                std::vector<std::string>* skipped) {
   if (!(f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")))
     throw Error("gavel: " + path + " holds no checkpoint");
@@ -985,13 +984,13 @@ Checkpoint readValidCheckpoint(hdf5::File const& f, std::string const& path, Con
   // newest first: the current slot, then the other one
   std::vector<std::string> order = {current, current == "slot0" ? "slot1" : "slot0"};
   std::string problems;
-  for (auto const& name : order) {
+  for (const auto& name : order) {
     if (!root.isGroup(name)) continue;
     try {
       Checkpoint c = readSlot(root, name, f);
       checkAgainstConfig(c, config);
       return c;
-    } catch (Error const& e) {
+    } catch (const Error& e) {
       const std::string line =
           "/checkpoint/" + name + " of " + path + " is not usable: " + e.what();
       problems += "\n  " + line;
@@ -1001,14 +1000,14 @@ Checkpoint readValidCheckpoint(hdf5::File const& f, std::string const& path, Con
   throw Error("gavel: " + path + " holds no usable checkpoint:" + problems);
 }
 
-Checkpoint RunFile::readCheckpoint(Config const& config, std::vector<std::string>* skipped) {
+Checkpoint RunFile::readCheckpoint(const Config& config, std::vector<std::string>* skipped) {
   Checkpoint c = readValidCheckpoint(_file, _path, config, skipped);
   _current = c.slot;
   _checkpoint_step = c.system.control.step;
   return c;
 }
 
-void RunFile::truncateTo(DriverState const& d) {
+void RunFile::truncateTo(const DriverState& d) {
   _file.reserve(0);
   auto ts = _file.openGroup("timeseries");
   truncateRows(ts, static_cast<hsize_t>(d.timeseries_rows), kTimeseriesColumns);
@@ -1017,7 +1016,7 @@ void RunFile::truncateTo(DriverState const& d) {
   // traces: groups of avalanches that began after the checkpoint go; the one open at the
   // checkpoint goes back to its length then
   auto traces = _file.openGroup("traces");
-  for (auto const& name : traces.members()) {
+  for (const auto& name : traces.members()) {
     const std::int64_t k = std::stoll(name);
     if (k >= d.catalog_rows && k != d.open_trace) traces.remove(name);
   }
@@ -1027,31 +1026,30 @@ void RunFile::truncateTo(DriverState const& d) {
     _open_trace = d.open_trace;
   }
   auto snaps = _file.openGroup("snapshots");
-  for (auto const& name : snaps.members())
+  for (const auto& name : snaps.members())
     if (std::stoll(name) >= d.snapshots) snaps.remove(name);
   _file.flush();
 }
 
-void RunFile::writeSummary(std::string const& name, double value) {
+void RunFile::writeSummary(const std::string& name, double value) {
   _file.reserve(0);
   _file.writeAttribute(name, value);
 }
-void RunFile::writeSummary(std::string const& name, std::int64_t value) {
+void RunFile::writeSummary(const std::string& name, std::int64_t value) {
   _file.reserve(0);
   _file.writeAttribute(name, value);
 }
 
-SystemState readCheckpointState(hdf5::File const& f, std::string const& path) {
+SystemState readCheckpointState(const hdf5::File& f, const std::string& path) {
   if (!(f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")))
     throw Error("gavel: " + path + " holds no checkpoint");
   SystemState s = readSystem(currentSlot(f, path));
   try {
     checkSystem(s);
-  } catch (Error const& e) {
+  } catch (const Error& e) {
     throw Error("gavel: the current checkpoint of " + path + " is damaged: " + e.what());
   }
   return s;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

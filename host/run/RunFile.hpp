@@ -22,8 +22,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 class Config;
 
@@ -86,10 +85,10 @@ struct Checkpoint {
 };
 
 /// The keys that may change when a run is resumed (they do not change its physics).
-bool changeableOnResume(std::string const& key);
+bool changeableOnResume(const std::string& key);
 /// The configuration's keys that change the physics (all but changeableOnResume), as TOML
 /// lines "key = value"; stored with every checkpoint.
-std::string physicsToml(Config const& config);
+std::string physicsToml(const Config& config);
 
 /// The newest slot of /checkpoint that is complete, readable and consistent: every dataset of
 /// the right shape and finite, IDs a permutation, neighbour slots in range, the stored row counts
@@ -97,50 +96,50 @@ std::string physicsToml(Config const& config);
 /// damping, driving, the physics keys stored with it). Reads only. A slot that fails is passed
 /// over for the other one (with a line in `skipped`); when both fail, throws gavel::Error naming
 /// each slot's problem.
-Checkpoint readValidCheckpoint(hdf5::File const& file, std::string const& path,
-                               Config const& config, std::vector<std::string>* skipped = nullptr);
+Checkpoint readValidCheckpoint(const hdf5::File& file, const std::string& path,
+                               const Config& config, std::vector<std::string>* skipped = nullptr);
 
 class RunFile {
 public:
   /// Creates a new run file (under `<path>.partial`, see above); refuses to replace an existing
   /// one unless overwrite, a folder, and a file another process has open.
-  static RunFile create(std::string const& path, bool overwrite, RunIdentity const& identity,
-                        std::string const& config_toml);
+  static RunFile create(const std::string& path, bool overwrite, const RunIdentity& identity,
+                        const std::string& config_toml);
   /// Opens a run file to continue it from its checkpoint (locks it, checks it is a gavel run
   /// file with a checkpoint); writes nothing.
-  static RunFile openForResume(std::string const& path);
+  static RunFile openForResume(const std::string& path);
 
   RunFile(RunFile&& other) noexcept;
   RunFile& operator=(RunFile&&) = delete;
   /// A file still under its temporary name (no checkpoint yet) is removed.
   ~RunFile();
 
-  std::string const& path() const { return _path; }
+  const std::string& path() const { return _path; }
   std::string configToml() const;
 
-  void writeSample(SampleRecord const& sample);
+  void writeSample(const SampleRecord& sample);
 
-  void appendTimeseries(TimeseriesRow const& row) { _timeseries.push_back(row); }
-  void appendCatalog(CatalogRow const& row) { _catalog.push_back(row); }
+  void appendTimeseries(const TimeseriesRow& row) { _timeseries.push_back(row); }
+  void appendCatalog(const CatalogRow& row) { _catalog.push_back(row); }
   /// Trace of avalanche k: created at the onset with the buffered rows, extended until resume.
-  void beginTrace(std::int64_t avalanche, std::vector<TraceRow> const& before);
-  void appendTrace(TraceRow const& row) { _trace.push_back(row); }
+  void beginTrace(std::int64_t avalanche, const std::vector<TraceRow>& before);
+  void appendTrace(const TraceRow& row) { _trace.push_back(row); }
   void endTrace();
   bool traceOpen() const { return _open_trace >= 0; }
   /// Particle state at a strain of the snapshot schedule (docs/format.md section 8): disks by
   /// global ID, the walls, the step, eps_y and the schedule's strain it stands for (target_strain),
   /// and the contacts of touchingPairs().
   void writeSnapshot(std::int64_t k, double strain_y, double target_strain, std::int64_t step,
-                     HostParticles const& p, SystemState const& state);
+                     const HostParticles& p, const SystemState& state);
   /// eps_y of /snapshots/<k> (attribute strain_y); throws gavel::Error when it is missing.
   double snapshotStrain(std::int64_t k) const;
 
   /// Appends buffered rows to the file and flushes it to disk.
   void flush();
   /// Flushes, then writes the checkpoint into the spare slot and makes it current.
-  void writeCheckpoint(Checkpoint const& c);
+  void writeCheckpoint(const Checkpoint& c);
   /// readValidCheckpoint on this file; the next checkpoint goes into the other slot.
-  Checkpoint readCheckpoint(Config const& config, std::vector<std::string>* skipped);
+  Checkpoint readCheckpoint(const Config& config, std::vector<std::string>* skipped);
   /// Step of the last checkpoint written or read (-1: none).
   std::int64_t checkpointStep() const { return _checkpoint_step; }
   /// After a failed write: the file is left as it is (no flush when it is closed).
@@ -155,11 +154,11 @@ public:
   /// requested stop before them (BiaxialRun::run). Nothing when already renamed.
   void promote();
   /// Shrinks every group to the lengths recorded in the checkpoint (rows written after it).
-  void truncateTo(DriverState const& d);
+  void truncateTo(const DriverState& d);
 
   /// Run summary attributes on the root (energy balance, servo error, counts).
-  void writeSummary(std::string const& name, double value);
-  void writeSummary(std::string const& name, std::int64_t value);
+  void writeSummary(const std::string& name, double value);
+  void writeSummary(const std::string& name, std::int64_t value);
 
   hdf5::File& file() { return _file; }
 
@@ -188,7 +187,7 @@ private:
 
 /// Reads the stored state of a run file (for `gavel export`); the current slot, checked for
 /// shapes and finite values.
-SystemState readCheckpointState(hdf5::File const& file, std::string const& path);
+SystemState readCheckpointState(const hdf5::File& file, const std::string& path);
 
 /// The disk-disk contacts of a state, from its neighbour rows: each touching pair once.
 struct ContactList {
@@ -200,7 +199,6 @@ struct ContactList {
 /// state's particles in the same memory order), in row order of the lower-ID disk. Their
 /// normal force is F_n = k_n delta (kernels/ContactLaw.hpp); F_t is the stored tangential
 /// spring of the pair after the last step.
-ContactList touchingPairs(HostParticles const& p, SystemState const& state);
+ContactList touchingPairs(const HostParticles& p, const SystemState& state);
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -40,25 +40,25 @@ namespace {
 /// Any sequence of numbers (numpy array, list, pandas Series), converted to contiguous float64.
 using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-std::vector<double> toVector(Doubles const& a, char const* name) {
+std::vector<double> toVector(const Doubles& a, const char* name) {
   if (a.ndim() != 1)
     throw Error(std::string("gavel.analysis: ") + name + " must be one-dimensional, got " +
                 std::to_string(a.ndim()) + " dimensions");
   return std::vector<double>(a.data(), a.data() + a.size());
 }
 
-py::array_t<double> toArray(std::vector<double> const& v) {
+py::array_t<double> toArray(const std::vector<double>& v) {
   return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
 }
 
-py::array_t<std::int64_t> toArray(std::vector<std::size_t> const& v) {
+py::array_t<std::int64_t> toArray(const std::vector<std::size_t>& v) {
   py::array_t<std::int64_t> a(static_cast<py::ssize_t>(v.size()));
   auto* out = a.mutable_data();
   for (std::size_t i = 0; i < v.size(); ++i) out[i] = static_cast<std::int64_t>(v[i]);
   return a;
 }
 
-py::dict fitDict(analysis::PowerLawFit const& f) {
+py::dict fitDict(const analysis::PowerLawFit& f) {
   py::dict d;
   d["method"] = analysis::toString(f.method);
   d["exponent"] = f.exponent;
@@ -96,8 +96,8 @@ public:
   ~SignalHandlersGuard() {
     for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &_saved[k], nullptr);
   }
-  SignalHandlersGuard(SignalHandlersGuard const&) = delete;
-  SignalHandlersGuard& operator=(SignalHandlersGuard const&) = delete;
+  SignalHandlersGuard(const SignalHandlersGuard&) = delete;
+  SignalHandlersGuard& operator=(const SignalHandlersGuard&) = delete;
 
 private:
   static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
@@ -107,8 +107,8 @@ private:
 /// `gavel run` in this process. Returns runCommand's exit status; an exception raised by the
 /// progress callback stops the run as SIGINT does (loading: after a checkpoint) and is raised
 /// again once the run has ended.
-int run(std::string const& target, std::string const& out, std::vector<std::string> const& sets,
-        std::string const& resume, bool overwrite, bool quiet, std::optional<double> until_strain,
+int run(const std::string& target, const std::string& out, const std::vector<std::string>& sets,
+        const std::string& resume, bool overwrite, bool quiet, std::optional<double> until_strain,
         std::int64_t stop_at_step, std::optional<double> max_wall_time, py::object progress,
         double progress_interval) {
   host::RunOptions options;
@@ -130,7 +130,7 @@ int run(std::string const& target, std::string const& out, std::vector<std::stri
   options.on_progress_interval = progress_interval;
   std::optional<py::error_already_set> raised;
   if (!progress.is_none()) {
-    options.on_progress = [&](host::ProgressReport const& r) {
+    options.on_progress = [&](const host::ProgressReport& r) {
       py::gil_scoped_acquire gil;
       if (raised) return;
       try {
@@ -171,7 +171,7 @@ int run(std::string const& target, std::string const& out, std::vector<std::stri
 /// A shared lock on a run file for the life of a gavel.RunFile (core/FileLock.hpp).
 class ReadLock {
 public:
-  explicit ReadLock(std::string const& path)
+  explicit ReadLock(const std::string& path)
       : _lock(FileLock::acquire(path, FileLock::Mode::Shared, "gavel.open")) {}
   void release() { _lock.release(); }
   bool held() const { return _lock.held(); }
@@ -206,21 +206,21 @@ PYBIND11_MODULE(_gavel, m) {
   m.def("finalize", &finalizeKokkos, "Kokkos::finalize, once no run is left (atexit)");
 
   py::class_<ReadLock>(m, "ReadLock")
-      .def(py::init<std::string const&>(), py::arg("path"))
+      .def(py::init<const std::string&>(), py::arg("path"))
       .def("release", &ReadLock::release)
       .def_property_readonly("held", &ReadLock::held);
 
   // ---- analysis ----------------------------------------------------------------------------
   m.def(
       "fit_truncated_power_law",
-      [](Doubles const& x, double xmin, double xmax, std::size_t minimum_events) {
+      [](const Doubles& x, double xmin, double xmax, std::size_t minimum_events) {
         return fitDict(
             analysis::fitTruncatedPowerLaw(toVector(x, "x"), xmin, xmax, minimum_events));
       },
       py::arg("x"), py::arg("xmin"), py::arg("xmax"), py::arg("minimum_events") = 10);
   m.def(
       "fit_untruncated_power_law",
-      [](Doubles const& x, double xmin, bool unbiased, std::size_t minimum_events) {
+      [](const Doubles& x, double xmin, bool unbiased, std::size_t minimum_events) {
         return fitDict(
             analysis::fitUntruncatedPowerLaw(toVector(x, "x"), xmin, unbiased, minimum_events));
       },
@@ -232,7 +232,7 @@ PYBIND11_MODULE(_gavel, m) {
 
   m.def(
       "conditional_average",
-      [](Doubles const& x, Doubles const& y, double bins_per_decade, double anchor,
+      [](const Doubles& x, const Doubles& y, double bins_per_decade, double anchor,
          std::optional<double> lowest, std::optional<double> highest) {
         const auto xs = toVector(x, "x"), ys = toVector(y, "y");
         if (lowest.has_value() != highest.has_value())
@@ -257,13 +257,13 @@ PYBIND11_MODULE(_gavel, m) {
 
   m.def(
       "thresholds_for_fractions",
-      [](Doubles const& energy, std::vector<double> const& fractions) {
+      [](const Doubles& energy, const std::vector<double>& fractions) {
         return analysis::thresholdsForFractions(toVector(energy, "energy"), fractions);
       },
       py::arg("energy"), py::arg("fractions"));
   m.def(
       "interevent",
-      [](Doubles const& onset_strain, Doubles const& energy, double threshold,
+      [](const Doubles& onset_strain, const Doubles& energy, double threshold,
          std::size_t minimum_events) {
         const auto s =
             analysis::intereventSet(toVector(onset_strain, "onset_strain"),
@@ -286,7 +286,7 @@ PYBIND11_MODULE(_gavel, m) {
 
   m.def(
       "bi_test",
-      [](Doubles const& times, std::string const& range, std::vector<double> const& confidences,
+      [](const Doubles& times, const std::string& range, const std::vector<double>& confidences,
          std::size_t minimum_events) {
         analysis::BiTestRange r;
         if (range == "strict")

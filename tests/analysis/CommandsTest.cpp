@@ -217,7 +217,7 @@ TEST_CASE("gavel analyze: the ci and demo presets carry their own windows", "[cl
 }
 
 TEST_CASE("gavel analyze: --out never replaces a run file, nor an existing file without "
-          "--overwrite (issue 14)",
+          "--overwrite",
           "[cli]") {
   const std::string out = scratch("cli_existing_" + std::to_string(getpid()) + ".md");
   std::ofstream(out) << "precious\n";

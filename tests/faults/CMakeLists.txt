@@ -1,4 +1,4 @@
-# Fault injection (issue 14): kills at seeded times with resume, a full disk, two writers,
+# Fault injection: kills at seeded times with resume, a full disk, two writers,
 # damaged checkpoints, outputs that would overwrite their input, bad command-line values. Each
 # case runs `gavel run ci` to a small strain on Serial; tests/faults/faults.py says what each
 # checks. They need Python with h5py (like tests/regression).

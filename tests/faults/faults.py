@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fault injection on `gavel` (issue 14): nothing lost, nothing silently wrong.
+"""Fault injection on `gavel`: nothing lost, nothing silently wrong.
 
 Every case runs the real program on the small `ci` preset (Serial) and checks what a careful
 user would: the exit status, a message naming the problem, which files changed, and that a

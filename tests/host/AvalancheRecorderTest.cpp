@@ -23,7 +23,7 @@ struct Scripted {
 
 constexpr double kDt = 0.25; // [s], exact: times are multiples of 1/4
 
-StepState stateOf(Scripted const& s) {
+StepState stateOf(const Scripted& s) {
   StepState st;
   st.step = s.step;
   st.time = kDt * static_cast<double>(s.step);
@@ -84,8 +84,8 @@ const std::vector<Scripted> kScript = {
 TEST_CASE("AvalancheRecorder: a scripted avalanche gives the catalog row worked out by hand") {
   AvalancheRecorder recorder(/*sample_interval=*/2, /*restart_window=*/100);
   std::vector<CatalogRow> rows;
-  auto sink = [&](CatalogRow const& row) { rows.push_back(row); };
-  for (auto const& s : kScript) {
+  auto sink = [&](const CatalogRow& row) { rows.push_back(row); };
+  for (const auto& s : kScript) {
     recorder.consume(stateOf(s), sink);
     if (s.step == 5) {
       CHECK(recorder.active());
@@ -167,7 +167,7 @@ TEST_CASE("AvalancheRecorder: a scripted avalanche gives the catalog row worked 
 TEST_CASE("AvalancheRecorder: without a rebound before the resume, T ends at the last sample") {
   AvalancheRecorder recorder(2, 0);
   std::vector<CatalogRow> rows;
-  auto sink = [&](CatalogRow const& row) { rows.push_back(row); };
+  auto sink = [&](const CatalogRow& row) { rows.push_back(row); };
   // U and sigma_y fall on every sample up to the resume at step 4 (samples at 2 and 4)
   const std::vector<Scripted> script = {
       {0, -1, 10.0, 100.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0},
@@ -176,7 +176,7 @@ TEST_CASE("AvalancheRecorder: without a rebound before the resume, T ends at the
       {3, 0, 7.0, 97.0, 2.0, 0.3, 0.3, 0.3, 0.0, 0.0},
       {4, 1, 6.0, 96.0, 0.1, 0.4, 0.4, 0.4, 0.0, 0.0},
   };
-  for (auto const& s : script) recorder.consume(stateOf(s), sink);
+  for (const auto& s : script) recorder.consume(stateOf(s), sink);
   recorder.setResumeObservables(1.0, 1.0, 1.0, sink);
   REQUIRE(rows.size() == 1);
   const CatalogRow& a = rows[0];

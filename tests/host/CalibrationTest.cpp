@@ -17,7 +17,7 @@ double fakePorosity(double mu) {
 }
 
 /// Runs the search on `porosity`; returns the frictions tried in order.
-std::vector<double> search(FrictionCalibration& c, std::function<double(double)> const& porosity) {
+std::vector<double> search(FrictionCalibration& c, const std::function<double(double)>& porosity) {
   std::vector<double> tried;
   while (c.searching()) {
     tried.push_back(c.friction());

@@ -289,7 +289,7 @@ TEST_CASE("unknown presets and unreadable files are rejected, naming the presets
                  "key 'run.preset' must be a preset name (a string), got 5"));
 }
 
-TEST_CASE("the 64-bit limits themselves are integers, not an overflow (issue 14)") {
+TEST_CASE("the 64-bit limits themselves are integers, not an overflow") {
   // toml11 saturates a literal beyond 64 bits to the limit; the limit written out is kept
   Config c = Config::fromToml("[run]\nseed = 9223372036854775807\n", "run.toml");
   CHECK(c.run.seed == 9223372036854775807LL);
@@ -307,7 +307,7 @@ TEST_CASE("the 64-bit limits themselves are integers, not an overflow (issue 14)
                  "got an integer outside the 64-bit range"));
 }
 
-TEST_CASE("values echoed in messages are cut to a readable length (issue 14)") {
+TEST_CASE("values echoed in messages are cut to a readable length") {
   const std::string huge(1000000, 'x');
   const std::string from_file =
       errorOf([&] { Config::fromToml("[run]\nbackend = \"" + huge + "\"\n", "run.toml"); });
@@ -334,7 +334,7 @@ TEST_CASE("values echoed in messages are cut to a readable length (issue 14)") {
   CHECK(malformed.size() < 3000);
 }
 
-TEST_CASE("a long array is read in one pass (issue 14)") {
+TEST_CASE("a long array is read in one pass") {
   // 300k trace indices: quadratic parsing took minutes at this length, linear takes well under a
   // second; the test asserts the values, the ctest timeout catches a regression to quadratic
   std::string list = "[";

@@ -11,9 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace host {
-namespace test {
+namespace gavel::host::test {
 
 inline std::uint64_t bits(double x) {
   std::uint64_t u;
@@ -121,6 +119,4 @@ inline std::string errorOf(const std::function<void()>& action) {
   return "";
 }
 
-} // namespace test
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host::test

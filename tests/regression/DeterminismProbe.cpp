@@ -9,8 +9,8 @@
 
 namespace {
 
-std::uint64_t fnv(std::uint64_t h, void const* data, std::size_t bytes) {
-  auto const* p = static_cast<unsigned char const*>(data);
+std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t bytes) {
+  const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
   return h;
 }
@@ -34,7 +34,7 @@ std::uint64_t trajectoryHash() {
   c.platen_speed = 0.5 * 2e-3 * (prep.walls[3] - prep.walls[2]) / (20000 * prep.dt);
   s.pushControl();
   std::uint64_t h = 1469598103934665603ull;
-  s.advance(20000, [&](kernels::StepRecord const* rows, std::size_t n) {
+  s.advance(20000, [&](const kernels::StepRecord* rows, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
       h = fnv(h, &rows[i].elastic_energy, sizeof(double));
       h = fnv(h, &rows[i].kinetic_energy, sizeof(double));
@@ -43,7 +43,7 @@ std::uint64_t trajectoryHash() {
     }
   });
   const auto p = s.hostParticles();
-  for (auto const* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque})
+  for (const auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque})
     h = fnv(h, v->data(), v->size() * sizeof(double));
   h = fnv(h, p.id.data(), p.id.size() * sizeof(int));
   const auto state = s.captureState();

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Snapshots and their trajectory exports (issue 15), read back independently.
+"""Snapshots and their trajectory exports, read back independently.
 
 Usage: trajectories_test.py GAVEL WORKDIR CASE [--lmp LMP]
   run       `gavel run ci` to a small strain with the default snapshot schedule (a CTest fixture)

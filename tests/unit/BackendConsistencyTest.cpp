@@ -48,7 +48,7 @@ Trajectory run(int steps) {
   s.pushControl();
   Trajectory t;
   t.backend = Space::name();
-  s.advance(steps, [&](kernels::StepRecord const* rows, std::size_t n) {
+  s.advance(steps, [&](const kernels::StepRecord* rows, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
       t.elastic.push_back(rows[i].elastic_energy);
       t.kinetic.push_back(rows[i].kinetic_energy);
@@ -62,7 +62,7 @@ Trajectory run(int steps) {
 }
 
 /// Largest relative difference, each value against the scale of its array.
-double worst(std::vector<double> const& a, std::vector<double> const& b) {
+double worst(const std::vector<double>& a, const std::vector<double>& b) {
   double scale = 0, diff = 0;
   for (double v : a) scale = std::max(scale, std::fabs(v));
   for (std::size_t i = 0; i < a.size(); ++i) diff = std::max(diff, std::fabs(a[i] - b[i]));

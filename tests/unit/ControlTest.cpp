@@ -24,7 +24,7 @@ using gavel::kernels::StepTally;
 /// Runs controlStep once per tally, in order, in one thread of ExecSpace; returns the records
 /// and leaves the final controller state in `c`.
 template <class ExecSpace>
-std::vector<StepRecord> runController(ControlState& c, std::vector<StepTally> const& tallies) {
+std::vector<StepRecord> runController(ControlState& c, const std::vector<StepTally>& tallies) {
   using Memory = typename ExecSpace::memory_space;
   const int n = static_cast<int>(tallies.size());
   Kokkos::View<ControlState, Memory> control("control");

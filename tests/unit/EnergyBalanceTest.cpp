@@ -62,7 +62,7 @@ BalanceRun runBalance(Protocol protocol, double sigma, double mu, double alpha,
   BalanceRun run;
   double u0 = 0, ek0 = 0;
   bool first = true;
-  auto sink = [&](kernels::StepRecord const* rows, std::size_t count) {
+  auto sink = [&](const kernels::StepRecord* rows, std::size_t count) {
     for (std::size_t i = 0; i < count; ++i) {
       const auto& r = rows[i];
       if (first) {
@@ -93,7 +93,7 @@ BalanceRun runBalance(Protocol protocol, double sigma, double mu, double alpha,
   return run;
 }
 
-void checkBounded(BalanceRun const& run, double mu, double alpha) {
+void checkBounded(const BalanceRun& run, double mu, double alpha) {
   // relative residual r(t) = |R(t)| / max_{s <= t} |W(s)|, over the first and second halves
   double scale = 0.0, first_half = 0.0, second_half = 0.0;
   const std::size_t half = run.work.size() / 2;
@@ -153,7 +153,7 @@ TEMPLATE_LIST_TEST_CASE("Energy balance: the residual scales as dt^2", "[energy]
   struct Case {
     double alpha;
     Protocol protocol;
-    char const* name;
+    const char* name;
   };
   for (Case c :
        {Case{0.0, Protocol::Platens, "platens"}, Case{0.05, Protocol::Biaxial, "biaxial"}}) {

@@ -8,8 +8,7 @@
 #include <random>
 #include <vector>
 
-namespace gavel {
-namespace test {
+namespace gavel::test {
 
 using host::addDisk;
 using host::randomDisks;
@@ -23,14 +22,14 @@ struct PreparedPacking {
   double dt;       ///< default timestep [s]
 };
 
-inline PreparedPacking const& preparedPacking(int n, std::uint64_t seed, double sigma = 1.0e5) {
+inline const PreparedPacking& preparedPacking(int n, std::uint64_t seed, double sigma = 1.0e5) {
   struct Key {
     int n;
     std::uint64_t seed;
     double sigma;
   };
   static std::vector<std::pair<Key, PreparedPacking>> cache;
-  for (auto const& entry : cache)
+  for (const auto& entry : cache)
     if (entry.first.n == n && entry.first.seed == seed && entry.first.sigma == sigma)
       return entry.second;
   using Space = Kokkos::DefaultHostExecutionSpace;
@@ -83,7 +82,7 @@ inline PreparedPacking const& preparedPacking(int n, std::uint64_t seed, double 
 /// `nx` x `ny` copies of a prepared packing side by side (particles on a tile's boundary touch
 /// its wall within ~1e-7 m, so neighbouring tiles meet with overlaps of that order): a larger
 /// dense confined packing without preparing it. IDs are renumbered tile by tile.
-inline PreparedPacking tiledPacking(PreparedPacking const& tile, int nx, int ny) {
+inline PreparedPacking tiledPacking(const PreparedPacking& tile, int nx, int ny) {
   PreparedPacking out;
   const double w = tile.walls[1] - tile.walls[0], h = tile.walls[3] - tile.walls[2];
   const auto& p = tile.particles;
@@ -112,8 +111,8 @@ inline PreparedPacking tiledPacking(PreparedPacking const& tile, int nx, int ny)
 }
 
 /// The particles in another memory order: particle i of the result is particle order[i] of p.
-inline host::HostParticles gathered(host::HostParticles const& p,
-                                    std::vector<std::size_t> const& order) {
+inline host::HostParticles gathered(const host::HostParticles& p,
+                                    const std::vector<std::size_t>& order) {
   host::HostParticles q;
   q.resize(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
@@ -130,7 +129,7 @@ inline host::HostParticles gathered(host::HostParticles const& p,
 }
 
 /// The particles ordered by global ID (IDs 0 .. n-1).
-inline host::HostParticles byId(host::HostParticles const& p) {
+inline host::HostParticles byId(const host::HostParticles& p) {
   std::vector<std::size_t> order(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) order[static_cast<std::size_t>(p.id[i])] = i;
   return gathered(p, order);
@@ -141,5 +140,4 @@ inline bool sameBits(double a, double b) {
   return std::memcmp(&a, &b, sizeof(double)) == 0;
 }
 
-} // namespace test
-} // namespace gavel
+} // namespace gavel::test

@@ -1,4 +1,4 @@
-// Kernel invariants (issue 2; kernels/StepKernel.hpp, System::throwKernelError): an overlap
+// Kernel invariants (kernels/StepKernel.hpp, System::throwKernelError): an overlap
 // beyond a radius, a non-finite state and a disk beyond a wall are caught in the step and reported
 // with the global ID of the particle, and the run stops with an error instead of going on with the
 // bad state.
@@ -37,13 +37,13 @@ gavel::host::HostParticles chain(int n, int bad) {
 }
 
 template <class Space>
-std::string firstError(gavel::host::HostParticles const& p, double walls_half_width = 1.0) {
+std::string firstError(const gavel::host::HostParticles& p, double walls_half_width = 1.0) {
   gavel::host::System<Space> system(Space(), parameters(), p);
   system.setWalls(-walls_half_width, walls_half_width, -1.0, 1.0);
   system.setTimestep(1.0e-6);
   try {
     system.advance(16);
-  } catch (gavel::Error const& e) {
+  } catch (const gavel::Error& e) {
     return e.what();
   }
   return "no error";

@@ -34,7 +34,7 @@ TEMPLATE_LIST_TEST_CASE("Local damping: energy ratio (1 - alpha)/(1 + alpha) per
   std::vector<double> energy; // turning-point energies k_eff x^2 / 2 = k x^2
   std::vector<double> u;
   system.advance(static_cast<std::int64_t>(6.0 * pi / (std::sqrt(k_eff) * dt)),
-                 [&](kernels::StepRecord const* rows, std::size_t count) {
+                 [&](const kernels::StepRecord* rows, std::size_t count) {
                    for (std::size_t i = 0; i < count; ++i) u.push_back(rows[i].elastic_energy);
                  });
   // turning points: local maxima of U (|x| maximal), refined by a parabola through 3 samples

@@ -58,7 +58,7 @@ host::HostParticles listTestSet(int n, double skin, std::uint64_t seed, double& 
 }
 
 template <class Space>
-void checkAgainstOracle(host::System<Space> const& system, double skin) {
+void checkAgainstOracle(const host::System<Space>& system, double skin) {
   const auto h = system.hostParticles();
   const int n = static_cast<int>(h.size());
   // oracle over global IDs
@@ -162,7 +162,7 @@ TEMPLATE_LIST_TEST_CASE("A forced rebuild and a reordering leave every force bit
   b->rebuildNeighbors(true); // reorders
   c->rebuildNeighbors(false);
   for (auto* s : {a.get(), b.get(), c.get()}) s->advance(1);
-  auto byId = [](host::HostParticles const& h) {
+  auto byId = [](const host::HostParticles& h) {
     std::vector<std::size_t> at(h.size());
     for (std::size_t i = 0; i < h.size(); ++i) at[h.id[i]] = i;
     return at;
@@ -171,7 +171,7 @@ TEMPLATE_LIST_TEST_CASE("A forced rebuild and a reordering leave every force bit
   const auto ia = byId(ha), ib = byId(hb), ic = byId(hc);
   long differ = 0, nonzero_torque = 0;
   for (std::size_t id = 0; id < ha.size(); ++id) {
-    for (auto const* h : {&hb, &hc}) {
+    for (const auto* h : {&hb, &hc}) {
       const auto& idx = (h == &hb) ? ib : ic;
       const std::size_t j = idx[id], i = ia[id];
       if (!test::sameBits(ha.fx[i], h->fx[j]) || !test::sameBits(ha.fy[i], h->fy[j]) ||

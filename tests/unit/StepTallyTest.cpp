@@ -15,7 +15,7 @@ namespace {
 using gavel::kernels::StepTally;
 
 /// The tally of forces[first, last) on wall 0, added in the order given.
-StepTally tallyOf(std::vector<double> const& forces, std::size_t first, std::size_t last) {
+StepTally tallyOf(const std::vector<double>& forces, std::size_t first, std::size_t last) {
   StepTally t;
   for (std::size_t i = first; i < last; ++i) t.addWallForce(0, forces[i]);
   return t;

@@ -51,7 +51,7 @@ Outcome run(int segments, bool reorder) {
   s.pushControl();
   Outcome out;
   const std::int64_t rebuilds_before = s.rebuilds();
-  s.advance(800, [&](kernels::StepRecord const* rows, std::size_t n) {
+  s.advance(800, [&](const kernels::StepRecord* rows, std::size_t n) {
     out.records.insert(out.records.end(), rows, rows + n);
   });
   out.rebuilds = s.rebuilds() - rebuilds_before;
@@ -64,7 +64,7 @@ Outcome run(int segments, bool reorder) {
   return out;
 }
 
-long countDifferences(Outcome const& a, Outcome const& b) {
+long countDifferences(const Outcome& a, const Outcome& b) {
   long differ = 0;
   REQUIRE(a.particles.size() == b.particles.size());
   for (std::size_t i = 0; i < a.particles.size(); ++i) {

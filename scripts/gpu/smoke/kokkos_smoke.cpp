@@ -19,7 +19,7 @@ struct Triple {
   double count = 0.0;
   double index_sum = 0.0;
   double row_sum = 0.0;
-  KOKKOS_INLINE_FUNCTION Triple& operator+=(Triple const& other) {
+  KOKKOS_INLINE_FUNCTION Triple& operator+=(const Triple& other) {
     count += other.count;
     index_sum += other.index_sum;
     row_sum += other.row_sum;
@@ -38,8 +38,8 @@ struct reduction_identity<Triple> {
 
 namespace {
 
-int check(char const* what, double got, double expected, int& failed) {
-  bool const ok = got == expected;
+int check(const char* what, double got, double expected, int& failed) {
+  const bool ok = got == expected;
   std::printf("  %-44s got %.1f expected %.1f %s\n", what, got, expected, ok ? "ok" : "MISMATCH");
   if (!ok) ++failed;
   return ok ? 1 : 0;
@@ -53,7 +53,7 @@ int main(int argc, char* argv[]) {
   {
     Kokkos::ScopeGuard guard(argc, argv);
     using ExecSpace = Kokkos::DefaultExecutionSpace;
-    ExecSpace const space;
+    const ExecSpace space;
     std::printf("kokkos_smoke: Kokkos %d, execution space %s\n", KOKKOS_VERSION, ExecSpace::name());
     space.print_configuration(std::cout);
 
@@ -61,18 +61,18 @@ int main(int argc, char* argv[]) {
     Kokkos::View<double*, ExecSpace::memory_space> x("gavel::smoke::x", n);
     Kokkos::parallel_for(
         "gavel::smoke::fill", Kokkos::RangePolicy<ExecSpace>(space, 0, n),
-        KOKKOS_LAMBDA(int const i) { x(i) = i; });
+        KOKKOS_LAMBDA(const int i) { x(i) = i; });
 
     double host_sum = 0.0;
     Kokkos::parallel_reduce(
         "gavel::smoke::reduce_host", Kokkos::RangePolicy<ExecSpace>(space, 0, n),
-        KOKKOS_LAMBDA(int const i, double& partial) { partial += x(i); }, host_sum);
+        KOKKOS_LAMBDA(const int i, double& partial) { partial += x(i); }, host_sum);
     passed += check("parallel_reduce into host scalar", host_sum, 0.5 * n * (n - 1), failed);
 
     Kokkos::View<double, ExecSpace::memory_space> device_sum("gavel::smoke::device_sum");
     Kokkos::parallel_reduce(
         "gavel::smoke::reduce_device", Kokkos::RangePolicy<ExecSpace>(space, 0, n),
-        KOKKOS_LAMBDA(int const i, double& partial) { partial += x(i); }, device_sum);
+        KOKKOS_LAMBDA(const int i, double& partial) { partial += x(i); }, device_sum);
     double device_sum_host = 0.0;
     Kokkos::deep_copy(device_sum_host, device_sum);
     passed += check("parallel_reduce into device View", device_sum_host, 0.5 * n * (n - 1), failed);
@@ -83,7 +83,7 @@ int main(int argc, char* argv[]) {
     using Team = Kokkos::TeamPolicy<ExecSpace>::member_type;
     Kokkos::parallel_for(
         "gavel::smoke::team_reduce", Kokkos::TeamPolicy<ExecSpace>(space, rows, Kokkos::AUTO),
-        KOKKOS_LAMBDA(Team const& team) {
+        KOKKOS_LAMBDA(const Team& team) {
           int const r = team.league_rank();
           Triple row_total;
           Kokkos::parallel_reduce(
@@ -101,14 +101,14 @@ int main(int argc, char* argv[]) {
     auto per_row_host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), per_row);
     int team_failed = 0;
     for (int r = 0; r < rows; ++r) {
-      Triple const& t = per_row_host(r);
+      const Triple& t = per_row_host(r);
       if (t.count != row_length || t.index_sum != 0.5 * row_length * (row_length - 1) ||
           t.row_sum != double(r) * row_length) {
         ++team_failed;
       }
     }
     passed += check("TeamThreadRange reduce of struct: bad rows", team_failed, 0.0, failed);
-    Triple const& last = per_row_host(rows - 1);
+    const Triple& last = per_row_host(rows - 1);
     passed += check("  last row count", last.count, row_length, failed);
     passed +=
         check("  last row index_sum", last.index_sum, 0.5 * row_length * (row_length - 1), failed);
