@@ -1,12 +1,12 @@
 #include "core/RunFileSchema.hpp"
 
-#include <cstdio>
+#include "core/QuotedString.hpp"
 
 namespace gavel::format {
 
 namespace {
 /// Whether every column name of `table` is there once (Table::column finds the first).
-constexpr bool namesUnique(Table const& table) {
+constexpr bool namesUnique(const Table& table) {
   for (std::size_t a = 0; a < table.size; ++a)
     for (std::size_t b = a + 1; b < table.size; ++b)
       if (table.columns[a].name == table.columns[b].name) return false;
@@ -15,27 +15,14 @@ constexpr bool namesUnique(Table const& table) {
 static_assert(namesUnique(kTimeseries) && namesUnique(kCatalog) && namesUnique(kTraces),
               "a run-file table names a column twice");
 
-/// A JSON string literal of `text` (quotes, backslashes and control characters escaped).
+/// A JSON string literal of `text` (core/QuotedString.hpp).
 std::string quoted(std::string_view text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      char code[8];
-      std::snprintf(code, sizeof code, "\\u%04x", static_cast<unsigned>(ch));
-      out += code;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
+  return quotedString(std::string(text));
 }
 } // namespace
 
-Table const& table(std::string_view group) {
-  for (Table const* t : kTables)
+const Table& table(std::string_view group) {
+  for (const Table* t : kTables)
     if (t->group == group) return *t;
   throw Error("gavel::format: no run-file table '" + std::string(group) +
               "' (expected timeseries, catalog or traces)");
@@ -46,18 +33,18 @@ std::string schemaJson() {
                     ",\n  \"format_version\": " + std::to_string(kRunFormatVersion) +
                     ",\n  \"history\": [";
   bool first = true;
-  for (FormatChange const& h : kRunFormatHistory) {
+  for (const FormatChange& h : kRunFormatHistory) {
     out += std::string(first ? "" : ",") + "\n    {\"version\": " + std::to_string(h.version) +
            ", \"change\": " + quoted(h.change) + "}";
     first = false;
   }
   out += "\n  ],\n  \"tables\": {";
   first = true;
-  for (Table const* t : kTables) {
+  for (const Table* t : kTables) {
     out += std::string(first ? "" : ",") + "\n    " + quoted(t->group) +
            ": {\n      \"path\": " + quoted(t->path) + ",\n      \"columns\": [";
     bool first_column = true;
-    for (Column const& c : *t) {
+    for (const Column& c : *t) {
       out += std::string(first_column ? "" : ",") + "\n        {\"name\": " + quoted(c.name) +
              ", \"type\": " + quoted(typeName(c.type)) + ", \"unit\": " + quoted(c.unit) +
              ", \"description\": " + quoted(c.description) + "}";

@@ -1,42 +1,12 @@
 #include "analysis/detail/JsonWriter.hpp"
 
+#include "core/QuotedString.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
 namespace gavel::analysis::detail {
-
-std::string JsonWriter::escape(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-    case '"':
-      out += "\\\"";
-      break;
-    case '\\':
-      out += "\\\\";
-      break;
-    case '\n':
-      out += "\\n";
-      break;
-    case '\r':
-      out += "\\r";
-      break;
-    case '\t':
-      out += "\\t";
-      break;
-    default:
-      if (static_cast<unsigned char>(c) < 0x20) {
-        char buffer[8];
-        std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(c));
-        out += buffer;
-      } else {
-        out += c;
-      }
-    }
-  }
-  return out + "\"";
-}
 
 std::string JsonWriter::number(double value) {
   if (!std::isfinite(value)) return "null";
@@ -106,7 +76,7 @@ JsonWriter& JsonWriter::key(const std::string& name) {
   if (!_first.back()) _out << ',';
   _first.back() = false;
   newline();
-  _out << escape(name) << ": ";
+  _out << quotedString(name) << ": ";
   _after_key = true;
   return *this;
 }
@@ -131,7 +101,7 @@ JsonWriter& JsonWriter::value(bool flag) {
 
 JsonWriter& JsonWriter::value(const std::string& text) {
   beforeValue();
-  _out << escape(text);
+  _out << quotedString(text);
   return *this;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// \file JsonWriter.hpp
-/// A minimal streaming JSON writer (RFC 8259): objects, arrays, strings with escapes, numbers
+/// A minimal streaming JSON writer (RFC 8259): objects, arrays, strings (quoted by
+/// core/QuotedString.hpp), numbers
 /// with 17 significant digits (round-trip), non-finite numbers as null. Pretty-printed with
 /// two-space indentation; numeric arrays stay on one line.
 #include <cstddef>
@@ -46,7 +47,6 @@ public:
     return value(v);
   }
 
-  static std::string escape(const std::string& text);
   static std::string number(double value);
 
 private:

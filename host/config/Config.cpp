@@ -19,8 +19,7 @@
 #include <string_view>
 #include <toml.hpp>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 namespace {
 
@@ -54,7 +53,7 @@ std::string describe(const toml::value& v) {
   case toml::value_t::floating:
     return formatReal(v.as_floating(), true);
   case toml::value_t::string:
-    return detail::clipped(detail::quoteString(v.as_string().str));
+    return detail::clipped(quotedString(v.as_string().str));
   case toml::value_t::array: {
     // stops once the text is past what a message shows
     std::string text = "[";
@@ -537,9 +536,8 @@ Config Config::fromToml(const std::string& text, const std::string& origin) {
     if (!preset_name.empty()) {
       if (!isPreset(preset_name))
         fail("key 'run.preset' must name a preset, got " +
-             detail::clipped(detail::quoteString(preset_name)) + " (in file " + origin +
-             lineOf(*name) + ")" + presetSuggestion(preset_name) + " (presets: " + presetList() +
-             ")");
+             detail::clipped(quotedString(preset_name)) + " (in file " + origin + lineOf(*name) +
+             ")" + presetSuggestion(preset_name) + " (presets: " + presetList() + ")");
       config = preset(preset_name);
     }
   }
@@ -566,7 +564,7 @@ Config Config::load(const std::string& preset_or_path) {
 void Config::set(const std::string& assignment) {
   const auto equals = assignment.find('=');
   if (equals == std::string::npos)
-    fail("--set expects key=value, got " + detail::clipped(detail::quoteString(assignment)));
+    fail("--set expects key=value, got " + detail::clipped(quotedString(assignment)));
   const std::string key = trim(assignment.substr(0, equals));
   const std::string text = trim(assignment.substr(equals + 1));
   const std::string where = " (in --set " + detail::clipped(assignment) + ")";
@@ -737,5 +735,4 @@ std::vector<std::string> differingKeys(const Config& a, const Config& b) {
   return keys;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

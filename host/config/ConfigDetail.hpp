@@ -2,6 +2,7 @@
 /// \file ConfigDetail.hpp
 /// Internals of the configuration layer shared by its .cpp files: typed values and the key
 /// table with its accessors. Not part of the interface.
+#include "core/QuotedString.hpp"
 #include "host/config/Config.hpp"
 #include "host/config/ConfigKeys.hpp"
 #include <cstdint>
@@ -11,9 +12,7 @@
 #include <variant>
 #include <vector>
 
-namespace gavel {
-namespace host {
-namespace detail {
+namespace gavel::host::detail {
 
 /// A typed configuration value. RealOrCalibrate keys hold a double or the string "calibrate".
 using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<std::int64_t>,
@@ -43,15 +42,10 @@ bool sameValue(const Value& a, const Value& b);
 /// "... (N characters in all)".
 std::string clipped(const std::string& text);
 
-/// A string in TOML basic-string form, quotes included.
-std::string quoteString(const std::string& text);
-
 /// The closest known key for an unknown one ("did you mean ...?"), or "".
 std::string suggestKey(const std::string& unknown);
 
 /// The Config built from one row of the preset table (Presets.cpp).
 const std::vector<PresetInfo>& presetTable();
 
-} // namespace detail
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host::detail

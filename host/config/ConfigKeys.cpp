@@ -15,8 +15,7 @@
 #include <limits>
 #include <sstream>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 namespace {
 
@@ -425,7 +424,7 @@ std::string KeyInfo::expectation() const {
     if (choices.empty()) return "a string";
     std::string text = "one of ";
     for (std::size_t i = 0; i < choices.size(); ++i)
-      text += (i ? ", " : "") + detail::quoteString(choices[i]);
+      text += (i ? ", " : "") + quotedString(choices[i]);
     return text;
   }
   case KeyKind::IntegerList:
@@ -496,50 +495,12 @@ const KeyEntry* findEntry(const std::string& key) {
   return nullptr;
 }
 
-std::string quoteString(const std::string& text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    switch (ch) {
-    case '"':
-      out += "\\\"";
-      break;
-    case '\\':
-      out += "\\\\";
-      break;
-    case '\n':
-      out += "\\n";
-      break;
-    case '\t':
-      out += "\\t";
-      break;
-    case '\r':
-      out += "\\r";
-      break;
-    case '\b':
-      out += "\\b";
-      break;
-    case '\f':
-      out += "\\f";
-      break;
-    default:
-      if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
-        char code[8];
-        std::snprintf(code, sizeof code, "\\u%04x", static_cast<unsigned>(ch));
-        out += code;
-      } else {
-        out += ch;
-      }
-    }
-  }
-  return out + "\"";
-}
-
 std::string formatValue(const Value& value) {
   struct Visitor {
     std::string operator()(bool v) const { return v ? "true" : "false"; }
     std::string operator()(std::int64_t v) const { return std::to_string(v); }
     std::string operator()(double v) const { return formatReal(v, true); }
-    std::string operator()(const std::string& v) const { return quoteString(v); }
+    std::string operator()(const std::string& v) const { return quotedString(v); }
     std::string operator()(const std::vector<std::int64_t>& v) const {
       std::string text = "[";
       for (std::size_t i = 0; i < v.size(); ++i) text += (i ? ", " : "") + std::to_string(v[i]);
@@ -722,7 +683,7 @@ std::string rangeCell(const KeyInfo& info) {
     if (info.choices.empty()) return "any";
     std::string text;
     for (std::size_t i = 0; i < info.choices.size(); ++i)
-      text += (i ? ", " : "") + detail::quoteString(info.choices[i]);
+      text += (i ? ", " : "") + quotedString(info.choices[i]);
     return text;
   }
   case KeyKind::IntegerList:
@@ -767,5 +728,4 @@ std::string replaceGeneratedReference(const std::string& document) {
          document.substr(last);
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

@@ -7,6 +7,7 @@
 #include "analysis/synthetic/SyntheticRun.hpp"
 #include "core/Error.hpp"
 #include "core/Hdf5.hpp"
+#include "core/QuotedString.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -287,7 +288,10 @@ TEST_CASE("report: paper notation of errors and the JSON writer", "[report]") {
   CHECK(formatWithError(1.62, 0.096) == "1.62(10)");
   CHECK(formatWithError(4.0, 16.0) == "4(16)");
   CHECK(formatWithError(NAN, 0.1) == "—");
-  CHECK(detail::JsonWriter::escape("a\"b\\c\n\x01") == "\"a\\\"b\\\\c\\n\\u0001\"");
+  // one quoting for JSON and TOML (core/QuotedString.hpp), the escapes RFC 8259 defines
+  CHECK(gavel::quotedString("a\"b\\c\n\x01") == "\"a\\\"b\\\\c\\n\\u0001\"");
+  CHECK(gavel::quotedString("\b\f\t\r\x7f") == "\"\\b\\f\\t\\r\\u007f\"");
+  CHECK(gavel::quotedString("sigma_x \xcf\x83") == "\"sigma_x \xcf\x83\""); // UTF-8 as is
   CHECK(detail::JsonWriter::number(NAN) == "null");
   CHECK(detail::JsonWriter::number(0.1) == "0.1");
   CHECK(std::stod(detail::JsonWriter::number(1.0 / 3.0)) == 1.0 / 3.0);
