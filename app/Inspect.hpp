@@ -5,11 +5,10 @@
 #include <string>
 #include <vector>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
 
 /// Prints what a run file holds; throws gavel::Error for a missing, foreign or corrupt file.
-void printRunInfo(std::string const& path);
+void printRunInfo(const std::string& path);
 
 /// Writes one state of a run file: `format` "lammps-data" (a LAMMPS data file, atom_style
 /// sphere, 2D, with an input deck beside it, lammpsDeckPath), "xyz" (extended XYZ, OVITO),
@@ -20,8 +19,8 @@ void printRunInfo(std::string const& path);
 /// contact counts) are the state's stored ones (a snapshot's list, the checkpoint's neighbour
 /// rows), or for /sample, which stores none, every pair whose disks overlap. Refuses an output
 /// that is the input, an existing output unless overwrite, and a state with non-finite values.
-void exportRun(std::string const& path, std::string const& format, std::string const& from,
-               std::string const& out, bool overwrite);
+void exportRun(const std::string& path, const std::string& format, const std::string& from,
+               const std::string& out, bool overwrite);
 
 /// One output of exportSnapshots.
 struct SnapshotExport {
@@ -34,23 +33,22 @@ struct SnapshotExport {
 /// whose frames are snapshotFramePath(out, k), each at its eps_y. Every output is checked
 /// (not the input, not existing unless overwrite) before any is written. Returns the files
 /// written.
-std::vector<std::string> exportSnapshots(std::string const& path,
-                                         std::vector<SnapshotExport> const& outputs,
+std::vector<std::string> exportSnapshots(const std::string& path,
+                                         const std::vector<SnapshotExport>& outputs,
                                          bool overwrite);
 
 /// The VTU file of snapshot k beside a collection: `x.pvd` -> `x-000k.vtu` (at least 4 digits).
-std::string snapshotFramePath(std::string const& pvd, std::size_t k);
+std::string snapshotFramePath(const std::string& pvd, std::size_t k);
 
 /// `gavel export --format catalog`: a reduced run file that `gavel analyze` and `gavel plot`
 /// read like the run itself: the root attributes, /config, /sample and /catalog copied whole,
 /// and /timeseries thinned to at most `timeseries_rows` rows (every k-th row, k stored as the
 /// root attribute reduced_timeseries_stride); no checkpoint, traces or snapshots. Written to
 /// `out`.partial and renamed when complete. Refuses an existing `out` unless overwrite.
-void exportReducedRun(std::string const& path, std::string const& out, std::int64_t timeseries_rows,
+void exportReducedRun(const std::string& path, const std::string& out, std::int64_t timeseries_rows,
                       bool overwrite);
 
 /// The LAMMPS input deck beside a data file: `x.data` -> `x.in`, any other name + ".in".
-std::string lammpsDeckPath(std::string const& data_file);
+std::string lammpsDeckPath(const std::string& data_file);
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host

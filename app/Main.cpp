@@ -22,7 +22,7 @@ void guarded(F&& body) {
   try {
     const int status = body();
     if (status != 0) throw CLI::RuntimeError(status);
-  } catch (gavel::Error const& e) {
+  } catch (const gavel::Error& e) {
     std::cerr << e.what() << "\n";
     throw CLI::RuntimeError(1);
   }

@@ -1,4 +1,9 @@
+/// \file Export.cpp
+/// `gavel export` of states: one state (the prepared sample, a checkpoint, a snapshot) or every
+/// snapshot, read into an ExportedState (ID order, contacts with F_n = k_n delta) and written
+/// as a LAMMPS data file and deck, extended XYZ, a LAMMPS dump or VTU.
 #include "app/Inspect.hpp"
+#include "app/RunFileAccess.hpp"
 #include "core/Error.hpp"
 #include "core/FileLock.hpp"
 #include "core/Hdf5.hpp"
@@ -15,38 +20,12 @@
 #include <limits>
 #include <sstream>
 
-namespace gavel {
-namespace host {
+namespace gavel::host {
+
+using detail::checkExportTarget;
+using detail::openRun;
 
 namespace {
-
-/// The run file, read under a shared lock (held in `lock`): a file a run is writing is refused.
-hdf5::File openRun(std::string const& path, std::string const& who, FileLock& lock) {
-  if (!hdf5::File::isHdf5(path))
-    throw Error("gavel: " + path + " is not an HDF5 file (or does not exist)");
-  lock = FileLock::acquire(path, FileLock::Mode::Shared, who);
-  auto f = hdf5::File::open(path, hdf5::Access::ReadOnly);
-  const std::string expected(format::kRunFormat);
-  if (!f.hasAttribute("format") || f.readAttribute<std::string>("format") != expected)
-    throw Error("gavel: " + path +
-                " is an HDF5 file but not a gavel run file (no root attribute format = \"" +
-                expected + "\")");
-  return f;
-}
-
-template <class T>
-std::string attr(hdf5::Object const& o, std::string const& name) {
-  if (!o.hasAttribute(name)) return "-";
-  std::ostringstream s;
-  s << std::setprecision(6) << o.readAttribute<T>(name);
-  return s.str();
-}
-
-/// The rows of a table of the run-file schema, as its column `column` holds them (0 when absent).
-std::int64_t rows(hdf5::File const& f, format::Table const& table, std::string_view column) {
-  const std::string p = std::string(table.group) + "/" + std::string(table.column(column).name);
-  return f.isDataset(p) ? static_cast<std::int64_t>(f.openDataset(p).rows()) : 0;
-}
 
 /// The disk-disk contacts of an exported state, in (lower ID, higher ID) order.
 struct ExportedContacts {
@@ -91,7 +70,7 @@ std::int64_t exportedId(std::int64_t global_id) {
   return global_id + 1;
 }
 
-ExportedLaw exportedContactLaw(hdf5::File const& f, std::string const& from) {
+ExportedLaw exportedContactLaw(const hdf5::File& f, const std::string& from) {
   const Config config =
       Config::fromToml(f.openDataset("config/toml").readString(), f.fileName() + ":/config/toml");
   ExportedLaw law;
@@ -117,7 +96,7 @@ ExportedLaw exportedContactLaw(hdf5::File const& f, std::string const& from) {
 /// m / (4/3 pi r^3) and LAMMPS' masses equal gavel's (m = rho_s pi r^2, unit thickness) to
 /// rounding. Beside the data file an input deck (`<stem>.in`) with gavel's contact law, walls
 /// and timestep.
-void writeLammps(ExportedState const& s, ExportedLaw const& law, std::string const& out) {
+void writeLammps(const ExportedState& s, const ExportedLaw& law, const std::string& out) {
   constexpr double pi = 3.14159265358979323846; // LAMMPS' MY_PI
   const std::size_t n = s.radius.size();
   double r_max = 0;
@@ -216,40 +195,40 @@ void writeLammps(ExportedState const& s, ExportedLaw const& law, std::string con
 /// its name in each format (nullptr: not in that format) and its values, space-separated. This
 /// table is the one place that maps the exported state to the formats' columns.
 struct DiskColumn {
-  char const* xyz;  ///< extended XYZ Properties entry (name:type:components)
-  char const* dump; ///< LAMMPS dump ATOMS keywords, one per component
-  char const* vtu;  ///< VTU PointData array name (nullptr: the points themselves, or none)
-  char const* vtu_type;
+  const char* xyz;  ///< extended XYZ Properties entry (name:type:components)
+  const char* dump; ///< LAMMPS dump ATOMS keywords, one per component
+  const char* vtu;  ///< VTU PointData array name (nullptr: the points themselves, or none)
+  const char* vtu_type;
   int components;
-  void (*write)(std::ostream&, ExportedState const&, std::size_t row);
+  void (*write)(std::ostream&, const ExportedState&, std::size_t row);
 };
 
 constexpr DiskColumn kDiskColumns[] = {
     {"id:I:1", "id", "id", "Int64", 1,
-     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << exportedId(s.id[i]); }},
+     [](std::ostream& o, const ExportedState& s, std::size_t i) { o << exportedId(s.id[i]); }},
     {nullptr, "type", nullptr, "Int64", 1,
-     [](std::ostream& o, ExportedState const&, std::size_t) { o << 1; }},
+     [](std::ostream& o, const ExportedState&, std::size_t) { o << 1; }},
     {"pos:R:3", "x y z", nullptr, "Float64", 3,
-     [](std::ostream& o, ExportedState const& s, std::size_t i) {
+     [](std::ostream& o, const ExportedState& s, std::size_t i) {
        o << s.x[i] << " " << s.y[i] << " 0";
      }},
     {"radius:R:1", "radius", "radius", "Float64", 1,
-     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << s.radius[i]; }},
+     [](std::ostream& o, const ExportedState& s, std::size_t i) { o << s.radius[i]; }},
     {"velo:R:3", "vx vy vz", "velocity", "Float64", 3,
-     [](std::ostream& o, ExportedState const& s, std::size_t i) {
+     [](std::ostream& o, const ExportedState& s, std::size_t i) {
        o << s.vx[i] << " " << s.vy[i] << " 0";
      }},
     {"omega:R:1", "omegaz", "angular_velocity", "Float64", 1,
-     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << s.omega[i]; }},
+     [](std::ostream& o, const ExportedState& s, std::size_t i) { o << s.omega[i]; }},
     {"contacts:I:1", "contacts", "contacts", "Int64", 1,
-     [](std::ostream& o, ExportedState const& s, std::size_t i) { o << s.contact_count[i]; }},
+     [](std::ostream& o, const ExportedState& s, std::size_t i) { o << s.contact_count[i]; }},
 };
 
 /// The row of one disk in a trajectory format: the columns that have a name there.
-void writeDiskRow(std::ostream& o, ExportedState const& s, std::size_t i,
-                  char const* DiskColumn::*name) {
+void writeDiskRow(std::ostream& o, const ExportedState& s, std::size_t i,
+                  const char* DiskColumn::*name) {
   bool first = true;
-  for (auto const& column : kDiskColumns) {
+  for (const auto& column : kDiskColumns) {
     if (column.*name == nullptr) continue;
     if (!first) o << " ";
     column.write(o, s, i);
@@ -260,13 +239,13 @@ void writeDiskRow(std::ostream& o, ExportedState const& s, std::size_t i,
 
 /// One frame of extended XYZ (OVITO): the box of the walls, IDs as in the LAMMPS export, and
 /// the step and eps_y as frame attributes.
-void writeXyzFrame(std::ostream& o, ExportedState const& s) {
+void writeXyzFrame(std::ostream& o, const ExportedState& s) {
   const std::size_t n = s.radius.size();
   o << n << "\n"
     << "Lattice=\"" << s.walls[1] - s.walls[0] << " 0 0 0 " << s.walls[3] - s.walls[2]
     << " 0 0 0 0.002\" Origin=\"" << s.walls[0] << " " << s.walls[2] << " -0.001\" Properties=";
   bool first = true;
-  for (auto const& column : kDiskColumns) {
+  for (const auto& column : kDiskColumns) {
     if (column.xyz == nullptr) continue;
     o << (first ? "" : ":") << column.xyz;
     first = false;
@@ -279,14 +258,14 @@ void writeXyzFrame(std::ostream& o, ExportedState const& s) {
 
 /// One frame of a LAMMPS text dump (dump custom): the loading step as TIMESTEP, the walls as a
 /// fixed box, the disks in ID order.
-void writeDumpFrame(std::ostream& o, ExportedState const& s) {
+void writeDumpFrame(std::ostream& o, const ExportedState& s) {
   o << "ITEM: TIMESTEP\n"
     << s.step << "\nITEM: NUMBER OF ATOMS\n"
     << s.radius.size() << "\nITEM: BOX BOUNDS ff ff pp\n"
     << s.walls[0] << " " << s.walls[1] << "\n"
     << s.walls[2] << " " << s.walls[3] << "\n"
     << "-0.5 0.5\nITEM: ATOMS";
-  for (auto const& column : kDiskColumns)
+  for (const auto& column : kDiskColumns)
     if (column.dump != nullptr) o << " " << column.dump;
   o << "\n";
   for (std::size_t i = 0; i < s.radius.size(); ++i) writeDiskRow(o, s, i, &DiskColumn::dump);
@@ -294,7 +273,7 @@ void writeDumpFrame(std::ostream& o, ExportedState const& s) {
 
 /// A text file written whole, or an error naming it.
 template <class Body>
-void writeText(std::string const& out, Body&& body) {
+void writeText(const std::string& out, Body&& body) {
   std::ofstream o(out);
   if (!o) throw Error("gavel export: cannot write " + out);
   o << std::setprecision(17);
@@ -312,17 +291,17 @@ std::string xmlCommentText(std::string text) {
 /// VTK XML unstructured grid (ParaView), ASCII: the disk centres as points with the point data
 /// of kDiskColumns, and the contacts as line cells (VTK_LINE = 3) between the two centres
 /// with their normal force, overlap and (when stored) tangential force as cell data.
-void writeVtu(std::ostream& o, ExportedState const& s) {
+void writeVtu(std::ostream& o, const ExportedState& s) {
   const std::size_t n = s.radius.size();
   const auto& c = s.contacts;
   const std::size_t m = c.a.size();
-  const auto array = [&o](char const* type, char const* name, int components, auto&& values) {
+  const auto array = [&o](const char* type, const char* name, int components, auto&& values) {
     o << "        <DataArray type=\"" << type << "\" Name=\"" << name << "\" NumberOfComponents=\""
       << components << "\" format=\"ascii\">\n";
     values();
     o << "        </DataArray>\n";
   };
-  const auto doubles = [&o](std::vector<double> const& v) {
+  const auto doubles = [&o](const std::vector<double>& v) {
     for (double x : v) o << x << "\n";
   };
   o << "<?xml version=\"1.0\"?>\n"
@@ -346,7 +325,7 @@ void writeVtu(std::ostream& o, ExportedState const& s) {
   o << "    </FieldData>\n"
     << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << m << "\">\n"
     << "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-  for (auto const& column : kDiskColumns) {
+  for (const auto& column : kDiskColumns) {
     if (column.vtu == nullptr) continue;
     array(column.vtu_type, column.vtu, column.components, [&] {
       for (std::size_t i = 0; i < n; ++i) {
@@ -377,8 +356,8 @@ void writeVtu(std::ostream& o, ExportedState const& s) {
 }
 
 /// A ParaView collection (.pvd) of VTU frames, each at its eps_y (or step) as the time value.
-void writePvd(std::ostream& o, std::vector<ExportedState> const& frames,
-              std::vector<std::string> const& files) {
+void writePvd(std::ostream& o, const std::vector<ExportedState>& frames,
+              const std::vector<std::string>& files) {
   o << "<?xml version=\"1.0\"?>\n"
     << "<!-- gavel snapshots; timestep = eps_y of each snapshot -->\n"
     << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
@@ -391,152 +370,21 @@ void writePvd(std::ostream& o, std::vector<ExportedState> const& frames,
   o << "  </Collection>\n</VTKFile>\n";
 }
 
-/// An output that is not one of the inputs, and replaces an existing file only when asked to.
-void checkExportTarget(std::string const& input, std::string const& out, bool overwrite) {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  if (fs::is_directory(out, error))
-    throw Error("gavel export: --out " + out + " is a folder; give a file name");
-  if (fs::exists(out, error)) {
-    if (fs::equivalent(input, out, error))
-      throw Error("gavel export: the output " + out +
-                  " is the run file being exported; give "
-                  "another --out");
-    if (!overwrite) throw Error("gavel export: " + out + " exists; pass --overwrite to replace it");
-  }
-}
-
 } // namespace
 
-std::string lammpsDeckPath(std::string const& data_file) {
+std::string lammpsDeckPath(const std::string& data_file) {
   std::filesystem::path p(data_file);
   if (p.extension() == ".data") return p.replace_extension(".in").string();
   return data_file + ".in";
-}
-
-void printRunInfo(std::string const& path) {
-  FileLock lock;
-  auto f = openRun(path, "gavel info", lock);
-  std::cout << path << ": gavel run file, format version "
-            << attr<std::int64_t>(f, "format_version") << ", written by gavel "
-            << attr<std::string>(f, "gavel_version") << " (" << attr<std::string>(f, "git_commit")
-            << ") on " << attr<std::string>(f, "created") << "\n";
-  std::cout << "  preset " << attr<std::string>(f, "preset") << ", seed "
-            << attr<std::int64_t>(f, "seed") << ", backend " << attr<std::string>(f, "backend")
-            << "\n";
-  if (f.isGroup("sample")) {
-    auto s = f.openGroup("sample");
-    std::cout << "  sample: N " << attr<std::int64_t>(s, "N") << ", porosity0 "
-              << attr<double>(s, "porosity0") << ", mu_comp "
-              << attr<double>(s, "friction_compaction") << ", box " << attr<double>(s, "width0")
-              << " x " << attr<double>(s, "height0") << " m, <m> " << attr<double>(s, "mean_mass")
-              << " kg, dt " << attr<double>(s, "timestep") << " s\n";
-    std::cout << "  loading: sigma_x " << attr<double>(s, "confining_stress")
-              << " N/m, strain rate " << attr<double>(s, "strain_rate")
-              << " /s, S = " << attr<double>(s, "rate_parameter_S") << ", Z0 "
-              << attr<double>(s, "coordination0") << "\n";
-    if (s.hasAttribute("warning"))
-      std::cout << "  warning: " << s.readAttribute<std::string>("warning") << "\n";
-  } else {
-    std::cout << "  sample: not prepared yet\n";
-  }
-  std::cout << "  timeseries: " << rows(f, format::kTimeseries, "step")
-            << " rows; catalog: " << rows(f, format::kCatalog, "index") << " avalanches; traces: "
-            << (f.isGroup("traces") ? f.openGroup("traces").members().size() : 0) << "; snapshots: "
-            << (f.isGroup("snapshots") ? f.openGroup("snapshots").members().size() : 0) << "\n";
-  std::cout << "  summary: steps " << attr<std::int64_t>(f, "steps") << ", final eps_y "
-            << attr<double>(f, "final_strain_y") << ", finished "
-            << attr<std::int64_t>(f, "finished") << ", energy residual / work "
-            << attr<double>(f, "energy_residual_relative") << " (max "
-            << attr<double>(f, "energy_residual_max_relative") << "), servo error max "
-            << attr<double>(f, "servo_error_max") << " rms " << attr<double>(f, "servo_error_rms")
-            << "\n";
-  if (f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")) {
-    // "resume with" only for a checkpoint that `gavel run --resume` accepts
-    try {
-      const Config config =
-          Config::fromToml(f.openDataset("config/toml").readString(), path + ":/config/toml");
-      std::vector<std::string> skipped;
-      const Checkpoint c = readValidCheckpoint(f, path, config, &skipped);
-      for (auto const& line : skipped) std::cout << "  warning: " << line << "\n";
-      std::cout << "  checkpoint: " << c.slot << " at step " << c.system.control.step
-                << " (resume with: gavel run --resume " << path << ")\n";
-    } catch (Error const& e) {
-      std::cout << "  checkpoint: not resumable: " << e.what() << "\n";
-    }
-  } else {
-    std::cout << "  checkpoint: none (the run was stopped before its first checkpoint)\n";
-  }
-  if (f.hasAttribute("energy_residual_bound_exceeded") &&
-      f.readAttribute<std::int64_t>("energy_residual_bound_exceeded") != 0)
-    std::cout << "  warning: the energy residual left its bound of "
-              << attr<double>(f, "energy_residual_bound")
-              << " of the input work (max |R| / max |W| = "
-              << attr<double>(f, "energy_residual_max_relative")
-              << "): the energy balance does not close (docs/runs.md)\n";
-  if (f.isGroup("analysis")) std::cout << "  analysis: stored (/analysis)\n";
-}
-
-void exportReducedRun(std::string const& path, std::string const& out, std::int64_t timeseries_rows,
-                      bool overwrite) {
-  if (timeseries_rows < 2)
-    throw Error("gavel export: --timeseries-rows = " + std::to_string(timeseries_rows) +
-                " is too small (expected at least 2)");
-  checkExportTarget(path, out, overwrite);
-  FileLock lock;
-  const auto f = openRun(path, "gavel export", lock);
-  std::filesystem::path const source = std::filesystem::weakly_canonical(path);
-  std::filesystem::path const target = std::filesystem::weakly_canonical(out);
-  if (source == target)
-    throw Error("gavel export: --out " + out + " is the run file itself (give another name)");
-  // written under a temporary name and renamed at the end: a cut-off export leaves no file
-  // that reads as a complete reduced run
-  const std::string partial = out + ".partial";
-  {
-    auto o = hdf5::File::create(partial, true);
-    o.copyAttributesFrom(f);
-    for (char const* group : {"config", "sample"})
-      if (f.exists(group)) o.copyMember(f, group);
-    // the columns of /catalog and /timeseries as fixed datasets of exactly their rows (the run
-    // file's are extendible, in chunks of thousands of rows); /timeseries every stride-th row
-    const auto columns = [&](char const* group, std::int64_t stride) {
-      const auto from = f.openGroup(group);
-      auto to = o.createGroup(group);
-      to.copyAttributesFrom(from);
-      for (auto const& name : from.members())
-        if (from.isDataset(name) && from.openDataset(name).shape().size() == 1)
-          to.writeEveryNth(from.openDataset(name), name, static_cast<hsize_t>(stride));
-    };
-    if (f.isGroup("catalog")) columns("catalog", 1);
-    std::int64_t stride = 0;
-    if (f.isGroup("timeseries")) {
-      const auto from = f.openGroup("timeseries");
-      std::int64_t longest = 0;
-      for (auto const& name : from.members())
-        if (from.isDataset(name))
-          longest = std::max<std::int64_t>(longest, from.openDataset(name).rows());
-      stride = std::max<std::int64_t>(1, (longest + timeseries_rows - 1) / timeseries_rows);
-      columns("timeseries", stride);
-    }
-    o.writeAttribute("reduced_from", source.filename().string());
-    o.writeAttribute("reduced_timeseries_stride", stride);
-    o.writeAttribute(
-        "reduced_content",
-        "root attributes, /config, /sample and /catalog as in the run file (columns as "
-        "fixed datasets); every reduced_timeseries_stride-th row of /timeseries; no "
-        "checkpoint, traces or snapshots");
-    o.flush();
-  }
-  std::filesystem::rename(partial, out);
 }
 
 namespace {
 
 /// The rows (ID order) of the two disks of each contact given by global IDs, with F_n = k_n
 /// delta; sorted by (a, b). Throws for an ID outside the state or a non-finite value.
-void setContacts(ExportedState& s, std::vector<std::int64_t> const& pairs,
-                 std::vector<double> const& overlap, std::vector<double> const& tangential,
-                 std::string const& what) {
+void setContacts(ExportedState& s, const std::vector<std::int64_t>& pairs,
+                 const std::vector<double>& overlap, const std::vector<double>& tangential,
+                 const std::string& what) {
   const std::size_t n = s.id.size();
   std::vector<std::size_t> row_of(n, n);
   for (std::size_t i = 0; i < n; ++i)
@@ -582,7 +430,7 @@ void setContacts(ExportedState& s, std::vector<std::int64_t> const& pairs,
 /// Every pair of disks that overlaps (delta = r_a + r_b - |x_b - x_a| > 0), for states that
 /// store no contacts: a sweep along x over the disks sorted by x, each disk against those
 /// within r_a + r_max of it.
-void findContacts(ExportedState& s, std::string const& what) {
+void findContacts(ExportedState& s, const std::string& what) {
   const std::size_t n = s.radius.size();
   double r_max = 0;
   for (double r : s.radius) r_max = std::max(r_max, r);
@@ -611,7 +459,7 @@ void findContacts(ExportedState& s, std::string const& what) {
 
 /// The state named by `from` ("checkpoint", "sample" or "snapshot:K"), sorted by global ID,
 /// with its contacts; every value checked finite.
-ExportedState readState(hdf5::File const& f, std::string const& path, std::string const& from) {
+ExportedState readState(const hdf5::File& f, const std::string& path, const std::string& from) {
   std::vector<double> x, y, vx, vy, omega, radius, mass;
   std::vector<std::int64_t> id;
   double walls[4] = {0, 0, 0, 0};
@@ -764,10 +612,10 @@ ExportedState readState(hdf5::File const& f, std::string const& path, std::strin
 }
 
 /// The snapshot names of a run file (/snapshots/<k>), by k.
-std::vector<std::string> snapshotNames(hdf5::File const& f, std::string const& path) {
+std::vector<std::string> snapshotNames(const hdf5::File& f, const std::string& path) {
   std::vector<std::string> names;
   if (f.isGroup("snapshots")) names = f.openGroup("snapshots").members();
-  std::sort(names.begin(), names.end(), [](std::string const& a, std::string const& b) {
+  std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
     return a.size() != b.size() ? a.size() < b.size() : a < b;
   });
   if (names.empty())
@@ -777,8 +625,8 @@ std::vector<std::string> snapshotNames(hdf5::File const& f, std::string const& p
   return names;
 }
 
-void writeState(ExportedState const& state, std::string const& format, std::string const& out,
-                hdf5::File const& f, std::string const& from) {
+void writeState(const ExportedState& state, const std::string& format, const std::string& out,
+                const hdf5::File& f, const std::string& from) {
   if (format == "lammps-data")
     writeLammps(state, exportedContactLaw(f, from), out);
   else if (format == "xyz")
@@ -789,7 +637,7 @@ void writeState(ExportedState const& state, std::string const& format, std::stri
     writeText(out, [&](std::ostream& o) { writeVtu(o, state); });
 }
 
-void checkFormat(std::string const& format) {
+void checkFormat(const std::string& format) {
   if (format != "lammps-data" && format != "lammps-dump" && format != "xyz" && format != "vtu")
     throw Error("gavel export: --format must be lammps-data, lammps-dump, xyz, vtu or catalog, "
                 "got '" +
@@ -798,8 +646,8 @@ void checkFormat(std::string const& format) {
 
 } // namespace
 
-void exportRun(std::string const& path, std::string const& format, std::string const& from,
-               std::string const& out, bool overwrite) {
+void exportRun(const std::string& path, const std::string& format, const std::string& from,
+               const std::string& out, bool overwrite) {
   checkFormat(format);
   checkExportTarget(path, out, overwrite);
   FileLock lock;
@@ -807,7 +655,7 @@ void exportRun(std::string const& path, std::string const& format, std::string c
   writeState(readState(f, path, from), format, out, f, from);
 }
 
-std::string snapshotFramePath(std::string const& pvd, std::size_t k) {
+std::string snapshotFramePath(const std::string& pvd, std::size_t k) {
   std::filesystem::path p(pvd);
   if (p.extension() == ".pvd") p.replace_extension();
   char index[32];
@@ -815,10 +663,10 @@ std::string snapshotFramePath(std::string const& pvd, std::size_t k) {
   return p.string() + index;
 }
 
-std::vector<std::string> exportSnapshots(std::string const& path,
-                                         std::vector<SnapshotExport> const& outputs,
+std::vector<std::string> exportSnapshots(const std::string& path,
+                                         const std::vector<SnapshotExport>& outputs,
                                          bool overwrite) {
-  for (auto const& o : outputs) {
+  for (const auto& o : outputs) {
     if (o.format == "lammps-data" || o.format == "catalog")
       throw Error("gavel export --all-snapshots: --format " + o.format +
                   " holds one state; for all snapshots use xyz, lammps-dump or vtu");
@@ -829,10 +677,10 @@ std::vector<std::string> exportSnapshots(std::string const& path,
   const auto names = snapshotNames(f, path);
   // every output checked before any is written
   std::vector<std::string> written;
-  for (auto const& o : outputs) {
+  for (const auto& o : outputs) {
     written.push_back(o.out);
     if (o.format == "vtu")
-      for (auto const& name : names) written.push_back(snapshotFramePath(o.out, std::stoul(name)));
+      for (const auto& name : names) written.push_back(snapshotFramePath(o.out, std::stoul(name)));
   }
   for (std::size_t i = 0; i < written.size(); ++i) {
     checkExportTarget(path, written[i], overwrite);
@@ -841,8 +689,8 @@ std::vector<std::string> exportSnapshots(std::string const& path,
         throw Error("gavel export --all-snapshots: two outputs are both " + written[i]);
   }
   std::vector<ExportedState> frames;
-  for (auto const& name : names) frames.push_back(readState(f, path, "snapshot:" + name));
-  for (auto const& o : outputs) {
+  for (const auto& name : names) frames.push_back(readState(f, path, "snapshot:" + name));
+  for (const auto& o : outputs) {
     if (o.format == "xyz") {
       writeText(o.out, [&](std::ostream& s) {
         for (auto const& frame : frames) writeXyzFrame(s, frame);
@@ -863,5 +711,4 @@ std::vector<std::string> exportSnapshots(std::string const& path,
   return written;
 }
 
-} // namespace host
-} // namespace gavel
+} // namespace gavel::host
