@@ -22,7 +22,7 @@ namespace {
 namespace format = gavel::format;
 
 /// Escapes what would break a Markdown table cell or read as an HTML tag.
-std::string cell(std::string const& text) {
+std::string cell(const std::string& text) {
   std::string out;
   for (const char ch : text) {
     if (ch == '|')
@@ -35,10 +35,10 @@ std::string cell(std::string const& text) {
   return out;
 }
 
-std::string columnTable(std::string const& group) {
+std::string columnTable(const std::string& group) {
   std::ostringstream out;
   out << "| column | type | unit | meaning |\n|---|---|---|---|\n";
-  for (format::Column const& c : format::table(group))
+  for (const format::Column& c : format::table(group))
     out << "| `" << c.name << "` | " << format::typeName(c.type) << " | " << c.unit << " | "
         << cell(std::string(c.description)) << " |\n";
   return out.str();
@@ -236,8 +236,11 @@ std::string versionSection() {
   out << "\n## 11. Versions\n\nThis gavel writes `format` = \"" << format::kRunFormat
       << "\" and `format_version` = " << format::kRunFormatVersion
       << ". What each version changed:\n\n| version | change |\n|---|---|\n";
-  for (format::FormatChange const& h : format::kRunFormatHistory)
+  for (const format::FormatChange& h : format::kRunFormatHistory)
     out << "| " << h.version << " | " << cell(std::string(h.change)) << " |\n";
+  out << "\nA file of an earlier version still reads and resumes: the test `run.old_format`\n"
+         "keeps a version-1 file as it was written (tests/data/run-format1-ci40.h5) and checks\n"
+         "that this gavel describes, analyses, exports and resumes it.\n";
   return out.str();
 }
 
@@ -249,7 +252,7 @@ std::string formatReferenceMarkdown() {
   return out.str();
 }
 
-std::string readFile(std::string const& path) {
+std::string readFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw gavel::Error("gavel_format_reference: cannot read " + path);
   std::ostringstream text;

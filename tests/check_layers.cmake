@@ -1,7 +1,7 @@
 # The direction of the layers (ARCHITECTURE.md): core/ is the leaf (it includes nothing of
 # host/, analysis/, kernels/ or app/), analysis/ includes nothing of host/, kernels/ or app/,
-# host/ and kernels/ nothing of analysis/ or app/, kernels/ nothing of host/. Only app/ (the
-# gavel executable) includes both host/ and analysis/. Run by CTest as layers.direction
+# host/ and kernels/ nothing of analysis/ or app/, kernels/ nothing of host/; bench/ nothing of
+# tests/ or app/. Only app/ (the gavel executable) includes both host/ and analysis/. Run by CTest as layers.direction
 # (tests/CMakeLists.txt): before the tree is checked, the check must find one planted violation
 # of each rule in a scratch tree, so that it can fail.
 #   cmake -DSOURCE_DIR=<repository root> -DSCRATCH=<scratch folder> -P tests/check_layers.cmake
@@ -11,11 +11,12 @@ set(_forbidden_core host analysis kernels app)
 set(_forbidden_analysis host kernels app)
 set(_forbidden_host analysis app)
 set(_forbidden_kernels host analysis app)
+set(_forbidden_bench tests app)
 
 # Sets ${out} to the "file: line" of every #include in `root` that breaks a rule.
 function(gavel_layer_violations root out)
   set(_found)
-  foreach(_layer core analysis host kernels)
+  foreach(_layer core analysis host kernels bench)
     file(GLOB_RECURSE _files ${root}/${_layer}/*.cpp ${root}/${_layer}/*.hpp ${root}/${_layer}/*.h)
     foreach(_file ${_files})
       file(RELATIVE_PATH _rel ${root} ${_file})
@@ -35,7 +36,7 @@ endfunction()
 # the check against planted violations, one per rule
 file(REMOVE_RECURSE ${SCRATCH})
 set(_planted core:host core:analysis core:kernels analysis:host analysis:kernels host:analysis
-             host:app kernels:host kernels:analysis)
+             host:app kernels:host kernels:analysis bench:tests bench:app)
 foreach(_rule ${_planted})
   string(REPLACE ":" ";" _pair ${_rule})
   list(GET _pair 0 _from)
@@ -60,5 +61,5 @@ if(_violations)
   message(FATAL_ERROR "check_layers: ${_n} includes go against the layers (ARCHITECTURE.md):\n"
                       "  ${_list}")
 endif()
-message(STATUS "check_layers: core/, kernels/, host/ and analysis/ include only downwards; "
+message(STATUS "check_layers: core/, kernels/, host/, analysis/ and bench/ include only downwards; "
                "the ${_nplanted} planted violations were found")

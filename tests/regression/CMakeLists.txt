@@ -39,6 +39,11 @@ add_test(NAME run.ci.h5py
                  --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3
                  --gavel $<TARGET_FILE:gavel> --expect-porosity-warning yes)
 set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)
+# a run file of format_version 1 committed as written (tests/data/): a later gavel still describes,
+# analyses, exports and resumes it
+add_test(NAME run.old_format
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/old_format_test.py $<TARGET_FILE:gavel>
+                 ${PROJECT_SOURCE_DIR}/tests/data/run-format1-ci40.h5 ${_work}/old_format)
 add_test(NAME run.resume_bitwise
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume)
 set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900)
@@ -85,7 +90,7 @@ else()
   message(WARNING "gavel: no lmp (LAMMPS); export.lammps is not registered (apt-get install lammps)")
 endif()
 
-# Snapshots and trajectories (issue 15): a short ci run with the default snapshot schedule, its
+# Snapshots and trajectories: a short ci run with the default snapshot schedule, its
 # snapshot steps against /timeseries, `gavel export --all-snapshots` as extended XYZ and LAMMPS
 # dump (read back with LAMMPS' read_dump when lmp is there) and as VTU, parsed back in Python.
 set(_trajectories ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/trajectories_test.py
