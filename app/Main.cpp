@@ -1,6 +1,7 @@
 // gavel: the command line. `gavel run`, `gavel presets`, `gavel info`, `gavel export`, and the
 // analysis commands `gavel analyze` and `gavel plot` (analysis/cli).
 #include "analysis/cli/Commands.hpp"
+#include "app/Ensemble.hpp"
 #include "app/Inspect.hpp"
 #include "core/Error.hpp"
 #include "core/Hdf5.hpp"
@@ -9,7 +10,10 @@
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
 #include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <fcntl.h>
 #include <iostream>
 
 #include "host/GavelVersion.hpp"
@@ -43,14 +47,18 @@ int main(int argc, char** argv) {
       "run",
       "prepare a sample and load it biaxially (kinetic-energy-gated driving), writing a run file");
   run_cmd->add_option("target", run.target, "a preset name (see `gavel presets`) or a TOML file");
-  run_cmd->add_option("--out,-o", run.out, "run file to write (default: <preset or file stem>.h5)");
+  run_cmd->add_option("--out,-o", run.out,
+                      "run file to write (default: <preset or file stem>.h5); for an ensemble, "
+                      "its folder");
   run_cmd->add_option("--set", run.sets,
                       "override a configuration key: --set loading.strain_rate=1e-8 (repeatable)");
   run_cmd->add_option(
       "--until-strain", run.until_strain,
       "checkpoint and stop when eps_y reaches this strain; a later --resume continues to "
       "loading.until_strain (raised to this strain when it lies beyond)");
-  run_cmd->add_option("--resume", run.resume, "continue the run in this file from its checkpoint");
+  run_cmd->add_option("--resume", run.resume,
+                      "continue the run in this file from its checkpoint, or every sample of the "
+                      "ensemble in this folder");
   run_cmd->add_option("--stop-at-step", run.stop_at_step,
                       "checkpoint and stop once this loading step is done (chained runs, tests)");
   run_cmd->add_option("--max-wall-time", run.max_wall_time,
@@ -64,6 +72,23 @@ int main(int argc, char** argv) {
                    "seconds between progress lines when stderr is not a terminal (a log file, a "
                    "batch job); each line: stage, step, strain, avalanches, steps/s, time left")
       ->capture_default_str();
+  gavel::app::EnsembleOptions ensemble;
+  run_cmd->add_option("--replicas", ensemble.replicas,
+                      "run an ensemble of this many independent samples (seeds run.seed, "
+                      "run.seed + 1, ...), one run file each in the --out folder "
+                      "(default <preset or file stem>-ensemble): <stem>-seed<NNNN>.h5");
+  run_cmd->add_option("--seeds", ensemble.seeds,
+                      "run an ensemble of these seeds, e.g. 1-64 or 1,3,5-9 (with or instead "
+                      "of --replicas)");
+  run_cmd->add_option("--jobs,-j", ensemble.jobs,
+                      "ensembles: samples running at once (default: one per core; on a GPU they "
+                      "share the card)");
+  int progress_fd = -1;
+  run_cmd
+      ->add_option("--progress-fd", progress_fd,
+                   "write one progress line a second to this file descriptor (an ensemble's "
+                   "children report to it)")
+      ->group(""); // internal: not in --help
   run_cmd->callback([&]() {
     run.until_strain_given = run_cmd->count("--until-strain") > 0;
     if (run.target.empty() == run.resume.empty())
@@ -72,6 +97,34 @@ int main(int argc, char** argv) {
       throw CLI::ValidationError(
           "gavel run",
           "--out cannot be combined with --resume (the run continues in its own file)");
+    const bool is_ensemble = run_cmd->count("--replicas") > 0 || run_cmd->count("--seeds") > 0 ||
+                             (!run.resume.empty() && gavel::app::isEnsembleDirectory(run.resume));
+    if (is_ensemble) {
+      if (run_cmd->count("--stop-at-step") > 0)
+        throw CLI::ValidationError("gavel run", "--stop-at-step is for single runs, not ensembles");
+      if (run_cmd->count("--replicas") > 0 && ensemble.replicas < 1)
+        throw CLI::ValidationError("gavel run",
+                                   "--replicas = " + std::to_string(ensemble.replicas) +
+                                       " is not a number of samples; expected >= 1");
+      ensemble.run = run;
+      ensemble.resume = !run.resume.empty();
+      ensemble.directory = ensemble.resume ? run.resume : run.out;
+      guarded([&]() { return gavel::app::runEnsemble(ensemble); });
+      return;
+    }
+    if (run_cmd->count("--jobs") > 0)
+      throw CLI::ValidationError("gavel run", "--jobs is for ensembles (--replicas or --seeds)");
+    if (progress_fd >= 0) {
+      if (fcntl(progress_fd, F_GETFD) < 0)
+        throw CLI::ValidationError("gavel run", "--progress-fd = " + std::to_string(progress_fd) +
+                                                    " is not an open file descriptor");
+      std::signal(SIGPIPE, SIG_IGN); // the reader gone: the writes fail, the run goes on
+      run.on_progress_interval = 1.0;
+      run.on_progress = [progress_fd](const gavel::host::ProgressReport& r) {
+        dprintf(progress_fd, "%lld %.17g %lld %.17g %s\n", static_cast<long long>(r.step),
+                r.strain_y, static_cast<long long>(r.avalanches), r.fraction, r.stage.c_str());
+      };
+    }
     guarded([&]() {
       // Kokkos takes its thread count from OMP_NUM_THREADS; binding stays off unless asked for
       setenv("OMP_PROC_BIND", "false", 0);

@@ -39,10 +39,11 @@ if [ "$sanitizers" -eq 1 ]; then
   # Every test binary and every kernel path runs instrumented; left out are only the repeats that
   # cost most and add no code path: the OpenMP instances of the templated kernel tests (the
   # Serial instances run the same kernels), the 5000-disk backend comparison, the three ci runs
-  # of the resume test, the 20 kill-and-resume runs of the fault suite and the thread-count
-  # probe (they run uninstrumented above), and the Kokkos 5 header check (a compile check:
-  # nothing in it is instrumented).
-  exclude='gavel::test::Backends - 1$|^Backend consistency|^run\.resume_bitwise$|^determinism\.threads$|^faults\.kills$|^kokkos\.headers_5$'
+  # of the resume test, the 20 kill-and-resume runs of the fault suite, the ensemble test's eight
+  # ci runs (run.ensemble.input runs its code instrumented) and the thread-count probe (they run
+  # uninstrumented above), and the Kokkos 5 header check (a compile check: nothing in it is
+  # instrumented).
+  exclude='gavel::test::Backends - 1$|^Backend consistency|^run\.resume_bitwise$|^run\.ensemble$|^determinism\.threads$|^faults\.kills$|^kokkos\.headers_5$'
   (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" --timeout 2400 -E "$exclude")
 fi
 echo "gavel: all tests passed"

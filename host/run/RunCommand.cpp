@@ -87,15 +87,6 @@ std::string isoNow() {
   return buffer;
 }
 
-std::string defaultOutput(const Config& config, const std::string& target) {
-  if (!config.run.preset.empty() && target == config.run.preset) return config.run.preset + ".h5";
-  auto slash = target.find_last_of('/');
-  std::string stem = target.substr(slash == std::string::npos ? 0 : slash + 1);
-  auto dot = stem.find_last_of('.');
-  if (dot != std::string::npos) stem = stem.substr(0, dot);
-  return stem + ".h5";
-}
-
 SystemParameters loadingParameters(const Config& c) {
   return systemParameters(c, c.contact.friction, c.damping.alpha);
 }
@@ -163,6 +154,15 @@ std::string availableBackends() {
 #endif
   if (!s.empty()) s.pop_back();
   return s;
+}
+
+std::string defaultOutput(const Config& config, const std::string& target) {
+  if (!config.run.preset.empty() && target == config.run.preset) return config.run.preset + ".h5";
+  auto slash = target.find_last_of('/');
+  std::string stem = target.substr(slash == std::string::npos ? 0 : slash + 1);
+  auto dot = stem.find_last_of('.');
+  if (dot != std::string::npos) stem = stem.substr(0, dot);
+  return stem + ".h5";
 }
 
 namespace {

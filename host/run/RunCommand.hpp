@@ -49,6 +49,12 @@ int runCommand(const RunOptions& options);
 /// checkpointed) stops at once. For on_progress (the Python package's KeyboardInterrupt).
 void requestRunStop(int signal);
 
+class Config;
+
+/// The run file of a new run without --out: "<preset>.h5" for a preset, "<stem>.h5" for a
+/// TOML file (its name without folder and extension).
+std::string defaultOutput(const Config& config, const std::string& target);
+
 /// The Kokkos execution spaces compiled in, e.g. "serial openmp".
 std::string availableBackends();
 

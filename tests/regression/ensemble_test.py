@@ -1,0 +1,192 @@
+#!/usr/bin/env python3
+"""`gavel run --replicas/--seeds`: an ensemble's run files are the single runs' files.
+
+1. Bad input: each refused with a message that names the option, the value and what was
+   expected, before any sample starts.
+2. `gavel run ci --seeds 1-3 --jobs 2 --until-strain S1`: every dataset and attribute of each
+   sample's file equals that of a single `gavel run ci --set run.seed=K` to S1, bit for bit,
+   except the creation time.
+3. The ensemble's process is killed (SIGKILL) while `--resume DIR --until-strain S2` runs; its
+   children checkpoint and stop on their own; a second `--resume DIR` finishes them. Their
+   catalogs, time series, traces and snapshots equal those of single runs straight to S2.
+4. `gavel analyze` on the three files reads every sample (the runs listed, the event counts).
+5. A sample whose file is corrupt fails, with its seed named, and does not stop the other.
+
+Usage: ensemble_test.py GAVEL WORKDIR [--quick]
+  --quick: only 1 and a two-sample ensemble to eps_y 1e-4, its files against the single runs
+  (for the instrumented build)
+"""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+
+S1, S2 = "3e-4", "5e-4"
+
+
+def run(cmd, check=True, **kw):
+    print("+", " ".join(cmd), flush=True)
+    return subprocess.run(cmd, check=check, **kw)
+
+
+def walk_differences(a, b, name=""):
+    """Every attribute and dataset of two HDF5 objects, compared as bytes."""
+    out = []
+    for k in sorted(set(a.attrs) | set(b.attrs)):
+        if k not in a.attrs or k not in b.attrs:
+            out.append(f"{name}:{k} missing in one")
+        elif np.asarray(a.attrs[k]).tobytes() != np.asarray(b.attrs[k]).tobytes():
+            out.append(f"{name}:{k} {a.attrs[k]!r} != {b.attrs[k]!r}")
+    if isinstance(a, h5py.Dataset):
+        if np.asarray(a[()]).tobytes() != np.asarray(b[()]).tobytes():
+            out.append(f"{name} data differ")
+        return out
+    for k in sorted(set(a) | set(b)):
+        if k not in a or k not in b:
+            out.append(f"{name}/{k} missing in one")
+        else:
+            out += walk_differences(a[k], b[k], f"{name}/{k}")
+    return out
+
+
+def groups_differences(x, y):
+    out = []
+    with h5py.File(x, "r") as a, h5py.File(y, "r") as b:
+        for g in ["catalog", "timeseries", "traces", "snapshots", "sample"]:
+            out += walk_differences(a[g], b[g], "/" + g)
+    return out
+
+
+def main():
+    gavel, work = sys.argv[1], sys.argv[2]
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    ens = os.path.join(work, "ens")
+    failures = []
+
+    # 1. bad input
+    bad = [
+        (["run", "ci", "--replicas", "0"], "--replicas = 0"),
+        (["run", "ci", "--seeds", "3-1"], "--seeds = '3-1' has the range 3-1 descending"),
+        (["run", "ci", "--seeds", "1,2,1"], "lists seed 1 twice"),
+        (["run", "ci", "--seeds", "1-x"], "--seeds = '1-x' is not a list of seeds"),
+        (["run", "ci", "--replicas", "2", "--seeds", "1-3"], "lists 3 seeds"),
+        (["run", "ci", "--seeds", "1-2", "--set", "run.seed=4"], "--seeds and --set run.seed"),
+        (["run", "ci", "--jobs", "2"], "--jobs is for ensembles"),
+        (["run", "ci", "--replicas", "2", "--stop-at-step", "10"], "--stop-at-step is for single"),
+        (["run", "ci", "--replicas", "2", "--set", "loading.strain_rate=-1"], "loading.strain_rate"),
+    ]
+    for args, expected in bad:
+        r = run([gavel] + args + ["--out", os.path.join(work, "bad")], check=False,
+                capture_output=True, text=True)
+        message = r.stdout + r.stderr
+        if r.returncode == 0 or expected not in message:
+            failures.append(f"{args}: exit {r.returncode}, expected a message with {expected!r}, "
+                            f"got {message.strip()!r}")
+        if os.path.exists(os.path.join(work, "bad", "ci-seed0001.log")):
+            failures.append(f"{args}: a sample was started")
+
+    # 2. the ensemble's files are the single runs' files
+    quick = "--quick" in sys.argv[3:]
+    seeds = (1, 2) if quick else (1, 2, 3)
+    first = "1e-4" if quick else S1
+    run([gavel, "run", "ci", "--seeds", f"1-{len(seeds)}", "--jobs", "2", "--until-strain", first,
+         "--out", ens, "--progress-interval", "2"])
+    for seed in seeds:
+        single = os.path.join(work, f"single{seed}.h5")
+        run([gavel, "run", "ci", "--set", f"run.seed={seed}", "--until-strain", first, "--out",
+             single, "--quiet"])
+        with h5py.File(single, "r") as a, h5py.File(f"{ens}/ci-seed{seed:04d}.h5", "r") as b:
+            d = [x for x in walk_differences(a, b) if not x.startswith(":created ")]
+        if d:
+            failures.append(f"seed {seed}: the ensemble's file differs from the single run: {d[:5]}")
+        else:
+            print(f"seed {seed}: identical to the single run (all but :created)")
+    r = run([gavel, "run", "ci", "--seeds", "1-3", "--out", ens], check=False,
+            capture_output=True, text=True)
+    if r.returncode == 0 or "holds an ensemble already" not in r.stderr:
+        failures.append(f"a second ensemble in {ens} was not refused: {r.stderr.strip()!r}")
+    if quick:
+        return finish(failures)
+
+    # 3. killed and resumed
+    p = subprocess.Popen([gavel, "run", "--resume", ens, "--until-strain", S2, "--jobs", "2",
+                          "--quiet"])
+    time.sleep(4.0)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    # the children get SIGTERM when their parent dies: they checkpoint and stop
+    for _ in range(100):
+        if not any(f.endswith(".h5.partial") for f in os.listdir(ens)):
+            r = subprocess.run(["pgrep", "-f", "--", f"--resume {ens}/"], capture_output=True)
+            if r.returncode != 0:
+                break
+        time.sleep(0.2)
+    else:
+        failures.append("the children still run 20 s after their parent was killed")
+    r = run([gavel, "run", "--resume", ens, "--jobs", "2", "--progress-interval", "2"],
+            capture_output=True, text=True)
+    print(r.stderr)
+    if "3 done, 0 failed, 0 stopped of 3" not in r.stderr:
+        failures.append(f"the resumed ensemble did not report 3 done: {r.stderr.strip()!r}")
+    events = {}
+    for seed in (1, 3):
+        single = os.path.join(work, f"straight{seed}.h5")
+        run([gavel, "run", "ci", "--set", f"run.seed={seed}", "--until-strain", S2, "--out",
+             single, "--quiet"])
+        d = groups_differences(single, f"{ens}/ci-seed{seed:04d}.h5")
+        if d:
+            failures.append(f"seed {seed}: killed and resumed differs from straight: {d[:5]}")
+        else:
+            print(f"seed {seed}: killed, resumed and finished = straight to {S2}, bit for bit")
+    for seed in (1, 2, 3):
+        with h5py.File(f"{ens}/ci-seed{seed:04d}.h5", "r") as f:
+            events[seed] = len(f["catalog/index"])
+            if abs(float(f["timeseries/strain_y"][-1]) - float(S2)) > 1e-5:
+                failures.append(f"seed {seed} ended at eps_y {f['timeseries/strain_y'][-1]}")
+
+    # 4. the analysis reads every sample
+    report = os.path.join(work, "analysis.json")
+    # (exit status 1: with a few events per run most statistics cannot be computed; the report
+    # is written all the same)
+    run([gavel, "analyze"] + [f"{ens}/ci-seed{s:04d}.h5" for s in (1, 2, 3)] +
+        ["--format", "json", "--out", report], check=False, capture_output=True)
+    with open(report) as f:
+        runs = json.load(f)["runs"]
+    counted = {int(r["file"][-7:-3]): r["catalog_rows"] for r in runs}
+    if counted != events:
+        failures.append(f"gavel analyze counted {counted}, the files hold {events}")
+    else:
+        print(f"gavel analyze: {len(runs)} runs, catalog rows {counted}, "
+              f"{sum(counted.values())} events in all")
+
+    # 5. one sample fails, the other goes on
+    with open(f"{ens}/ci-seed0002.h5", "wb") as f:
+        f.write(b"not a run file")
+    r = run([gavel, "run", "--resume", ens, "--until-strain", "6e-4", "--jobs", "2"],
+            check=False, capture_output=True, text=True)
+    print(r.stderr)
+    if r.returncode != 1 or "seed 2 (" not in r.stderr or "failed" not in r.stderr:
+        failures.append(f"a corrupt sample: exit {r.returncode}, {r.stderr.strip()!r}")
+    if "2 done, 1 failed, 0 stopped of 3; failed: seed 2" not in r.stderr:
+        failures.append("the other samples did not finish beside the failed one")
+
+    return finish(failures)
+
+
+def finish(failures):
+    if failures:
+        print("FAILED:\n  " + "\n  ".join(failures))
+        return 1
+    print("ensemble: all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
