@@ -20,7 +20,13 @@
 #include <limits>
 #include <sstream>
 
-namespace gavel::host {
+namespace gavel::app {
+
+// the host types that the exports read from a run file's checkpoint
+using host::Config;
+using host::ContactList;
+using host::readCheckpointState;
+using host::SystemState;
 
 using detail::checkExportTarget;
 using detail::openRun;
@@ -711,4 +717,4 @@ std::vector<std::string> exportSnapshots(const std::string& path,
   return written;
 }
 
-} // namespace gavel::host
+} // namespace gavel::app

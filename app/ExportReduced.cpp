@@ -5,7 +5,7 @@
 #include "app/RunFileAccess.hpp"
 #include <filesystem>
 
-namespace gavel::host {
+namespace gavel::app {
 
 using detail::checkExportTarget;
 using detail::openRun;
@@ -63,4 +63,4 @@ void exportReducedRun(const std::string& path, const std::string& out, std::int6
   std::filesystem::rename(partial, out);
 }
 
-} // namespace gavel::host
+} // namespace gavel::app

@@ -7,7 +7,7 @@
 #include "host/run/RunFile.hpp"
 #include <iostream>
 
-namespace gavel::host {
+namespace gavel::app {
 
 using detail::attr;
 using detail::openRun;
@@ -53,10 +53,10 @@ void printRunInfo(const std::string& path) {
   if (f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")) {
     // "resume with" only for a checkpoint that `gavel run --resume` accepts
     try {
-      const Config config =
-          Config::fromToml(f.openDataset("config/toml").readString(), path + ":/config/toml");
+      const host::Config config =
+          host::Config::fromToml(f.openDataset("config/toml").readString(), path + ":/config/toml");
       std::vector<std::string> skipped;
-      const Checkpoint c = readValidCheckpoint(f, path, config, &skipped);
+      const host::Checkpoint c = host::readValidCheckpoint(f, path, config, &skipped);
       for (const auto& line : skipped) std::cout << "  warning: " << line << "\n";
       std::cout << "  checkpoint: " << c.slot << " at step " << c.system.control.step
                 << " (resume with: gavel run --resume " << path << ")\n";
@@ -76,4 +76,4 @@ void printRunInfo(const std::string& path) {
   if (f.isGroup("analysis")) std::cout << "  analysis: stored (/analysis)\n";
 }
 
-} // namespace gavel::host
+} // namespace gavel::app

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace gavel::host {
+namespace gavel::app {
 
 /// Prints what a run file holds; throws gavel::Error for a missing, foreign or corrupt file.
 void printRunInfo(const std::string& path);
@@ -51,4 +51,4 @@ void exportReducedRun(const std::string& path, const std::string& out, std::int6
 /// The LAMMPS input deck beside a data file: `x.data` -> `x.in`, any other name + ".in".
 std::string lammpsDeckPath(const std::string& data_file);
 
-} // namespace gavel::host
+} // namespace gavel::app

@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
   info_cmd->add_option("file", info_file, "run file")->required();
   info_cmd->callback([&]() {
     guarded([&]() {
-      gavel::host::printRunInfo(info_file);
+      gavel::app::printRunInfo(info_file);
       return 0;
     });
   });
@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
           throw gavel::Error("gavel export: --from " + export_from +
                              " and --all-snapshots exclude each other (--all-snapshots writes "
                              "every snapshot)");
-        std::vector<gavel::host::SnapshotExport> outputs;
+        std::vector<gavel::app::SnapshotExport> outputs;
         if (export_cmd->count("--format") == 0) {
           std::string stem = export_out.empty() ? file_stem : export_out;
           for (char const* ext : {".xyz", ".dump"}) {
@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
                                          ? file_stem + ".pvd"
                                          : file_stem + extension(export_format)}};
         }
-        const auto written = gavel::host::exportSnapshots(export_file, outputs, export_overwrite);
+        const auto written = gavel::app::exportSnapshots(export_file, outputs, export_overwrite);
         std::cout << "gavel export: wrote";
         for (std::size_t i = 0; i < written.size(); ++i)
           std::cout << (i == 0 ? " " : ", ") << written[i];
@@ -222,12 +222,12 @@ int main(int argc, char** argv) {
       const std::string out =
           export_out.empty() ? file_stem + extension(export_format) : export_out;
       if (export_format == "catalog")
-        gavel::host::exportReducedRun(export_file, out, export_timeseries_rows, export_overwrite);
+        gavel::app::exportReducedRun(export_file, out, export_timeseries_rows, export_overwrite);
       else
-        gavel::host::exportRun(export_file, export_format, export_from, out, export_overwrite);
+        gavel::app::exportRun(export_file, export_format, export_from, out, export_overwrite);
       std::cout << "gavel export: wrote " << out;
       if (export_format == "lammps-data")
-        std::cout << " and its input deck " << gavel::host::lammpsDeckPath(out);
+        std::cout << " and its input deck " << gavel::app::lammpsDeckPath(out);
       std::cout << "\n";
       return 0;
     });

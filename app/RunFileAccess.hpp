@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-namespace gavel::host::detail {
+namespace gavel::app::detail {
 
 /// The run file, read under a shared lock (held in `lock`): a file a run is writing is refused.
 inline hdf5::File openRun(const std::string& path, const std::string& who, FileLock& lock) {
@@ -58,4 +58,4 @@ inline void checkExportTarget(const std::string& input, const std::string& out, 
   }
 }
 
-} // namespace gavel::host::detail
+} // namespace gavel::app::detail
