@@ -16,6 +16,7 @@ add_library(gavel_analysis
   BinnedDensity.cpp
   LogBins.cpp
   PearsonCorrelation.cpp
+  PooledExponents.cpp
   PowerLawFit.cpp
   RunAnalysis.cpp
   RunReader.cpp

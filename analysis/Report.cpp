@@ -24,6 +24,9 @@ bool AnalysisReport::incomplete() const {
   for (const RunReport& run : runs) {
     if (!run.errors.empty()) return true;
   }
+  for (const PooledGroup& group : pooled_exponents.groups) {
+    if (!group.errors.empty()) return true;
+  }
   return !pooled.errors.empty();
 }
 
@@ -285,6 +288,18 @@ void writeProblems(JsonWriter& json, const std::vector<Problem>& problems) {
   json.endArray();
 }
 
+void writeScalingRelation(JsonWriter& out, const ScalingRelationCheck& check) {
+  out.beginObject();
+  writeEstimate(out, "gamma_measured", check.gamma_measured);
+  writeEstimate(out, "gamma_predicted", check.gamma_predicted);
+  out.field("difference", check.difference)
+      .field("difference_error", check.difference_error)
+      .field("z", check.z);
+  writeEstimate(out, "kappa_from_scaling", check.kappa_from_scaling);
+  writeEstimate(out, "epsilon_from_scaling", check.epsilon_from_scaling);
+  out.endObject();
+}
+
 void writeRun(JsonWriter& json, const RunReport& run, const AnalysisOptions& options) {
   const auto& gamma = run.mainGamma(options);
   const BiTest* bi = run.firstBiTest();
@@ -329,18 +344,7 @@ void writeRun(JsonWriter& json, const RunReport& run, const AnalysisOptions& opt
   writeOptional(json, "gamma_fit", run.gamma, writeLeastSquares);
   writeOptional(json, "gamma_weighted_fit", run.gamma_weighted, writeLeastSquares);
   writeOptional(json, "duration_exponent", run.duration_exponent, writeLeastSquares);
-  writeOptional(json, "scaling_relation", run.scaling_relation,
-                [](JsonWriter& out, const ScalingRelationCheck& check) {
-                  out.beginObject();
-                  writeEstimate(out, "gamma_measured", check.gamma_measured);
-                  writeEstimate(out, "gamma_predicted", check.gamma_predicted);
-                  out.field("difference", check.difference)
-                      .field("difference_error", check.difference_error)
-                      .field("z", check.z);
-                  writeEstimate(out, "kappa_from_scaling", check.kappa_from_scaling);
-                  writeEstimate(out, "epsilon_from_scaling", check.epsilon_from_scaling);
-                  out.endObject();
-                });
+  writeOptional(json, "scaling_relation", run.scaling_relation, writeScalingRelation);
   writeOptional(json, "energy_stress", run.energy_stress,
                 [](JsonWriter& out, const EnergyStressResult& result) {
                   out.beginObject()
@@ -429,6 +433,75 @@ void writeRun(JsonWriter& json, const RunReport& run, const AnalysisOptions& opt
   json.endObject();
 }
 
+void writeSpread(JsonWriter& json, const ExponentSpread& spread) {
+  json.beginObject()
+      .field("runs", spread.runs)
+      .field("mean", spread.mean)
+      .field("standard_deviation", spread.standard_deviation)
+      .field("standard_error", spread.standard_error)
+      .endObject();
+}
+
+/// One pooled group (docs/analysis.md, "pooled.groups").
+void writeGroup(JsonWriter& json, const PooledGroup& group, const std::vector<RunReport>& runs,
+                const AnalysisOptions& options) {
+  const SizeExponents& fit = group.exponents;
+  const auto& gamma = fit.mainGamma(options);
+  std::vector<std::string> names, files;
+  for (std::size_t index : group.runs) {
+    names.push_back(runs[index].name);
+    files.push_back(runs[index].file);
+  }
+  json.beginObject()
+      .field("label", group.label)
+      .field("preset", group.preset)
+      .field("particles", group.particles)
+      .field("confining_stress", group.confining_stress)
+      .field("strain_rate", group.strain_rate);
+  for (const auto& [key, texts] : {std::pair{"runs", &names}, std::pair{"files", &files}}) {
+    json.key(key).beginArray();
+    for (const std::string& text : *texts) json.value(text);
+    json.endArray();
+  }
+  json.field("events", group.events)
+      .field("events_per_run", group.events_per_run)
+      .field("windows_source", group.windows.source)
+      .field("fitted", group.fitted)
+      .field("kappa", fit.kappa ? fit.kappa->truncated.exponent : NAN)
+      .field("kappa_error", fit.kappa ? fit.kappa->truncated.error : NAN)
+      .field("epsilon", fit.epsilon ? fit.epsilon->truncated.exponent : NAN)
+      .field("epsilon_error", fit.epsilon ? fit.epsilon->truncated.error : NAN)
+      .field("gamma", gamma ? gamma->exponent : NAN)
+      .field("gamma_error", gamma ? gamma->error : NAN)
+      .field("gamma_predicted",
+             fit.scaling_relation ? fit.scaling_relation->gamma_predicted.value : NAN)
+      .field("gamma_predicted_error",
+             fit.scaling_relation ? fit.scaling_relation->gamma_predicted.error : NAN);
+  writeOptional(json, "energy_exponent", fit.kappa, writeExponent);
+  writeOptional(json, "kinetic_exponent", fit.epsilon, writeExponent);
+  writeOptional(json, "gamma_fit", fit.gamma, writeLeastSquares);
+  writeOptional(json, "gamma_weighted_fit", fit.gamma_weighted, writeLeastSquares);
+  writeOptional(json, "duration_exponent", fit.duration_exponent, writeLeastSquares);
+  writeOptional(json, "scaling_relation", fit.scaling_relation, writeScalingRelation);
+  json.key("spread").beginObject();
+  writeOptional(json, "kappa", group.kappa_spread, writeSpread);
+  writeOptional(json, "epsilon", group.epsilon_spread, writeSpread);
+  writeOptional(json, "gamma", group.gamma_spread, writeSpread);
+  json.endObject().key("errors");
+  writeProblems(json, group.errors);
+  if (!group.densities.empty()) {
+    json.key("details").beginObject().key("densities").beginObject();
+    for (const NamedDensity& density : group.densities) {
+      json.key(density.name);
+      writeDensity(json, density.density);
+    }
+    json.endObject().key("density_units").beginObject();
+    for (const NamedDensity& density : group.densities) json.field(density.name, density.unit);
+    json.endObject().endObject();
+  }
+  json.endObject();
+}
+
 void writeOptions(JsonWriter& json, const AnalysisOptions& options) {
   const auto window = [](const LogWindow& w) {
     return std::vector<double>{w.log10_lower, w.log10_upper};
@@ -513,6 +586,11 @@ void writeJson(std::ostream& out, const AnalysisReport& report) {
   }
   json.endObject().key("errors");
   writeProblems(json, report.pooled.errors);
+  json.key("groups").beginArray();
+  for (const PooledGroup& group : report.pooled_exponents.groups)
+    writeGroup(json, group, report.runs, report.options);
+  json.endArray().key("not_pooled");
+  writeProblems(json, report.pooled_exponents.not_pooled);
   json.endObject();
   bool details = false;
   for (const RunReport& run : report.runs) details = details || run.details.has_value();
@@ -608,6 +686,64 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
     first = false;
   }
   out << (first ? "none computed" : "") << ".\n\n";
+
+  const PooledExponents& pooled = report.pooled_exponents;
+  if (!pooled.groups.empty()) {
+    out << "## Pooled exponents\n\n";
+    out << "Runs of one preset, N, sigma_x and strain rate form a group; the exponents of a group "
+           "of two or more runs are fitted on the union of their events (each rescaled with its "
+           "own run's N and sigma_x), in the same windows with the same estimators. Runs of "
+           "different groups are never pooled together.\n\n";
+    out << "| group | runs | events (sum) | in windows (Delta U, K) | kappa | epsilon | gamma (LS) "
+           "| (1-kappa)/(1-epsilon) | z |\n";
+    out << "|---|---|---|---|---|---|---|---|---|\n";
+    for (const PooledGroup& group : pooled.groups) {
+      std::string names;
+      for (std::size_t index : group.runs) {
+        names += (names.empty() ? "" : ", ") + report.runs[index].name + " (" +
+                 std::to_string(report.runs[index].events) + ")";
+      }
+      const SizeExponents& fit = group.exponents;
+      const auto& gamma = fit.mainGamma(options);
+      out << "| " << group.label << " | " << names << " | " << group.events << " | ";
+      if (!group.fitted) {
+        out << "one run: its own row above | — | — | — | — | — |\n";
+        continue;
+      }
+      out << (fit.kappa ? std::to_string(fit.kappa->truncated.events) : "—") << ", "
+          << (fit.epsilon ? std::to_string(fit.epsilon->truncated.events) : "—") << " | "
+          << (fit.kappa ? formatWithError(fit.kappa->truncated.exponent, fit.kappa->truncated.error)
+                        : "—")
+          << " | "
+          << (fit.epsilon
+                  ? formatWithError(fit.epsilon->truncated.exponent, fit.epsilon->truncated.error)
+                  : "—")
+          << " | " << (gamma ? formatWithError(gamma->exponent, gamma->error) : "—") << " | "
+          << (fit.scaling_relation ? formatWithError(fit.scaling_relation->gamma_predicted.value,
+                                                     fit.scaling_relation->gamma_predicted.error)
+                                   : "—")
+          << " | " << (fit.scaling_relation ? number(fit.scaling_relation->z, "%+.2f") : "—")
+          << " |\n";
+    }
+    out << "\nSpread of the per-run exponents across the runs of a group that have them: mean, "
+           "sample standard deviation, standard error (sd/sqrt(n)), n runs.\n\n";
+    out << "| group | kappa | epsilon | gamma |\n|---|---|---|---|\n";
+    for (const PooledGroup& group : pooled.groups) {
+      if (!group.fitted) continue;
+      const auto cell = [](const std::optional<ExponentSpread>& spread) {
+        if (!spread) return std::string("— (fewer than 2 runs with a fit)");
+        return number(spread->mean, "%.4g") + ", sd " + number(spread->standard_deviation, "%.2g") +
+               ", se " + number(spread->standard_error, "%.2g") + ", n " +
+               std::to_string(spread->runs);
+      };
+      out << "| " << group.label << " | " << cell(group.kappa_spread) << " | "
+          << cell(group.epsilon_spread) << " | " << cell(group.gamma_spread) << " |\n";
+    }
+    for (const Problem& problem : pooled.not_pooled) {
+      out << "\n- " << problem.statistic << " not pooled: " << problem.message;
+    }
+    out << "\n\n";
+  }
 
   out << "## Interevent strains and Bi test\n\n";
   out << "Interevent strains Delta eps_y between events with K >= K_th, rescaled by their mean; "
@@ -772,6 +908,8 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
   }
 
   bool any_problem = !report.pooled.errors.empty();
+  for (const PooledGroup& group : report.pooled_exponents.groups)
+    any_problem |= !group.errors.empty();
   for (const RunReport& run : report.runs)
     any_problem |= !run.errors.empty() || !run.warnings.empty();
   if (any_problem) {
@@ -787,6 +925,12 @@ void writeMarkdown(std::ostream& out, const AnalysisReport& report) {
     }
     for (const Problem& problem : report.pooled.errors) {
       out << "- pooled: " << problem.statistic << " not computed: " << problem.message << "\n";
+    }
+    for (const PooledGroup& group : report.pooled_exponents.groups) {
+      for (const Problem& problem : group.errors) {
+        out << "- pooled (" << group.label << "): " << problem.statistic
+            << " not computed: " << problem.message << "\n";
+      }
     }
   }
 }
@@ -807,7 +951,27 @@ void writeCsv(std::ostream& out, const AnalysisReport& report) {
          "p_value,bi_sign,first_quartile_ratio_mean,xi_minus_literal,xi_minus_literal_error,"
          "xi_plus_literal,xi_plus_literal_error,rho_modulus_rate,rho_modulus_reloading,"
          "rho_modulus_stress_change,smft_critical_stress,smft_critical_stress_error,"
-         "smft_strain_scale,smft_strain_scale_error,errors\n";
+         "smft_strain_scale,smft_strain_scale_error,errors,row,group,group_runs,kappa_mean,"
+         "kappa_sd,kappa_se,epsilon_mean,epsilon_sd,epsilon_se,gamma_mean,gamma_sd,gamma_se\n";
+  // The group of each run (pooled exponents), for the group columns.
+  std::vector<const PooledGroup*> group_of(report.runs.size(), nullptr);
+  for (const PooledGroup& group : report.pooled_exponents.groups) {
+    for (std::size_t index : group.runs) group_of[index] = &group;
+  }
+  const auto spreadCells = [&cell](const std::optional<ExponentSpread>& spread) {
+    if (!spread) return std::string(",,");
+    return cell(spread->mean) + ',' + cell(spread->standard_deviation) + ',' +
+           cell(spread->standard_error);
+  };
+  const auto groupCells = [&](const PooledGroup* group, bool pooled_row) {
+    if (!group) return std::string(",,,,,,,,,,");
+    return quoted(group->label) + ',' + std::to_string(group->runs.size()) + ',' +
+           (pooled_row
+                ? spreadCells(group->kappa_spread) + ',' + spreadCells(group->epsilon_spread) +
+                      ',' + spreadCells(group->gamma_spread)
+                : std::string(",,,,,,,,"));
+  };
+  std::size_t run_index = 0;
   for (const RunReport& run : report.runs) {
     const auto& gamma = run.mainGamma(options);
     const BiTest* bi = run.firstBiTest();
@@ -852,7 +1016,36 @@ void writeCsv(std::ostream& out, const AnalysisReport& report) {
         << cell(run.smft ? run.smft->critical_stress : NAN) << ','
         << cell(run.smft ? run.smft->critical_stress_error : NAN) << ','
         << cell(run.smft ? run.smft->strain_scale : NAN) << ','
-        << cell(run.smft ? run.smft->strain_scale_error : NAN) << ',' << run.errors.size() << '\n';
+        << cell(run.smft ? run.smft->strain_scale_error : NAN) << ',' << run.errors.size()
+        << ",run," << groupCells(group_of[run_index], false) << '\n';
+    ++run_index;
+  }
+  // One row per pooled group of two or more runs: its exponents in the run columns.
+  for (const PooledGroup& group : report.pooled_exponents.groups) {
+    if (!group.fitted) continue;
+    const SizeExponents& fit = group.exponents;
+    const auto& gamma = fit.mainGamma(options);
+    std::string files;
+    std::size_t rows = 0;
+    for (std::size_t index : group.runs) {
+      files += (files.empty() ? "" : ";") + report.runs[index].file;
+      rows += report.runs[index].catalog_rows;
+    }
+    out << quoted(files) << ',' << quoted("pooled") << ',' << quoted(group.preset) << ','
+        << cell(group.particles) << ',' << cell(group.confining_stress) << ',' << rows << ','
+        << group.events << ',' << cell(fit.kappa ? fit.kappa->truncated.exponent : NAN) << ','
+        << cell(fit.kappa ? fit.kappa->truncated.error : NAN) << ','
+        << (fit.kappa ? std::to_string(fit.kappa->truncated.events) : "") << ','
+        << cell(fit.epsilon ? fit.epsilon->truncated.exponent : NAN) << ','
+        << cell(fit.epsilon ? fit.epsilon->truncated.error : NAN) << ','
+        << (fit.epsilon ? std::to_string(fit.epsilon->truncated.events) : "") << ','
+        << cell(gamma ? gamma->exponent : NAN) << ',' << cell(gamma ? gamma->error : NAN) << ','
+        << cell(fit.scaling_relation ? fit.scaling_relation->gamma_predicted.value : NAN) << ','
+        << cell(fit.scaling_relation ? fit.scaling_relation->gamma_predicted.error : NAN) << ','
+        << cell(fit.scaling_relation ? fit.scaling_relation->z : NAN) << ','
+        << cell(fit.duration_exponent ? fit.duration_exponent->exponent : NAN) << ','
+        << cell(fit.duration_exponent ? fit.duration_exponent->error : NAN) << ",,,,,,,,,,,,,,,,"
+        << group.errors.size() << ",pooled," << groupCells(&group, true) << '\n';
   }
 }
 

@@ -4,6 +4,7 @@
 /// table, the interevent and Bi-test summary, the correlations, the problems), JSON (the schema of
 /// docs/analysis.md, read by scripts) and CSV (one row of scalars per run).
 #include "analysis/AnalysisOptions.hpp"
+#include "analysis/PooledExponents.hpp"
 #include "analysis/RunAnalysis.hpp"
 
 #include <ostream>
@@ -24,6 +25,7 @@ struct AnalysisReport {
   AnalysisOptions options;
   std::vector<RunReport> runs;
   PooledCorrelations pooled;
+  PooledExponents pooled_exponents; ///< the exponents of runs of one configuration pooled
 
   /// True when some statistic of some run could not be computed.
   bool incomplete() const;

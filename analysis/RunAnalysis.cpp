@@ -30,12 +30,16 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 /// Runs one statistic; a gavel::Error (or any std::exception) becomes a Problem.
 template <class Function>
-void attempt(RunReport& report, const std::string& statistic, Function&& function) {
+void attempt(std::vector<Problem>& errors, const std::string& statistic, Function&& function) {
   try {
     function();
   } catch (const std::exception& error) {
-    report.errors.push_back({statistic, error.what()});
+    errors.push_back({statistic, error.what()});
   }
+}
+template <class Function>
+void attempt(RunReport& report, const std::string& statistic, Function&& function) {
+  attempt(report.errors, statistic, std::forward<Function>(function));
 }
 
 /// The run-file columns the analysis reads, from the schema (core/RunFileSchema.hpp): a name
@@ -151,18 +155,18 @@ std::string whereTheDataLie(const std::vector<double>& rescaled, const std::stri
          " " + formatNumber(lower) + "," + formatNumber(upper);
 }
 
-ExponentResult fitExponent(const std::string& column, const std::vector<double>& x,
-                           const FiniteSizeScaling& scaling, const LogWindow& window,
-                           bool high_pressure, double particles, double confining_stress,
-                           const AnalysisOptions& options, const std::string& file,
-                           const std::string& option) {
+/// The truncated (and untruncated) power-law fit of the rescaled sizes x~ = `rescaled` in the
+/// window; `scale` = N^gamma_N sigma_x^gamma_sigma of the sample, `where` names it in messages.
+ExponentResult fitExponent(const std::string& column, const std::vector<double>& rescaled,
+                           const FiniteSizeScaling& scaling, double scale, const LogWindow& window,
+                           bool high_pressure, const AnalysisOptions& options,
+                           const std::string& where, const std::string& option) {
   ExponentResult result;
   result.variable = column;
   result.scaling = scaling;
   result.window = window;
   result.high_pressure = high_pressure;
-  result.scale = scaling.scale(particles, confining_stress);
-  const std::vector<double> rescaled = scaling.rescale(x, particles, confining_stress);
+  result.scale = scale;
   const double lower = std::pow(10.0, window.log10_lower);
   const double upper = std::pow(10.0, window.log10_upper);
   if (!(upper > lower)) {
@@ -175,7 +179,7 @@ ExponentResult fitExponent(const std::string& column, const std::vector<double>&
   if (inside < options.minimum_events) {
     throw Error(
         "window " + describeWindow(window) + " of log10 " + describeScaling(column, scaling) +
-        " in " + file + " holds " + std::to_string(inside) + " events; at least " +
+        " in " + where + " holds " + std::to_string(inside) + " events; at least " +
         std::to_string(options.minimum_events) + " are needed" + whereTheDataLie(rescaled, option));
   }
   result.truncated = fitTruncatedPowerLaw(rescaled, lower, upper, options.minimum_events);
@@ -311,6 +315,9 @@ bool fromOptionOrAttribute(const RunReader& run, const std::optional<double>& op
 void determineSample(const RunReader& run, const AnalysisOptions& options, const Catalog& catalog,
                      RunReport& report) {
   fromOptionOrAttribute(run, options.particles, "N", report.particles, report.particles_source);
+  // The strain rate only identifies the configuration (pooling); it rescales nothing.
+  if (!(report.strain_rate = run.numberAttribute("sample", "strain_rate")))
+    report.strain_rate = run.numberAttribute("/", "strain_rate");
   if (fromOptionOrAttribute(run, options.confining_stress, "confining_stress",
                             report.confining_stress, report.confining_stress_source)) {
     return;
@@ -345,98 +352,35 @@ std::pair<double, double> sampleScales(const RunReport& report) {
   return {*report.particles, *report.confining_stress};
 }
 
-/// The Delta U~ and K~ windows of a run: the options' (high-pressure ones at sigma_x >=
-/// high_pressure_from), or those of its preset (presetWindows) where the command line gave none.
-std::pair<LogWindow, LogWindow> windowsFor(const RunReport& report, const AnalysisOptions& options,
-                                           bool high) {
-  LogWindow energy = high ? options.energy_window_high_pressure : options.energy_window;
-  LogWindow kinetic = high ? options.kinetic_window_high_pressure : options.kinetic_window;
-  if (const auto preset = presetWindows(report.preset)) {
-    if (options.preset_energy_window) energy = preset->energy;
-    if (options.preset_kinetic_window) kinetic = preset->kinetic;
-  }
-  return {energy, kinetic};
-}
-
-std::string windowsSource(const RunReport& report, const AnalysisOptions& options) {
-  if (presetWindows(report.preset) &&
-      (options.preset_energy_window || options.preset_kinetic_window))
-    return "preset " + report.preset;
-  return "options";
+/// The sizes the exponents are fitted on (EventSizes), rescaled with the run's N and sigma_x.
+EventSizes eventSizes(const Catalog& catalog, const AnalysisOptions& options, double particles,
+                      double stress) {
+  EventSizes sizes;
+  sizes.rescaled = true;
+  sizes.energy_scale = options.energy_scaling.scale(particles, stress);
+  sizes.kinetic_scale = options.kinetic_scaling.scale(particles, stress);
+  if ((sizes.has_energy = catalog.has(kEnergyDrop)))
+    sizes.energy = options.energy_scaling.rescale(catalog[kEnergyDrop], particles, stress);
+  if ((sizes.has_kinetic = catalog.has(kKineticPeak)))
+    sizes.kinetic = options.kinetic_scaling.rescale(catalog[kKineticPeak], particles, stress);
+  if ((sizes.has_duration = catalog.has(kDuration))) sizes.duration = catalog[kDuration];
+  if ((sizes.has_strain = catalog.has(kStrainY0))) sizes.strain = catalog[kStrainY0];
+  return sizes;
 }
 
 void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunReport& report) {
-  const bool high =
-      report.confining_stress && *report.confining_stress >= options.high_pressure_from;
-  const auto [energy_window, kinetic_window] = windowsFor(report, options, high);
-  report.windows_source = windowsSource(report, options);
-  const std::string energy_option = high ? "--energy-window-high" : "--energy-window";
-  const std::string kinetic_option = high ? "--kinetic-window-high" : "--kinetic-window";
-  attempt(report, "kappa", [&] {
+  const SizeWindows windows = sizeWindows(report.preset, report.confining_stress, options);
+  report.windows_source = windows.source;
+  try {
     const auto [particles, stress] = sampleScales(report);
-    report.kappa =
-        fitExponent(name(kEnergyDrop), catalog[kEnergyDrop], options.energy_scaling, energy_window,
-                    high, particles, stress, options, report.file, energy_option);
-  });
-  attempt(report, "epsilon", [&] {
-    const auto [particles, stress] = sampleScales(report);
-    report.epsilon =
-        fitExponent(name(kKineticPeak), catalog[kKineticPeak], options.kinetic_scaling,
-                    kinetic_window, high, particles, stress, options, report.file, kinetic_option);
-  });
-  // <K~ | Delta U~> and <T | Delta U~> in log bins tiling the Delta U~ window (section 3).
-  const double lower = std::pow(10.0, energy_window.log10_lower);
-  const double upper = std::pow(10.0, energy_window.log10_upper);
-  const auto conditionalOnEnergy = [&](const std::vector<double>& y, bool rescale_y) {
-    const auto [particles, stress] = sampleScales(report);
-    const std::vector<double> energy =
-        options.energy_scaling.rescale(catalog[kEnergyDrop], particles, stress);
-    const std::vector<double> value =
-        rescale_y ? options.kinetic_scaling.rescale(y, particles, stress) : y;
-    return conditionalAverage(energy, value,
-                              LogBins::coveringValues(energy, options.bins_per_decade, lower));
-  };
-  const auto inWindow = [&](const std::string& y) {
-    return "<" + y + " | Delta U~> in log10 Delta U~ window " + describeWindow(energy_window) +
-           ": ";
-  };
-  attempt(report, "gamma", [&] {
-    const ConditionalAverage average = conditionalOnEnergy(catalog[kKineticPeak], true);
-    attempt(report, "gamma_weighted", [&] {
-      try {
-        report.gamma_weighted = fitConditionalExponent(average, lower, upper, true);
-      } catch (const Error& error) {
-        throw Error(inWindow("K~") + error.what());
-      }
-    });
-    try {
-      report.gamma = fitConditionalExponent(average, lower, upper, false);
-    } catch (const Error& error) {
-      throw Error(inWindow("K~") + error.what());
-    }
-  });
-  attempt(report, "duration_exponent", [&] {
-    const ConditionalAverage average = conditionalOnEnergy(catalog[kDuration], false);
-    try {
-      report.duration_exponent = fitConditionalExponent(average, lower, upper, false);
-    } catch (const Error& error) {
-      throw Error(inWindow("T") + error.what());
-    }
-  });
-  const auto& gamma = report.mainGamma(options);
-  if (report.kappa && report.epsilon && gamma) {
-    attempt(report, "scaling_relation", [&] {
-      report.scaling_relation = checkScalingRelation(
-          {report.kappa->truncated.exponent, report.kappa->truncated.error},
-          {report.epsilon->truncated.exponent, report.epsilon->truncated.error},
-          {gamma->exponent, gamma->error});
-    });
-  } else {
-    report.errors.push_back({"scaling_relation", "needs kappa, epsilon and gamma, and " +
-                                                     std::string(!report.kappa     ? "kappa"
-                                                                 : !report.epsilon ? "epsilon"
-                                                                                   : "gamma") +
-                                                     " could not be computed"});
+    report.sizes = eventSizes(catalog, options, particles, stress);
+    static_cast<SizeExponents&>(report) =
+        fitSizeExponents(report.sizes, windows, options, report.file, report.errors);
+  } catch (const Error& error) {
+    for (const char* statistic : {"kappa", "epsilon", "gamma", "duration_exponent"})
+      report.errors.push_back({statistic, error.what()});
+    report.errors.push_back(
+        {"scaling_relation", "needs kappa, epsilon and gamma, and kappa could not be computed"});
   }
   // Fig. 4: Delta U ~ c N sigma_x^0.85 Delta sigma_y (paper section "Energy partition").
   attempt(report, "energy_stress", [&] {
@@ -720,8 +664,8 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
   if (have_scales && catalog.has(kEnergyDrop)) {
     const std::vector<double> energy =
         options.energy_scaling.rescale(catalog[kEnergyDrop], particles, stress);
-    const bool high = stress >= options.high_pressure_from;
-    const double anchor = std::pow(10.0, windowsFor(report, options, high).first.log10_lower);
+    const double anchor =
+        std::pow(10.0, sizeWindows(report.preset, stress, options).energy.log10_lower);
     if (catalog.has(kKineticPeak)) {
       addConditional("kinetic_rescaled_given_energy_rescaled", energy_unit, kinetic_unit, energy,
                      options.kinetic_scaling.rescale(catalog[kKineticPeak], particles, stress),
@@ -807,6 +751,102 @@ void collectDetails(const Catalog& catalog, const AnalysisOptions& options, RunR
 }
 
 } // namespace
+
+SizeWindows sizeWindows(const std::string& preset, std::optional<double> confining_stress,
+                        const AnalysisOptions& options) {
+  SizeWindows windows;
+  windows.high_pressure = confining_stress && *confining_stress >= options.high_pressure_from;
+  windows.energy =
+      windows.high_pressure ? options.energy_window_high_pressure : options.energy_window;
+  windows.kinetic =
+      windows.high_pressure ? options.kinetic_window_high_pressure : options.kinetic_window;
+  windows.source = "options";
+  if (const auto table = presetWindows(preset)) {
+    if (options.preset_energy_window) windows.energy = table->energy;
+    if (options.preset_kinetic_window) windows.kinetic = table->kinetic;
+    if (options.preset_energy_window || options.preset_kinetic_window)
+      windows.source = "preset " + preset;
+  }
+  return windows;
+}
+
+SizeExponents fitSizeExponents(const EventSizes& sizes, const SizeWindows& windows,
+                               const AnalysisOptions& options, const std::string& where,
+                               std::vector<Problem>& errors) {
+  SizeExponents result;
+  const auto need = [&where](bool has, const format::Column& column) {
+    if (!has) throw Error("column '/catalog/" + name(column) + "' is missing from " + where);
+  };
+  const std::string energy_option =
+      windows.high_pressure ? "--energy-window-high" : "--energy-window";
+  const std::string kinetic_option =
+      windows.high_pressure ? "--kinetic-window-high" : "--kinetic-window";
+  attempt(errors, "kappa", [&] {
+    need(sizes.has_energy, kEnergyDrop);
+    result.kappa =
+        fitExponent(name(kEnergyDrop), sizes.energy, options.energy_scaling, sizes.energy_scale,
+                    windows.energy, windows.high_pressure, options, where, energy_option);
+  });
+  attempt(errors, "epsilon", [&] {
+    need(sizes.has_kinetic, kKineticPeak);
+    result.epsilon =
+        fitExponent(name(kKineticPeak), sizes.kinetic, options.kinetic_scaling, sizes.kinetic_scale,
+                    windows.kinetic, windows.high_pressure, options, where, kinetic_option);
+  });
+  // <K~ | Delta U~> and <T | Delta U~> in log bins tiling the Delta U~ window (section 3).
+  const double lower = std::pow(10.0, windows.energy.log10_lower);
+  const double upper = std::pow(10.0, windows.energy.log10_upper);
+  const auto conditionalOnEnergy = [&](const std::vector<double>& value) {
+    need(sizes.has_energy, kEnergyDrop);
+    return conditionalAverage(
+        sizes.energy, value, LogBins::coveringValues(sizes.energy, options.bins_per_decade, lower));
+  };
+  const auto inWindow = [&](const std::string& y) {
+    return "<" + y + " | Delta U~> in log10 Delta U~ window " + describeWindow(windows.energy) +
+           ": ";
+  };
+  attempt(errors, "gamma", [&] {
+    need(sizes.has_kinetic, kKineticPeak);
+    const ConditionalAverage average = conditionalOnEnergy(sizes.kinetic);
+    attempt(errors, "gamma_weighted", [&] {
+      try {
+        result.gamma_weighted = fitConditionalExponent(average, lower, upper, true);
+      } catch (const Error& error) {
+        throw Error(inWindow("K~") + error.what());
+      }
+    });
+    try {
+      result.gamma = fitConditionalExponent(average, lower, upper, false);
+    } catch (const Error& error) {
+      throw Error(inWindow("K~") + error.what());
+    }
+  });
+  attempt(errors, "duration_exponent", [&] {
+    need(sizes.has_duration, kDuration);
+    const ConditionalAverage average = conditionalOnEnergy(sizes.duration);
+    try {
+      result.duration_exponent = fitConditionalExponent(average, lower, upper, false);
+    } catch (const Error& error) {
+      throw Error(inWindow("T") + error.what());
+    }
+  });
+  const auto& gamma = result.mainGamma(options);
+  if (result.kappa && result.epsilon && gamma) {
+    attempt(errors, "scaling_relation", [&] {
+      result.scaling_relation = checkScalingRelation(
+          {result.kappa->truncated.exponent, result.kappa->truncated.error},
+          {result.epsilon->truncated.exponent, result.epsilon->truncated.error},
+          {gamma->exponent, gamma->error});
+    });
+  } else {
+    errors.push_back({"scaling_relation", "needs kappa, epsilon and gamma, and " +
+                                              std::string(!result.kappa     ? "kappa"
+                                                          : !result.epsilon ? "epsilon"
+                                                                            : "gamma") +
+                                              " could not be computed"});
+  }
+  return result;
+}
 
 RunReport analyzeRun(const std::string& path, const AnalysisOptions& options) {
   RunReport report;

@@ -109,7 +109,39 @@ struct RunDetails {
   std::vector<StrainWindow> windows;      ///< of the windowed macro quantities
 };
 
-struct RunReport {
+/// The avalanche-size exponents of one sample of events (a run, or runs pooled): kappa of
+/// Delta U~, epsilon of K~, gamma of <K~|Delta U~>, the exponent of <T|Delta U~> and the
+/// scaling relation between them.
+struct SizeExponents {
+  std::optional<ExponentResult> kappa;       ///< Delta U
+  std::optional<ExponentResult> epsilon;     ///< K
+  std::optional<LeastSquaresExponent> gamma; ///< <K~|Delta U~>, OLS
+  std::optional<LeastSquaresExponent> gamma_weighted;
+  std::optional<LeastSquaresExponent> duration_exponent; ///< <T|Delta U~>
+  std::optional<ScalingRelationCheck> scaling_relation;
+
+  /// The main gamma (OLS, or weighted when AnalysisOptions::weighted_gamma).
+  const std::optional<LeastSquaresExponent>& mainGamma(const AnalysisOptions& options) const {
+    return options.weighted_gamma ? gamma_weighted : gamma;
+  }
+};
+
+/// The sizes of a run's analysed events that the exponents are fitted on, one entry per event in
+/// onset order (kept so that runs can be pooled): Delta U~ and K~ rescaled with the run's own N
+/// and sigma_x, the duration T and the onset strain. A column the file lacks leaves its vector
+/// empty and its flag false; without N or sigma_x nothing is kept (`rescaled` false).
+struct EventSizes {
+  bool rescaled = false;
+  bool has_energy = false, has_kinetic = false, has_duration = false, has_strain = false;
+  double energy_scale = 0.0;    ///< N^gamma_N sigma_x^gamma_sigma of Delta U [J / unit of Delta U~]
+  double kinetic_scale = 0.0;   ///< the same for K
+  std::vector<double> energy;   ///< Delta U~ [J (N/m)^-gamma_sigma]
+  std::vector<double> kinetic;  ///< K~ [J (N/m)^-gamma_sigma]
+  std::vector<double> duration; ///< T [s]
+  std::vector<double> strain;   ///< strain_y0 [1]
+};
+
+struct RunReport : SizeExponents {
   std::string file;
   std::string name; ///< file stem
   std::string preset;
@@ -121,6 +153,7 @@ struct RunReport {
   std::string particles_source;
   std::optional<double> confining_stress; ///< sigma_x [N/m]
   std::string confining_stress_source;
+  std::optional<double> strain_rate; ///< eps_dot_y [1/s], /sample attribute strain_rate
   std::string windows_source; ///< where the power-law windows come from ("options", "preset ci")
 
   std::size_t catalog_rows = 0; ///< rows of /catalog (common length)
@@ -130,12 +163,8 @@ struct RunReport {
   double strain_first = 0.0; ///< onset strain of the first and last analysed event
   double strain_last = 0.0;
 
-  std::optional<ExponentResult> kappa;       ///< Delta U
-  std::optional<ExponentResult> epsilon;     ///< K
-  std::optional<LeastSquaresExponent> gamma; ///< <K~|Delta U~>, OLS
-  std::optional<LeastSquaresExponent> gamma_weighted;
-  std::optional<LeastSquaresExponent> duration_exponent; ///< <T|Delta U~>
-  std::optional<ScalingRelationCheck> scaling_relation;
+  // kappa, epsilon, gamma, ... : the SizeExponents base.
+  EventSizes sizes; ///< the fitted sizes, for pooling (analysis/PooledExponents.hpp)
   std::optional<EnergyStressResult> energy_stress;
 
   std::vector<IntereventResult> interevents;
@@ -151,16 +180,33 @@ struct RunReport {
 
   std::optional<RunDetails> details;
 
-  /// The main gamma (OLS, or weighted when AnalysisOptions::weighted_gamma).
-  const std::optional<LeastSquaresExponent>& mainGamma(const AnalysisOptions& options) const {
-    return options.weighted_gamma ? gamma_weighted : gamma;
-  }
   /// The Bi test of the first threshold (100 % of the events by default).
   const BiTest* firstBiTest() const;
 };
 
 /// Reads and analyses one run file; never throws for bad data (problems go to errors).
 RunReport analyzeRun(const std::string& path, const AnalysisOptions& options);
+
+/// The Delta U~ and K~ windows of a run of this preset: the options' (the high-pressure ones when
+/// `high`), or the preset's (presetWindows) where the command line gave none; and the source
+/// ("options" or "preset <name>").
+struct SizeWindows {
+  LogWindow energy;
+  LogWindow kinetic;
+  bool high_pressure = false;
+  std::string source;
+};
+SizeWindows sizeWindows(const std::string& preset, std::optional<double> confining_stress,
+                        const AnalysisOptions& options);
+
+/// Fits the SizeExponents of `sizes` in `windows` with the estimators and the minimum-events
+/// rule of the per-run analysis (docs/analysis.md); what cannot be computed goes to `errors`
+/// under the statistic's name ("kappa", "epsilon", "gamma", "gamma_weighted",
+/// "duration_exponent", "scaling_relation"). `where` names the sample in the messages (the file
+/// of a run, the group of a pooled fit). The one fitting path of analyzeRun and poolExponents.
+SizeExponents fitSizeExponents(const EventSizes& sizes, const SizeWindows& windows,
+                               const AnalysisOptions& options, const std::string& where,
+                               std::vector<Problem>& errors);
 
 /// Pearson correlations of the windowed macro quantities pooled over several runs
 /// (the paper pools L5kSc5 and D5kSc5).

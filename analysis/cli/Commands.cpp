@@ -228,6 +228,13 @@ AnalysisReport analyzeAll(const CommandLine& line, const char* command) {
       std::cerr << "gavel " << command << ": pooled: " << problem.statistic << ": "
                 << problem.message << "\n";
     }
+    report.pooled_exponents = poolExponents(report.runs, line.options);
+    for (const PooledGroup& group : report.pooled_exponents.groups) {
+      for (const Problem& problem : group.errors) {
+        std::cerr << "gavel " << command << ": pooled (" << group.label
+                  << "): " << problem.statistic << ": " << problem.message << "\n";
+      }
+    }
   }
   return report;
 }

@@ -205,6 +205,7 @@ void writeSyntheticRun(const std::string& path, const SyntheticRunSpec& spec) {
   sample.writeAttribute("height0", height);
   sample.writeAttribute("mean_mass", mean_mass);
   if (spec.write_confining_stress) sample.writeAttribute("confining_stress", sigma_x);
+  sample.writeAttribute("strain_rate", spec.strain_rate);
   {
     std::vector<double> radius(static_cast<std::size_t>(std::min(n_particles, 1e6)));
     for (double& r : radius) r = mean_radius * (0.8 + 0.4 * uniformOpen(generator));
