@@ -22,9 +22,9 @@ bool sameRate(const std::optional<double>& a, const std::optional<double>& b) {
 }
 
 std::string groupLabel(const RunReport& run) {
-  return (run.preset.empty() ? std::string("no preset") : run.preset) + ", N " +
-         formatNumber(*run.particles) + ", sigma_x " + formatNumber(*run.confining_stress) +
-         " N/m, strain rate " +
+  return (run.preset.empty() ? std::string("no preset") : run.preset) + "; N " +
+         formatNumber(*run.particles) + "; sigma_x " + formatNumber(*run.confining_stress) +
+         " N/m; strain rate " +
          (run.strain_rate ? formatNumber(*run.strain_rate) + " 1/s" : std::string("unknown"));
 }
 

@@ -28,7 +28,7 @@ struct ExponentSpread {
 
 /// One configuration and its runs.
 struct PooledGroup {
-  std::string label; ///< e.g. "ci, N 200, sigma_x 1e+05 N/m, strain rate 8e-09 1/s"
+  std::string label; ///< e.g. "ci; N 200; sigma_x 100000 N/m; strain rate 8e-09 1/s"
   std::string preset;
   double particles = 0.0;                  ///< N
   double confining_stress = 0.0;           ///< sigma_x [N/m]

@@ -19,6 +19,8 @@ Figures, each made when the files hold what it needs:
   fig04_energy_stress      <Delta U> and <D> against Delta sigma_y / sigma_x (Fig. 4)
   fig05_stage_distributions  P(K), P(Delta U) of stages A and B (Fig. 5)
   fig06_distributions      raw and rescaled P(Delta U), P(K) with the fitting windows (Fig. 6)
+                           (in both, the runs of a pooled group are one curve of their pooled
+                           events with the pooled fits: pooled_entries)
   fig07_conditional_averages  <K~|Delta U~>, <T|Delta U~> with the fits (Fig. 7)
   fig08_exponents          kappa, epsilon against sigma_x with the scaling relation (Fig. 8)
   fig09_interevent         interevent strains with Weibull curves, KS plot with bands (Fig. 9)
@@ -724,6 +726,28 @@ FIGURES = [fig_stress_strain, fig_closeup, fig_energy_stress, fig_stages, fig_di
            fig_first_quartile, fig_energy_squared, fig_maps]
 
 
+def pooled_entries(report, runs):
+    """The runs of Figs. 5 and 6 with each pooled group of two or more runs in place of its runs.
+
+    A group (report["pooled"]["groups"], runs of one preset, N, sigma_x and strain rate) carries
+    the densities of its pooled events and its pooled fits under the keys of a run, so it is
+    drawn as one curve with its pooled power laws; runs in no such group are drawn on their own.
+    """
+    groups = [g for g in report.get("pooled", {}).get("groups", []) if g.get("fitted") and g.get("details")]
+    members = {f for g in groups for f in g["files"]}
+    entries = []
+    for g in groups:
+        entries.append({
+            "name": "pooled %s N %g sigma_x %g (%d runs, %d events)" % (
+                g["preset"], g["particles"], g["confining_stress"], len(g["runs"]), g["events"]),
+            "preset": g["preset"],
+            "details": g["details"],
+            "energy_exponent": g.get("energy_exponent"),
+            "kinetic_exponent": g.get("kinetic_exponent"),
+        })
+    return entries + [r for r in runs if r["file"] not in members]
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--analysis", required=True, help="JSON of gavel analyze --details")
@@ -742,9 +766,10 @@ def main(argv=None):
     runs = [r for r in report["runs"] if not any(e["statistic"] == "file" for e in r["errors"])]
     os.makedirs(args.out, exist_ok=True)
     made, failed = [], 0
+    pooled = pooled_entries(report, runs)
     for figure in FIGURES:
         try:
-            figure(report, runs, args.out, made)
+            figure(report, pooled if figure in (fig_stages, fig_distributions) else runs, args.out, made)
         except Skip as reason:
             print("gavel plot: %s skipped: %s" % (figure.__name__[4:], reason), file=sys.stderr)
         except Exception:  # a bug or unexpected data: report it and go on with the others

@@ -6,6 +6,7 @@ add_executable(gavel_analysis_tests
   CorrelationTest.cpp
   Hdf5Test.cpp
   IntereventTest.cpp
+  PooledExponentsTest.cpp
   PowerLawFitTest.cpp
   RunAnalysisTest.cpp
   RunFileSchemaTest.cpp

@@ -53,6 +53,10 @@ def main():
                 assert entry[key] is not None, "key %s is null for %s" % (key, entry["name"])
             assert 1.2 < entry["kappa"] < 2.1 and 1.1 < entry["epsilon"] < 1.7, entry["name"]
         assert data["pooled"]["runs"] == 2
+        # Two samples of different N and sigma_x: two groups of one run each, never pooled together.
+        groups = data["pooled"]["groups"]
+        assert [g["runs"] for g in groups] == [["D5kSc5"], ["L5kSc5"]], groups
+        assert not any(g["fitted"] for g in groups) and all(g["kappa"] is None for g in groups)
         print("analyze json: ok (kappa %s)" % ", ".join("%.3f" % r["kappa"] for r in data["runs"]))
         markdown = run(analysis, "analyze", *runs, "--store", "none").stdout
         assert "## Exponents (Table II)" in markdown and "| D5kSc5 |" in markdown
@@ -95,6 +99,34 @@ def main():
         assert label in text, "fig07 legend lacks %r" % label
         assert not os.path.exists(os.path.join(svg, "fig06_distributions.png"))
         print("plot --formats svg: ok (fit legends carry exponent and error)")
+        # Two seeds of one sample: fig06 draws their pooled events with the pooled fits (the
+        # script's fig06 alone, on the JSON that `gavel plot` writes, keeps this part short).
+        second = os.path.join(folder, "D5kSc5-seed4.h5")
+        run(synthetic, second, "--sample", "D5kSc5", "--seed", "4")
+        pooled_json = os.path.join(folder, "pooled.json")
+        run(analysis, "analyze", runs[0], second, "--details", "--format", "json", "--out", pooled_json,
+            "--store", "none")
+        with open(pooled_json) as f:
+            report = json.load(f)
+        group = report["pooled"]["groups"][0]
+        assert group["fitted"] and group["runs"] == ["D5kSc5", "D5kSc5-seed4"], group["runs"]
+        assert group["details"]["densities"]["energy_drop_rescaled"]["normalisation_count"] == group["events"]
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis", "plot"))
+        import gavel_plot
+        gavel_plot.FORMATS[:] = ["svg"]
+        entries = gavel_plot.pooled_entries(report, report["runs"])
+        assert [e["name"] for e in entries] == ["pooled %s N %g sigma_x %g (2 runs, %d events)" % (
+            group["preset"], group["particles"], group["confining_stress"], group["events"])]
+        pooled_svg = os.path.join(folder, "pooled_svg")
+        os.makedirs(pooled_svg)
+        gavel_plot.fig_distributions(report, entries, pooled_svg, [])
+        text = open(os.path.join(pooled_svg, "fig06_distributions.svg")).read()
+        for key, symbol in (("energy_exponent", r"$\hat\kappa$"), ("kinetic_exponent", r"$\hat\varepsilon$")):
+            fit = group[key]
+            label = r"%s = %.3f $\pm$ %.3f" % (symbol, fit["exponent"], fit["error"])
+            assert label in text, "fig06 legend lacks the pooled %r" % label
+        assert "pooled " in text and "D5kSc5-seed4 fit" not in text
+        print("plot of two seeds: ok (fig06 shows the pooled fits, kappa %.3f)" % group["kappa"])
         # No usable Python: a clear message and exit 2 before any work.
         result = run(analysis, "plot", runs[0], "--out", figures, "--python", "/nonexistent/python",
                      expect=2)
