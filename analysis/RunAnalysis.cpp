@@ -377,8 +377,16 @@ void analyzeSizes(const Catalog& catalog, const AnalysisOptions& options, RunRep
     static_cast<SizeExponents&>(report) =
         fitSizeExponents(report.sizes, windows, options, report.file, report.errors);
   } catch (const Error& error) {
-    for (const char* statistic : {"kappa", "epsilon", "gamma", "duration_exponent"})
-      report.errors.push_back({statistic, error.what()});
+    // Without N or sigma_x nothing is rescaled; a statistic whose own column (K for gamma, T for
+    // its exponent) is missing says that first, as it would with the scales known.
+    const auto missingOr = [&](const format::Column& column) -> std::string {
+      if (catalog.has(column)) return error.what();
+      return "column '/catalog/" + name(column) + "' is missing from " + report.file;
+    };
+    report.errors.push_back({"kappa", error.what()});
+    report.errors.push_back({"epsilon", error.what()});
+    report.errors.push_back({"gamma", missingOr(kKineticPeak)});
+    report.errors.push_back({"duration_exponent", missingOr(kDuration)});
     report.errors.push_back(
         {"scaling_relation", "needs kappa, epsilon and gamma, and kappa could not be computed"});
   }
