@@ -134,8 +134,10 @@ PooledExponents poolExponents(const std::vector<RunReport>& reports,
   for (std::size_t index = 0; index < reports.size(); ++index) {
     const RunReport& run = reports[index];
     if (!run.sizes.rescaled) {
+      const bool unreadable = !run.errors.empty() && run.errors.front().statistic == "file";
       pooled.not_pooled.push_back(
-          {run.name, run.particles && run.confining_stress
+          {run.name, unreadable ? "the file could not be read"
+                     : run.particles && run.confining_stress
                          ? "no events were analysed"
                          : "N or sigma_x is unknown, so its events cannot be rescaled"});
       continue;
