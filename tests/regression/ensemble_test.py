@@ -9,7 +9,8 @@
 3. The ensemble's process is killed (SIGKILL) while `--resume DIR --until-strain S2` runs; its
    children checkpoint and stop on their own; a second `--resume DIR` finishes them. Their
    catalogs, time series, traces and snapshots equal those of single runs straight to S2.
-4. `gavel analyze` on the three files reads every sample (the runs listed, the event counts).
+4. `gavel analyze` on the three files reads every sample (the runs listed, the event counts)
+   and pools them: one group of three runs holding every event.
 5. A sample whose file is corrupt fails, with its seed named, and does not stop the other.
 
 Usage: ensemble_test.py GAVEL WORKDIR [--quick]
@@ -158,13 +159,21 @@ def main():
     run([gavel, "analyze"] + [f"{ens}/ci-seed{s:04d}.h5" for s in (1, 2, 3)] +
         ["--format", "json", "--out", report], check=False, capture_output=True)
     with open(report) as f:
-        runs = json.load(f)["runs"]
+        analysis = json.load(f)
+    runs = analysis["runs"]
     counted = {int(r["file"][-7:-3]): r["catalog_rows"] for r in runs}
     if counted != events:
         failures.append(f"gavel analyze counted {counted}, the files hold {events}")
     else:
         print(f"gavel analyze: {len(runs)} runs, catalog rows {counted}, "
               f"{sum(counted.values())} events in all")
+    # the three seeds of one configuration are one pooled group holding every event
+    groups = analysis["pooled"]["groups"]
+    if len(groups) != 1 or len(groups[0]["runs"]) != 3 or groups[0]["events"] != sum(events.values()):
+        failures.append(f"pooled groups {[(g['runs'], g['events']) for g in groups]}, expected one "
+                        f"group of the 3 seeds with {sum(events.values())} events")
+    else:
+        print(f"gavel analyze: pooled group '{groups[0]['label']}': {groups[0]['events']} events")
 
     # 5. one sample fails, the other goes on
     with open(f"{ens}/ci-seed0002.h5", "wb") as f:
