@@ -14,6 +14,7 @@
 #include "kernels/Observables.hpp"
 #include "kernels/ParticleState.hpp"
 #include "kernels/Rescale.hpp"
+#include "kernels/ResidentStep.hpp"
 #include "kernels/StepKernel.hpp"
 #include <Kokkos_Core.hpp>
 #include <algorithm>
@@ -27,6 +28,12 @@
 
 namespace gavel::host {
 
+/// How a batch of steps is launched; both give the same bits.
+enum class StepPath {
+  Launches, ///< per step the passes (StepKernels::launch), then the controller
+  Resident  ///< one launch per batch, one team per sample (kernels/ResidentStep.hpp)
+};
+
 struct SystemParameters {
   kernels::LinearContactParameters contact; ///< k_n, k_t, mu, k_n^bw
   kernels::DampingParameters damping;       ///< local damping alpha
@@ -38,6 +45,9 @@ struct SystemParameters {
   /// (two passes when a thread would get fewer than 8 blocks); -1: always two passes. The
   /// trajectory has the same bits for every choice. Ignored on CUDA (two passes).
   int wavefront_segments = 0;
+  /// Launches per step or one resident launch per batch. The resident path on a host backend
+  /// is one thread walking the fused step as one segment (wavefront_segments is then ignored).
+  StepPath step_path = StepPath::Launches;
 };
 
 struct AdvanceResult {
@@ -204,16 +214,21 @@ public:
       const kernels::StepKernels<ExecSpace, memory_space> step = makeStepKernels();
       kernels::ControlFunctor<ExecSpace, memory_space> controller{st.control, st.block_tally,
                                                                   st.records, st.errors, st.blocks};
-      const Kokkos::TeamPolicy<ExecSpace> control_policy(_space, 1, Launch::team_size);
-      constexpr bool host_controller =
-          Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
-      for (std::int64_t s = 0; s < batch; ++s) {
-        step.launch(_space);
-        if constexpr (host_controller) {
-          _space.fence();
-          controller.runOnHost();
-        } else {
-          Kokkos::parallel_for("gavel::Controller", control_policy, controller);
+      if (_parameters.step_path == StepPath::Resident) {
+        const kernels::ResidentStep<ExecSpace, memory_space> resident{step, controller, batch};
+        resident.launch(_space);
+      } else {
+        const Kokkos::TeamPolicy<ExecSpace> control_policy(_space, 1, Launch::team_size);
+        constexpr bool host_controller =
+            Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
+        for (std::int64_t s = 0; s < batch; ++s) {
+          step.launch(_space);
+          if constexpr (host_controller) {
+            _space.fence();
+            controller.runOnHost();
+          } else {
+            Kokkos::parallel_for("gavel::Controller", control_policy, controller);
+          }
         }
       }
       Kokkos::deep_copy(_space, st.control_host, st.control);
@@ -396,6 +411,7 @@ private:
 
   /// Segments of the fused step for this backend and size (0: two passes).
   int wavefrontSegments() const {
+    if (_parameters.step_path == StepPath::Resident) return 1; // the one thread of the team
     const int requested = _parameters.wavefront_segments;
     if (requested != 0) return requested < 0 ? 0 : requested;
     const int threads = static_cast<int>(_space.concurrency());

@@ -27,7 +27,12 @@ struct WavefrontStep {
   KOKKOS_INLINE_FUNCTION void operator()(Segments, const member_type& team) const {
     const StepKinematics kin = particles.control().kinematics;
     if (kin.stop) return;
-    const int t = team.league_rank();
+    walkSegment(team, team.league_rank(), kin);
+  }
+
+  /// Segment t by the team: its pair blocks in order, each followed by the blocks it completes.
+  KOKKOS_INLINE_FUNCTION void walkSegment(const member_type& team, int t,
+                                          const StepKinematics& kin) const {
     const int block_size = particles.block_size, n = particles.n;
     for (int j = plan.segment_start(t); j < plan.segment_start(t + 1); ++j) {
       prefetchBlock(j + plan.lookahead);
@@ -67,7 +72,13 @@ struct WavefrontStep {
   KOKKOS_INLINE_FUNCTION void operator()(Deferred, const member_type& team) const {
     const StepKinematics kin = particles.control().kinematics;
     if (kin.stop) return;
-    const int m = plan.deferred(team.league_rank());
+    integrateDeferred(team, team.league_rank(), kin);
+  }
+
+  /// The q-th deferred block by the team (after every segment has been walked).
+  KOKKOS_INLINE_FUNCTION void integrateDeferred(const member_type& team, int q,
+                                                const StepKinematics& kin) const {
+    const int m = plan.deferred(q);
     particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m));
   }
 };

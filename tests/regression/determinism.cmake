@@ -1,4 +1,5 @@
-# Runs the determinism probe with 1 and 2 OpenMP threads; the hashes must agree between the two
+# Runs the determinism probe with 1 and 2 OpenMP threads, and with 2 threads on the resident
+# step (one launch per batch, kernels/ResidentStep.hpp); the hashes must agree between the
 # runs and between the backends (Serial, OpenMP).
 foreach(threads 1 2)
   execute_process(COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=${threads} OMP_PROC_BIND=false ${PROBE}
@@ -10,6 +11,15 @@ foreach(threads 1 2)
 endforeach()
 if(NOT out_1 STREQUAL out_2)
   message(FATAL_ERROR "trajectories differ between 1 and 2 threads")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=2 OMP_PROC_BIND=false ${PROBE} --resident
+                OUTPUT_VARIABLE out_resident RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "determinism probe --resident failed: ${err}")
+endif()
+message(STATUS "resident step, OMP_NUM_THREADS=2:\n${out_resident}")
+if(NOT out_1 STREQUAL out_resident)
+  message(FATAL_ERROR "the resident step's trajectory differs from the launches'")
 endif()
 string(REGEX MATCHALL "[0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f]" hashes "${out_1}")
 list(REMOVE_DUPLICATES hashes)

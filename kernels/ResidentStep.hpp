@@ -1,0 +1,109 @@
+#pragma once
+/// \file ResidentStep.hpp
+/// The resident step: one kernel launch advances a sample by up to a batch of steps. Per step
+/// the kernel runs what StepKernels::launch (StepKernel.hpp) and the controller (ControlFunctor,
+/// Control.hpp) run as separate launches, with team barriers where the launches ended:
+///
+///   pair pass over all pair blocks        (PairFunctor::evaluate, block by block)
+///   barrier
+///   particle pass over all blocks         (StepFunctor::integrate, block by block)
+///   barrier
+///   controller                            (the block tallies in block order, controlStep)
+///   barrier
+///
+/// and it ends the batch at the first step whose controller set kinematics.stop (rebuild
+/// needed, gate transition with stop_on_gate, kernel error), or after `batch` steps (the
+/// records buffer). A stopped batch leaves the same state as the launches, which skip every
+/// step after the stop.
+///
+/// One team per sample (league size 1). The team size and the block sizes are those of
+/// StepLaunch, so every team reduction (a block's tally, the controller's sum of the block
+/// tallies) has the same operands in the same order and the trajectory has the same bits as
+/// the launches: on CUDA a team of StepLaunch<Cuda>::team_size threads, one pair or particle
+/// per thread as in the separate kernels; on the host backends one thread, which walks the
+/// fused plan of Wavefront.hpp (one segment when the host chose this path) and then sums the
+/// tallies as ControlFunctor::runOnHost does.
+///
+/// Memory visibility: every phase reads what another thread of the team wrote in the phase
+/// before (pair results, block tallies, the controller's state), and on CUDA team_barrier is
+/// __syncthreads, after which the block's global writes are visible to the whole block. The
+/// controller's stop flag is read by every thread after the barrier that follows it, so all
+/// threads leave the loop at the same step.
+#include "kernels/Control.hpp"
+#include "kernels/StepKernel.hpp"
+#include "kernels/StepLaunch.hpp"
+#include "kernels/StepTally.hpp"
+#include <Kokkos_Core.hpp>
+#include <cstdint>
+
+namespace gavel::kernels {
+
+/// Up to `batch` steps and their controller in one launch of one team (see the file comment).
+template <class ExecSpace, class MemorySpace>
+struct ResidentStep {
+  using Launch = StepLaunch<ExecSpace>;
+  using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
+  static constexpr bool host_memory =
+      Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemorySpace>::accessible;
+
+  StepKernels<ExecSpace, MemorySpace> step; ///< the passes, wired to the system's state
+  ControlFunctor<ExecSpace, MemorySpace> controller;
+  std::int64_t batch = 0; ///< most steps of this launch (the records buffer) [steps]
+
+  /// One team of Launch::team_size threads for one sample.
+  Kokkos::TeamPolicy<ExecSpace> policy(const ExecSpace& space) const {
+    return Kokkos::TeamPolicy<ExecSpace>(space, 1, Launch::team_size);
+  }
+
+  void launch(const ExecSpace& space) const {
+    Kokkos::parallel_for("gavel::ResidentStep", policy(space), *this);
+  }
+
+  KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
+    for (std::int64_t s = 0; s < batch; ++s) {
+      // written by the controller of the step before, read after the barrier that followed it
+      const StepKinematics kin = step.particles.control().kinematics;
+      if (kin.stop) return;
+      passes(team, kin);
+      team.team_barrier(); // the block tallies are complete
+      control(team);
+      team.team_barrier(); // the controller's state (walls, stop) is visible to every thread
+    }
+  }
+
+  /// The pair pass and the particle pass of one step.
+  KOKKOS_INLINE_FUNCTION void passes(const member_type& team, const StepKinematics& kin) const {
+    if constexpr (host_memory) {
+      if (step.plan.segments > 0) { // the fused walk of WavefrontStep, segment after segment
+        const WavefrontStep<ExecSpace, MemorySpace> fused{step.pairs, step.particles, step.plan};
+        for (int t = 0; t < step.plan.segments; ++t) fused.walkSegment(team, t, kin);
+        for (int q = 0; q < step.plan.deferred_blocks; ++q) fused.integrateDeferred(team, q, kin);
+        return;
+      }
+    }
+    const int pairs = step.pairs.pairs;
+    const int pair_blocks = step.pairBlocks();
+    for (int b = 0; b < pair_blocks; ++b) {
+      const int begin = b * Launch::pair_block_size;
+      const int end =
+          begin + Launch::pair_block_size < pairs ? begin + Launch::pair_block_size : pairs;
+      step.pairs.evaluate(team, begin, end, kin.dt, 0);
+    }
+    team.team_barrier(); // every pair's results are in its slots
+    const int blocks = step.particleBlocks();
+    for (int m = 0; m < blocks; ++m) step.particles.integrate(team, m, kin, 0, 0);
+  }
+
+  /// ControlFunctor's work: the block tallies summed in block order, then controlStep.
+  KOKKOS_INLINE_FUNCTION void control(const member_type& team) const {
+    if constexpr (Launch::team_size == 1) { // ControlFunctor::runOnHost, on the team's thread
+      StepTally total;
+      for (int b = 0; b < controller.blocks; ++b) total += controller.block_tally(b);
+      controller.finish(total);
+    } else {
+      controller(team);
+    }
+  }
+};
+
+} // namespace gavel::kernels
