@@ -81,16 +81,16 @@ struct ResidentStep {
         return;
       }
     }
+    // the blocks of StepKernels::launch: pair blocks of Launch::pair_block_size pairs, particle
+    // blocks of Launch::block_size particles
     const int pairs = step.pairs.pairs;
-    const int pair_blocks = step.pairBlocks();
-    for (int b = 0; b < pair_blocks; ++b) {
-      const int begin = b * Launch::pair_block_size;
+    for (int begin = 0; begin < pairs; begin += Launch::pair_block_size) {
       const int end =
           begin + Launch::pair_block_size < pairs ? begin + Launch::pair_block_size : pairs;
       step.pairs.evaluate(team, begin, end, kin.dt, 0);
     }
     team.team_barrier(); // every pair's results are in its slots
-    const int blocks = step.particleBlocks();
+    const int blocks = (step.particles.n + Launch::block_size - 1) / Launch::block_size;
     for (int m = 0; m < blocks; ++m) step.particles.integrate(team, m, kin, 0, 0);
   }
 

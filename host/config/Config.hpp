@@ -30,9 +30,10 @@ inline constexpr double unset_real = std::numeric_limits<double>::quiet_NaN();
 
 /// [run]: what the run is and where it runs.
 struct RunSection {
-  std::string preset;              ///< the preset this configuration started from ("" = none) [-]
-  std::int64_t seed = 1;           ///< random seed of the sample generator [-], >= 0
-  std::string backend = "default"; ///< Kokkos backend: "default" | "serial" | "openmp" | "cuda"
+  std::string preset;               ///< the preset this configuration started from ("" = none) [-]
+  std::int64_t seed = 1;            ///< random seed of the sample generator [-], >= 0
+  std::string backend = "default";  ///< Kokkos backend: "default" | "serial" | "openmp" | "cuda"
+  std::string step_kernel = "auto"; ///< "auto" | "launches" | "resident" (host/System.hpp StepPath)
 };
 
 /// [sample]: the disks and the box (docs/method.md sections 0, 5.1 and 4.3).

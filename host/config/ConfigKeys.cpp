@@ -136,6 +136,12 @@ std::vector<KeyEntry> buildEntries() {
                         {"default", "serial", "openmp", "cuda"},
                         "Kokkos backend the run uses; \"default\" is Kokkos' default execution "
                         "space of the build."));
+  e.push_back(stringKey("run.step_kernel", &Config::run, &RunSection::step_kernel,
+                        {"auto", "launches", "resident"},
+                        "How a batch of steps is launched: \"launches\" (per step the pair and "
+                        "particle passes, then the controller), \"resident\" (one launch per "
+                        "batch, one team per sample: kernels/ResidentStep.hpp) or \"auto\" "
+                        "(\"launches\" on every backend for now). The same bits either way."));
   // [sample]
   e.push_back(integer("sample.particles", &Config::sample, &SampleSection::particles, "1", ge(2),
                       "N, number of disks (Table I)."));

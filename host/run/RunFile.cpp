@@ -930,10 +930,11 @@ void checkAgainstConfig(const Checkpoint& c, const Config& config) {
       std::string la, lb, keys;
       while (std::getline(a, la) && std::getline(b, lb))
         if (la != lb) keys += (keys.empty() ? "" : ", ") + la.substr(0, la.find(" = "));
-      throw Error("/config/toml no longer matches the physics it was written with (changed: " +
-                  (keys.empty() ? std::string("the key set") : keys) +
-                  "); only loading.until_strain, loading.max_avalanches, run.backend and "
-                  "output.* may change on resume");
+      throw Error(
+          "/config/toml no longer matches the physics it was written with (changed: " +
+          (keys.empty() ? std::string("the key set") : keys) +
+          "); only loading.until_strain, loading.max_avalanches, run.backend, run.step_kernel and "
+          "output.* may change on resume");
     }
   }
 }
@@ -949,7 +950,7 @@ hdf5::Group currentSlot(const hdf5::File& f, const std::string& path) {
 
 bool changeableOnResume(const std::string& key) {
   return key == "loading.until_strain" || key == "loading.max_avalanches" ||
-         key.rfind("output.", 0) == 0 || key == "run.backend";
+         key.rfind("output.", 0) == 0 || key == "run.backend" || key == "run.step_kernel";
 }
 
 std::string physicsToml(const Config& config) {

@@ -9,6 +9,10 @@
 #   bench       gavel-bench: copy bandwidth, N = 1e3 ... 1e7 on Cuda
 #   protocol    `gavel run` D5kSc5, D20kSc5 (compaction friction 0, eps_y to 2e-4):
 #               loading steps per second under the full protocol
+#   resident    the resident step (run.step_kernel=resident, kernels/ResidentStep.hpp) on Cuda:
+#               `gavel run ci` against the launches on Cuda (bitwise, same_catalog.py) and
+#               against Serial (compare_catalogs.py), then D5kSc5 (compaction friction 0, eps_y
+#               to 2e-4) with each step kernel: loading steps per second
 #   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
 #   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
 #               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
@@ -106,6 +110,23 @@ for stage in "$@"; do
         grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/protocol-$preset.log" | tee -a "$summary"
       done
       ;;
+    resident)
+      timed resident-ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
+      timed resident-ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite
+      timed resident-ci-cuda-resident "$bin/gavel" run ci --set run.backend=cuda --set run.step_kernel=resident \
+        --out "$out/ci-cuda-resident.h5" --overwrite
+      wait
+      grep -h "^gavel: finished\|steps/s" "$out"/resident-ci-*.log | tee -a "$summary"
+      if [ -n "$python" ]; then
+        "$python" tests/regression/same_catalog.py "$out/ci-cuda.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
+        "$python" tests/regression/compare_catalogs.py "$out/ci-serial.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
+      fi
+      for kernel in launches resident; do
+        timed "resident-protocol-$kernel" "$bin/gavel" run D5kSc5 --out "$runs/resident-$kernel.h5" --overwrite \
+          --set preparation.friction=0 --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
+        grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/resident-protocol-$kernel.log" | tee -a "$summary"
+      done
+      ;;
     fig1)
       (bash scripts/experiments/dense-vs-loose.sh "$bin/gavel" "$out/fig1" --set run.backend=serial \
          > "$out/fig1.log" 2>&1; echo "fig1 exit $?" >> "$out/fig1.log") &
@@ -173,7 +194,7 @@ for stage in "$@"; do
     wait)
       wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"
       ;;
-    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci bench protocol fig1 production lprep wait)" ;;
+    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci resident bench protocol fig1 production lprep wait)" ;;
   esac
 done
 wait

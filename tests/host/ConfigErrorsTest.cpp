@@ -104,6 +104,9 @@ TEST_CASE("validate() checks each key's range on a programmatically built config
   c = ci();
   c.run.backend = "CUDA";
   CHECK(contains(errorOf([&] { c.validate(); }), "key 'run.backend' must be one of"));
+  CHECK(errorOf([&] { c.set("run.step_kernel=fused"); }) ==
+        "gavel::Config: key 'run.step_kernel' must be one of \"auto\", \"launches\", "
+        "\"resident\", got \"fused\" (in --set run.step_kernel=fused)");
 }
 
 TEST_CASE("porosity 1.0 or -0.1 and N = 1 are rejected") {

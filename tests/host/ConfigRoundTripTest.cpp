@@ -24,6 +24,7 @@ Config everyKeyChanged() {
   c.run.preset = "ci"; // fromToml starts from ci, then every key overrides it
   c.run.seed = 987654321012LL;
   c.run.backend = "openmp";
+  c.run.step_kernel = "resident";
   c.sample.particles = 777;
   c.sample.radius_min = 0.1 + 0.2; // 0.30000000000000004
   c.sample.radius_max = 1.0 / 3.0;

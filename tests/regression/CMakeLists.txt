@@ -39,6 +39,19 @@ add_test(NAME run.ci.h5py
                  --min-avalanches 20 --max-residual 1e-3 --max-servo-error 1e-3
                  --gavel $<TARGET_FILE:gavel> --expect-porosity-warning yes)
 set_tests_properties(run.ci.h5py PROPERTIES FIXTURES_REQUIRED ci_run)
+# `gavel run ci` to eps_y = 1e-3 (5 avalanches) with the launches per step and with the resident
+# step (one launch per batch, kernels/ResidentStep.hpp): bitwise the same catalog and time series
+# (tests/regression/same_catalog.py)
+foreach(_kernel launches resident)
+  add_test(NAME run.step_kernel.${_kernel}
+           COMMAND gavel run ci --until-strain 0.001 --set run.step_kernel=${_kernel}
+                   --out ${_work}/ci-${_kernel}.h5 --overwrite --quiet)
+  set_tests_properties(run.step_kernel.${_kernel} PROPERTIES FIXTURES_SETUP step_kernel_runs TIMEOUT 300)
+endforeach()
+add_test(NAME run.step_kernel.same
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/same_catalog.py ${_work}/ci-launches.h5
+                 ${_work}/ci-resident.h5)
+set_tests_properties(run.step_kernel.same PROPERTIES FIXTURES_REQUIRED step_kernel_runs)
 # a run file of format_version 1 committed as written (tests/data/): a later gavel still describes,
 # analyses, exports and resumes it
 add_test(NAME run.old_format

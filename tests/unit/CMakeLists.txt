@@ -10,6 +10,7 @@ add_executable(gavel_unit_tests
   BackendConsistencyTest.cpp
   WavefrontTest.cpp
   InvariantTest.cpp
+  ResidentStepTest.cpp
   StepTallyTest.cpp
   ControlTest.cpp
   ObservablesTest.cpp

@@ -1,0 +1,175 @@
+// The resident step (kernels/ResidentStep.hpp: one launch per batch, one team per sample) against
+// the launches per step, on the same backend: 1e4 steps of the backend consistency protocol
+// (platens, servo lateral walls, kinetic-energy gate that ends the batch at each transition,
+// energy bookkeeping every step) give bitwise the same particles, StepRecords and controller
+// state, and the batches end at the same steps for the same reasons (rebuild, gate, records
+// buffer full). A kernel error stops both paths at the same step with the same report.
+#include "tests/Backends.hpp"
+#include "tests/unit/Fixtures.hpp"
+#include <catch2/catch.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace {
+
+using namespace gavel;
+
+struct Outcome {
+  host::HostParticles particles; ///< in memory order
+  std::vector<kernels::StepRecord> records;
+  std::vector<std::pair<std::int64_t, int>> calls; ///< steps and stop reason of each advance()
+  kernels::ControlState control;
+  std::int64_t rebuilds = 0;
+};
+
+/// The backend consistency protocol on 1252 disks (a 2 x 2 tiling of a prepared packing).
+template <class Space>
+Outcome run(host::StepPath path, std::int64_t steps) {
+  static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 2, 2);
+  const int n = static_cast<int>(prep.particles.size());
+  host::SystemParameters params;
+  params.batch_steps = 700; // batches also end with the records buffer, mid-way between rebuilds
+  params.step_path = path;
+  host::System<Space> s(Space(), params, prep.particles);
+  s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
+  s.setTimestep(prep.dt);
+  auto& c = s.control();
+  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
+      static_cast<int>(kernels::WallMode::Servo);
+  c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
+  c.servo_reference_overlap = 2e-7;
+  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
+      static_cast<int>(kernels::WallMode::Platen);
+  const double height = prep.walls[3] - prep.walls[2];
+  c.strain_rate = 2.0e-8;
+  // 2e-3 of the height in `steps` steps: disks near the platens move past s/2 (rebuilds)
+  c.platen_speed = 0.5 * 2e-3 * height / (static_cast<double>(steps) * prep.dt);
+  c.gate_enabled = 1;
+  c.stop_on_gate = 1;
+  c.particle_count = n;
+  double mass = 0;
+  for (double m : prep.particles.mass) mass += m;
+  c.mean_mass = mass / n;
+  s.pushControl();
+  Outcome out;
+  const std::int64_t rebuilds_before = s.rebuilds();
+  std::int64_t done = 0;
+  while (done < steps) {
+    const auto result =
+        s.advance(steps - done, [&](const kernels::StepRecord* rows, std::size_t k) {
+          out.records.insert(out.records.end(), rows, rows + k);
+        });
+    out.calls.emplace_back(result.steps, result.stop_reason);
+    done += result.steps;
+  }
+  out.rebuilds = s.rebuilds() - rebuilds_before;
+  out.particles = s.hostParticles();
+  out.control = s.control();
+  return out;
+}
+
+bool sameRecord(const kernels::StepRecord& r, const kernels::StepRecord& t) {
+  bool same = r.step == t.step && r.driving == t.driving && r.transition == t.transition;
+  for (double kernels::StepRecord::*m :
+       {&kernels::StepRecord::time, &kernels::StepRecord::dt, &kernels::StepRecord::kinetic_energy,
+        &kernels::StepRecord::kinetic_energy_gate, &kernels::StepRecord::kinetic_energy_onstep,
+        &kernels::StepRecord::elastic_energy, &kernels::StepRecord::friction_dissipation,
+        &kernels::StepRecord::damping_dissipation, &kernels::StepRecord::kinetic_reference})
+    same = same && test::sameBits(r.*m, t.*m);
+  for (int w = 0; w < kernels::kWallCount; ++w)
+    same = same && test::sameBits(r.work[w], t.work[w]) &&
+           test::sameBits(r.wall_position[w], t.wall_position[w]) &&
+           test::sameBits(r.wall_force[w], t.wall_force[w]) &&
+           r.wall_contacts[w] == t.wall_contacts[w];
+  return same;
+}
+
+long countDifferences(const Outcome& a, const Outcome& b) {
+  long differ = 0;
+  REQUIRE(a.particles.size() == b.particles.size());
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    const auto& p = a.particles;
+    const auto& q = b.particles;
+    differ += p.id[i] != q.id[i];
+    for (auto m : {&host::HostParticles::x, &host::HostParticles::y, &host::HostParticles::vx,
+                   &host::HostParticles::vy, &host::HostParticles::omega, &host::HostParticles::fx,
+                   &host::HostParticles::fy, &host::HostParticles::torque})
+      differ += !test::sameBits((p.*m)[i], (q.*m)[i]);
+  }
+  REQUIRE(a.records.size() == b.records.size());
+  for (std::size_t k = 0; k < a.records.size(); ++k)
+    differ += !sameRecord(a.records[k], b.records[k]);
+  const auto& c = a.control;
+  const auto& d = b.control;
+  differ += c.step != d.step || c.gate_transitions != d.gate_transitions ||
+            c.servo_cap_hits != d.servo_cap_hits || c.driving != d.driving;
+  for (int w = 0; w < kernels::kWallCount; ++w)
+    differ += !test::sameBits(c.kinematics.wall_position[w], d.kinematics.wall_position[w]) +
+              !test::sameBits(c.wall_velocity[w], d.wall_velocity[w]);
+  return differ;
+}
+
+constexpr double kRadius = 1.0e-3;   ///< [m]
+constexpr double kDensity = 2650.0;  ///< [kg/m^2]
+constexpr double kStiffness = 1.0e6; ///< k_n = k_t = k_n^bw [N/m]
+
+/// The error report of 16 steps of a chain of 40 disks along x in the box [-1, 1]^2 m, each
+/// pressed on the next by 1e-3 r, where disks 25 and 26 overlap by 1.5 r (beyond a radius).
+template <class Space>
+std::string overlapError(host::StepPath path) {
+  host::HostParticles p;
+  double x = -40.0 * kRadius;
+  for (int i = 0; i < 40; ++i) {
+    test::addDisk(p, x, 0.0, kRadius, kDensity);
+    x += (i == 25 ? 0.5 : 1.999) * kRadius;
+  }
+  host::SystemParameters params;
+  params.contact.normal_stiffness = params.contact.tangential_stiffness = kStiffness;
+  params.contact.wall_stiffness = kStiffness;
+  params.skin = 0.2 * kRadius;
+  params.batch_steps = 8;
+  params.step_path = path;
+  host::System<Space> system(Space(), params, p);
+  system.setWalls(-1.0, 1.0, -1.0, 1.0);
+  system.setTimestep(1.0e-6);
+  try {
+    system.advance(16);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+} // namespace
+
+TEMPLATE_LIST_TEST_CASE("Resident step: 1e4 protocol steps give the launches' bits", "[resident]",
+                        gavel::test::Backends) {
+  using Space = TestType;
+  constexpr std::int64_t steps = 10000;
+  const Outcome launches = run<Space>(host::StepPath::Launches, steps);
+  const Outcome resident = run<Space>(host::StepPath::Resident, steps);
+  // the protocol reaches every end of a batch: records buffer, rebuilds, gate transitions
+  long gate_stops = 0;
+  for (const auto& call : launches.calls) gate_stops += (call.second & kernels::kStopGate) != 0;
+  INFO(Space::name() << ": " << launches.calls.size() << " advance() calls, " << gate_stops
+                     << " gate stops, " << launches.rebuilds << " rebuilds, "
+                     << launches.control.gate_transitions << " transitions");
+  CHECK(launches.rebuilds >= 2);
+  CHECK(gate_stops >= 1);
+  REQUIRE(launches.records.size() == static_cast<std::size_t>(steps));
+  CHECK(resident.calls == launches.calls);
+  CHECK(resident.rebuilds == launches.rebuilds);
+  CHECK(countDifferences(launches, resident) == 0);
+}
+
+TEMPLATE_LIST_TEST_CASE("Resident step: a kernel error stops it at the launches' step",
+                        "[resident]", gavel::test::Backends) {
+  using Catch::Contains;
+  using Space = TestType;
+  const std::string launches = overlapError<Space>(host::StepPath::Launches);
+  const std::string resident = overlapError<Space>(host::StepPath::Resident);
+  INFO(launches);
+  CHECK_THAT(launches, Contains("particle 25 overlaps a neighbour by more than its radius"));
+  CHECK(resident == launches); // the same step number and particle
+}
