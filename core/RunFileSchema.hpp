@@ -7,9 +7,9 @@
 /// (analysis/synthetic/) name them from here, docs/format.md and the schema file that the
 /// Python tools read (gavel_format_reference --json) are generated from it.
 ///
-/// Adding a column: a row here (and its value in the writer's row binding). Renaming or
-/// removing one, or changing its meaning, raises kRunFormatVersion and adds a line to
-/// kRunFormatHistory.
+/// Adding a column: a row here (and its value in the writer's row binding,
+/// host/run/RowColumns.hpp). Renaming or removing one, or changing its meaning, raises
+/// kRunFormatVersion and adds a line to kRunFormatHistory.
 ///
 /// The tables are constexpr, so a column named in code can be checked when it is compiled:
 ///   constexpr std::string_view kEnergyDrop = format::kCatalog.column("energy_drop").name;

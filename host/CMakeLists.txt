@@ -7,6 +7,7 @@ add_subdirectory(config)
 add_library(gavel_run
   run/AvalancheRecorder.cpp
   run/RunFile.cpp
+  run/Checkpoint.cpp
   run/RunCommand.cpp
 )
 target_include_directories(gavel_run PUBLIC ${PROJECT_SOURCE_DIR})

@@ -3,7 +3,7 @@
 /// The checkpoint codec of a System: SystemState holds, on the host, everything the System
 /// needs to continue bitwise as if never stopped; captureArrays and restoreArrays copy its
 /// arrays and controller from and to a DeviceState (the run file writes SystemState to
-/// /checkpoint, host/run/RunFile.cpp).
+/// /checkpoint, host/run/RunFile.cpp; host/run/Checkpoint.cpp reads it back).
 #include "core/Error.hpp"
 #include "host/DeviceState.hpp"
 #include "host/HostTransfer.hpp"
