@@ -288,7 +288,7 @@ public:
     const double released = kernels::clipTangentialHistory(
         _space, _state.particles, _state.list, kernels::LinearSpringCoulomb{_parameters.contact});
     kernels::loadPairHistory(_space, _state.list);
-    control().friction_dissipation.add(released);
+    control().dissipated[kernels::kFriction].add(released);
     pushControl();
   }
 

@@ -6,6 +6,7 @@
 /// lets the host read state back in batches while the gate still acts on the exact step where
 /// E_K crosses a threshold (docs/method.md sections 8.2 and 13). Section numbers in the comments
 /// below are those of docs/method.md.
+#include "kernels/EnergyBook.hpp"
 #include "kernels/LoadingReference.hpp"
 #include "kernels/Math.hpp"
 #include "kernels/StepTally.hpp"
@@ -85,14 +86,10 @@ struct ControlState {
   double kinetic_reference = 0.0; ///< K_D at step n [J]
   std::int64_t gate_transitions = 0;
 
-  // energies (docs/method.md section 7)
-  CompensatedSum work[kWallCount];     ///< boundary work of each wall, W = W_x + W_y [J]
-  CompensatedSum friction_dissipation; ///< D_f [J]
-  CompensatedSum damping_dissipation;  ///< D_d [J]
-  double elastic_energy = 0.0;         ///< U^n [J]
-  double kinetic_energy = 0.0;         ///< E_K^{n+1/2} [J]
-  double kinetic_energy_gate = 0.0;    ///< the E_K^{n+1/2} the gate compares [J]
-  double kinetic_energy_onstep = 0.0;  ///< E_K^{n+1/2} - (dt/2) sum F_c.v^{n+1/2} [J]
+  // energies (docs/method.md section 7, kernels/EnergyBook.hpp)
+  CompensatedSum work[kWallCount];        ///< boundary work of each wall, W = W_x + W_y [J]
+  Dissipation<CompensatedSum> dissipated; ///< D_f, D_d since the reference state [J]
+  EnergyLevels energy;                    ///< U^n, E_K^{n+1/2} [J]
 
   // neighbour list
   double rebuild_distance = 0.0; ///< s/2 [m]
@@ -107,12 +104,8 @@ struct StepRecord {
   std::int64_t step;                ///< n
   double time;                      ///< t^n [s]
   double dt;                        ///< [s]
-  double kinetic_energy;            ///< E_K^{n+1/2}, all disks [J]
-  double kinetic_energy_gate;       ///< E_K^{n+1/2} the gate compares (network or all disks) [J]
-  double kinetic_energy_onstep;     ///< on-step E_K used in the energy balance [J]
-  double elastic_energy;            ///< U^n [J]
-  double friction_dissipation;      ///< D_f up to n [J]
-  double damping_dissipation;       ///< D_d up to n [J]
+  EnergyLevels energy;              ///< U^n, E_K^{n+1/2} [J]
+  Dissipation<double> dissipated;   ///< D_f, D_d up to n [J]
   double work[kWallCount];          ///< W of each wall up to p^n [J]
   double wall_position[kWallCount]; ///< p^n [m]
   double wall_force[kWallCount];    ///< |F_w^n| [N]
@@ -137,12 +130,11 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, const StepTally& t, Ste
   const double dt = c.kinematics.dt;
   double* p = c.kinematics.wall_position;
   // energies of step n
-  c.elastic_energy = t.elastic_energy;
-  c.kinetic_energy = t.kinetic_energy;
-  c.kinetic_energy_gate = c.gate_network ? t.kinetic_energy_network : t.kinetic_energy;
-  c.kinetic_energy_onstep = t.kinetic_energy - 0.5 * dt * t.power;
-  c.friction_dissipation.add(t.friction_increment);
-  c.damping_dissipation.add(t.damping_increment);
+  c.energy.elastic_energy = t.elastic_energy;
+  c.energy.kinetic_energy = t.kinetic_energy;
+  c.energy.kinetic_energy_gate = c.gate_network ? t.kinetic_energy_network : t.kinetic_energy;
+  c.energy.kinetic_energy_onstep = t.kinetic_energy - 0.5 * dt * t.power;
+  c.dissipated.add(t.dissipated);
   // boundary work of the move n-1 -> n, trapezoid (docs/method.md section 7.5):
   // dW_w = -(F_w^{n-1} + F_w^n)/2 . dp_w; particles push left/bottom walls towards -axis.
   for (int w = 0; w < kWallCount; ++w) {
@@ -162,10 +154,10 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, const StepTally& t, Ste
   c.kinetic_reference =
       referenceKineticEnergy(c.particle_count, c.mean_mass, ly * c.strain_rate); // K_D^n
   if (c.gate_enabled) {
-    if (c.driving && c.kinetic_energy_gate >= c.halt_factor * c.kinetic_reference) {
+    if (c.driving && c.energy.kinetic_energy_gate >= c.halt_factor * c.kinetic_reference) {
       c.driving = 0;
       transition = -1;
-    } else if (!c.driving && c.kinetic_energy_gate < c.resume_factor * c.kinetic_reference) {
+    } else if (!c.driving && c.energy.kinetic_energy_gate < c.resume_factor * c.kinetic_reference) {
       c.driving = 1;
       transition = 1;
     }
@@ -178,12 +170,8 @@ KOKKOS_INLINE_FUNCTION void controlStep(ControlState& c, const StepTally& t, Ste
   record.step = c.step;
   record.time = c.time.value();
   record.dt = dt;
-  record.kinetic_energy = c.kinetic_energy;
-  record.kinetic_energy_gate = c.kinetic_energy_gate;
-  record.kinetic_energy_onstep = c.kinetic_energy_onstep;
-  record.elastic_energy = c.elastic_energy;
-  record.friction_dissipation = c.friction_dissipation.value();
-  record.damping_dissipation = c.damping_dissipation.value();
+  record.energy = c.energy;
+  record.dissipated = c.dissipated.value();
   for (int w = 0; w < kWallCount; ++w) {
     record.work[w] = c.work[w].value();
     record.wall_position[w] = p[w];

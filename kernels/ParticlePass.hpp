@@ -86,7 +86,7 @@ struct StepFunctor {
   KOKKOS_INLINE_FUNCTION void addPairEnergies(int& next, int end, StepTally& tally) const {
     for (; next < end; ++next) {
       tally.elastic_energy += pair_result.energy(next, 0);
-      tally.friction_increment += pair_result.energy(next, 1);
+      tally.dissipated[kFriction] += pair_result.energy(next, 1);
     }
   }
 
@@ -226,7 +226,7 @@ struct StepFunctor {
     }
 
     for (int l = 0; l < width; ++l) {
-      tally.damping_increment -= damping_term[l];
+      tally.dissipated[kDamping] -= damping_term[l];
       tally.kinetic_energy += kinetic[l];
       // disks in free flight (rattlers) feel no local damping: the gate may leave them out
       tally.kinetic_energy_network += network[l] != 0.0 ? kinetic[l] : 0.0;

@@ -3,6 +3,7 @@
 /// What one step reduces over the particles: energies, wall forces, the displacement that
 /// drives neighbour-list rebuilds. Reduced in fixed order (per block, then over blocks in
 /// block order), so that the result does not depend on the number of threads.
+#include "kernels/EnergyBook.hpp"
 #include <Kokkos_Core.hpp>
 #include <cstdint>
 
@@ -12,8 +13,7 @@ enum WallIndex : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3, kWallCount 
 
 struct StepTally {
   double elastic_energy = 0.0;         ///< U^n: ball-ball (i < j) and ball-wall springs [J]
-  double friction_increment = 0.0;     ///< dD_f of this step [J]
-  double damping_increment = 0.0;      ///< dD_d of this step [J]
+  Dissipation<double> dissipated;      ///< dD_f, dD_d of this step [J]
   double kinetic_energy = 0.0;         ///< E_K^{n+1/2} = sum m v^2/2 + I w^2/2 [J]
   double kinetic_energy_network = 0.0; ///< the same over disks with a contact at step n [J]
   double power = 0.0;                  ///< sum F_c.v^{n+1/2} + tau w^{n+1/2} (on-step E_K) [W]
@@ -50,8 +50,7 @@ struct StepTally {
 
   KOKKOS_INLINE_FUNCTION void operator+=(const StepTally& o) {
     elastic_energy += o.elastic_energy;
-    friction_increment += o.friction_increment;
-    damping_increment += o.damping_increment;
+    dissipated += o.dissipated;
     kinetic_energy += o.kinetic_energy;
     kinetic_energy_network += o.kinetic_energy_network;
     power += o.power;
@@ -66,8 +65,8 @@ struct StepTally {
   // Kokkos 3.x joins reductions through volatile references.
   KOKKOS_INLINE_FUNCTION void operator+=(const volatile StepTally& o) volatile {
     elastic_energy = elastic_energy + o.elastic_energy;
-    friction_increment = friction_increment + o.friction_increment;
-    damping_increment = damping_increment + o.damping_increment;
+    for (int k = 0; k < kDissipationChannels; ++k)
+      dissipated.channel[k] = dissipated.channel[k] + o.dissipated.channel[k];
     kinetic_energy = kinetic_energy + o.kinetic_energy;
     kinetic_energy_network = kinetic_energy_network + o.kinetic_energy_network;
     power = power + o.power;

@@ -179,8 +179,8 @@ CaseResult runCase(const Options& opt, const bench::Packing& tile, int n) {
   system.advance(opt.warmup);
   {
     const auto& c = system.control();
-    r.warm_kinetic = c.kinetic_energy;
-    r.warm_elastic = c.elastic_energy;
+    r.warm_kinetic = c.energy.kinetic_energy;
+    r.warm_elastic = c.energy.elastic_energy;
     r.warm_max_displacement = c.max_displacement;
     const double lx =
         c.kinematics.wall_position[kernels::kRight] - c.kinematics.wall_position[kernels::kLeft];
@@ -211,8 +211,8 @@ CaseResult runCase(const Options& opt, const bench::Packing& tile, int n) {
     }
   }
 
-  r.end_kinetic = system.control().kinetic_energy;
-  r.end_elastic = system.control().elastic_energy;
+  r.end_kinetic = system.control().energy.kinetic_energy;
+  r.end_elastic = system.control().energy.elastic_energy;
   r.end_max_displacement = system.control().max_displacement;
 
   // neighbour rebuilds

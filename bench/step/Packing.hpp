@@ -112,7 +112,8 @@ inline Packing prepareTile(int n, std::uint64_t seed, const PreparationOptions& 
     std::printf(
         "#   %-10s step %8ld  phi %.4f  sigma %.3e %.3e %.3e %.3e  Z %.3f  E_K/U %.2e  R_u %.2e\n",
         phase, step, 1.0 - ob.porosity, wallStress(0), wallStress(1), wallStress(2), wallStress(3),
-        ob.coordination, c.kinetic_energy / c.elastic_energy, ob.unbalanced_force_ratio);
+        ob.coordination, c.energy.kinetic_energy / c.energy.elastic_energy,
+        ob.unbalanced_force_ratio);
     std::fflush(stdout);
   };
   // frictionless inflation with fixed walls
@@ -178,7 +179,7 @@ inline Packing prepareTile(int n, std::uint64_t seed, const PreparationOptions& 
       error = std::max(error, std::fabs(wallStress(k) - o.sigma) / o.sigma);
     if (settled % 20000 == 0) report("servo");
     if (settled >= 10000 && error < 1e-2 && ob.unbalanced_force_ratio < 1e-4 &&
-        c.kinetic_energy < 1e-5 * c.elastic_energy)
+        c.energy.kinetic_energy < 1e-5 * c.energy.elastic_energy)
       break;
   }
   report("settled");

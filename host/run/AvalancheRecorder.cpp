@@ -22,15 +22,14 @@ void AvalancheRecorder::consume(const StepState& s, const RowSink& sink) {
     r.stress_y_minus = s.stress_y;
     r.stress_x0 = s.stress_x;
     r.kinetic_reference = s.kinetic_reference;
-    r.kinetic_max = s.kinetic_energy_gate;
-    r.elastic_energy0 = s.elastic_energy;
-    r.kinetic_energy0 = s.kinetic_energy_gate;
-    _s.friction0 = s.friction_dissipation;
-    _s.damping0 = s.damping_dissipation;
+    r.kinetic_max = s.energy.kinetic_energy_gate;
+    r.elastic_energy0 = s.energy.elastic_energy;
+    r.kinetic_energy0 = s.energy.kinetic_energy_gate;
+    _s.dissipated0 = s.dissipated;
     _s.work_x0 = s.work_x;
     _s.work_y0 = s.work_y;
     _s.residual0 = s.energy_residual;
-    _s.previous_energy = s.elastic_energy;
+    _s.previous_energy = s.energy.elastic_energy;
     _s.previous_stress = s.stress_y;
     _s.previous_time = s.time;
     _s.previous_work_x = s.work_x;
@@ -39,7 +38,7 @@ void AvalancheRecorder::consume(const StepState& s, const RowSink& sink) {
   }
   if (!_s.active) return;
   CatalogRow& r = _s.row;
-  if (s.kinetic_energy_gate > r.kinetic_max) r.kinetic_max = s.kinetic_energy_gate;
+  if (s.energy.kinetic_energy_gate > r.kinetic_max) r.kinetic_max = s.energy.kinetic_energy_gate;
   if (s.step - _s.previous_sample_step == _sample_interval) sample(s);
   if (s.transition > 0) {
     close(s);
@@ -51,7 +50,7 @@ void AvalancheRecorder::consume(const StepState& s, const RowSink& sink) {
 void AvalancheRecorder::sample(const StepState& s) {
   CatalogRow& r = _s.row;
   const double span = s.time - _s.previous_time;
-  const double rate = (s.elastic_energy - _s.previous_energy) / span;
+  const double rate = (s.energy.elastic_energy - _s.previous_energy) / span;
   if (!_s.duration_found) {
     if (rate >= 0.0) { // the previous sample ends the first release
       _s.duration_found = 1;
@@ -68,7 +67,7 @@ void AvalancheRecorder::sample(const StepState& s) {
     r.stress_y_plus = _s.previous_stress;
     r.stress_drop = r.stress_y_minus - _s.previous_stress;
   }
-  _s.previous_energy = s.elastic_energy;
+  _s.previous_energy = s.energy.elastic_energy;
   _s.previous_stress = s.stress_y;
   _s.previous_time = s.time;
   _s.previous_work_x = s.work_x;
@@ -91,13 +90,12 @@ void AvalancheRecorder::close(const StepState& s) {
   // sigma_y itself (docs/method.md section 8.3); sigma_y(t_r) is kept beside them
   r.stress_y_resume = s.stress_y;
   r.kinetic_peak = r.kinetic_max - r.kinetic_reference;
-  r.friction_dissipation = s.friction_dissipation - _s.friction0;
-  r.damping_dissipation = s.damping_dissipation - _s.damping0;
-  r.dissipation = r.friction_dissipation + r.damping_dissipation;
+  r.dissipated = s.dissipated - _s.dissipated0;
+  r.dissipation = r.dissipated.total();
   r.work_x_relax = s.work_x - _s.work_x0;
   r.work_y_relax = s.work_y - _s.work_y0;
   r.relaxation_time = s.time - r.time0;
-  r.elastic_energy_resume = s.elastic_energy;
+  r.elastic_energy_resume = s.energy.elastic_energy;
   r.energy_residual = s.energy_residual - _s.residual0;
   r.step_resume = s.step;
   r.restart_artefact =

@@ -30,7 +30,8 @@ struct AvalancheRecorderState {
   int reserved = 0; ///< the padding before `row`, named so that checkpoint bytes are deterministic
   CatalogRow row;   ///< the avalanche being measured
   // onset reference values
-  double friction0 = 0, damping0 = 0, work_x0 = 0, work_y0 = 0, residual0 = 0;
+  kernels::Dissipation<double> dissipated0; ///< D_f, D_d [J]
+  double work_x0 = 0, work_y0 = 0, residual0 = 0;
   // sampling every n_s steps
   double previous_energy = 0, previous_stress = 0, previous_time = 0, previous_work_x = 0;
   std::int64_t previous_sample_step = 0;

@@ -95,7 +95,7 @@ public:
     c.resume_factor = _config.loading.resume_factor;
     // reference state: energies and work from zero, time and steps from zero
     for (auto& w : c.work) w = kernels::CompensatedSum();
-    c.friction_dissipation = c.damping_dissipation = kernels::CompensatedSum();
+    c.dissipated = kernels::Dissipation<kernels::CompensatedSum>();
     c.have_previous_force = 0;
     c.step = 0;
     c.time = kernels::CompensatedSum();
@@ -235,17 +235,15 @@ private:
     s.stress_x = (r.wall_force[kernels::kLeft] + r.wall_force[kernels::kRight]) / (2.0 * ly);
     s.stress_y = (r.wall_force[kernels::kBottom] + r.wall_force[kernels::kTop]) / (2.0 * lx);
     s.porosity = 1.0 - _d.solid_area / (lx * ly);
-    s.elastic_energy = r.elastic_energy;
-    s.kinetic_energy = r.kinetic_energy;
-    s.kinetic_energy_gate = r.kinetic_energy_gate;
-    s.kinetic_energy_onstep = r.kinetic_energy_onstep;
-    s.friction_dissipation = r.friction_dissipation;
-    s.damping_dissipation = r.damping_dissipation;
+    s.energy = r.energy;
+    s.dissipated = r.dissipated;
     s.work_x = r.work[kernels::kLeft] + r.work[kernels::kRight];
     s.work_y = r.work[kernels::kBottom] + r.work[kernels::kTop];
-    s.energy_residual = (s.work_x + s.work_y) -
-                        ((r.elastic_energy - _d.elastic_energy0) + s.friction_dissipation +
-                         s.damping_dissipation + (r.kinetic_energy_onstep - _d.kinetic_energy0));
+    // R = W - (dU + D_f + D_d + dE_K), summed in this order
+    double change = r.energy.elastic_energy - _d.elastic_energy0;
+    for (int k = 0; k < kernels::kDissipationChannels; ++k) change += s.dissipated[k];
+    change += r.energy.kinetic_energy_onstep - _d.kinetic_energy0;
+    s.energy_residual = (s.work_x + s.work_y) - change;
     s.kinetic_reference = r.kinetic_reference;
     s.driving = r.driving;
     s.transition = r.transition;
@@ -254,8 +252,8 @@ private:
 
   void consume(const kernels::StepRecord& r) {
     if (_reference_pending) {
-      _d.elastic_energy0 = r.elastic_energy;
-      _d.kinetic_energy0 = r.kinetic_energy_onstep;
+      _d.elastic_energy0 = r.energy.elastic_energy;
+      _d.kinetic_energy0 = r.energy.kinetic_energy_onstep;
       _reference_pending = false;
     }
     const StepState s = derive(r);
@@ -279,11 +277,10 @@ private:
       TraceRow t;
       t.step = s.step;
       t.time = s.time;
-      t.kinetic_energy = s.kinetic_energy;
-      t.kinetic_energy_gate = s.kinetic_energy_gate;
-      t.elastic_energy = s.elastic_energy;
-      t.friction_dissipation = s.friction_dissipation;
-      t.damping_dissipation = s.damping_dissipation;
+      t.kinetic_energy = s.energy.kinetic_energy;
+      t.kinetic_energy_gate = s.energy.kinetic_energy_gate;
+      t.elastic_energy = s.energy.elastic_energy;
+      t.dissipated = s.dissipated;
       t.work_x = s.work_x;
       t.work_y = s.work_y;
       t.stress_y = s.stress_y;

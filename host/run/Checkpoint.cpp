@@ -148,10 +148,11 @@ void checkSystem(const SystemState& s) {
           "control: the timestep must be positive and finite, got " + number(c.kinematics.dt));
   require(c.step >= 0, "control: the step must be >= 0, got " + std::to_string(c.step));
   requireFinite(c.time.sum, "control: time");
-  requireFinite(c.friction_dissipation.sum, "control: friction dissipation");
-  requireFinite(c.damping_dissipation.sum, "control: damping dissipation");
-  requireFinite(c.elastic_energy, "control: elastic energy");
-  requireFinite(c.kinetic_energy, "control: kinetic energy");
+  for (int k = 0; k < kernels::kDissipationChannels; ++k)
+    requireFinite(c.dissipated[k].sum,
+                  std::string("control: ") + kernels::kDissipationNames[k] + " dissipation");
+  requireFinite(c.energy.elastic_energy, "control: elastic energy");
+  requireFinite(c.energy.kinetic_energy, "control: kinetic energy");
   require(c.driving == 0 || c.driving == 1,
           "control: 'driving' must be 0 or 1, got " + std::to_string(c.driving));
   require(std::isfinite(s.friction) && s.friction >= 0,

@@ -224,7 +224,7 @@ private:
     w.stress[kernels::kRight] = r.wall_force[kernels::kRight] / ly;
     w.stress[kernels::kBottom] = r.wall_force[kernels::kBottom] / lx;
     w.stress[kernels::kTop] = r.wall_force[kernels::kTop] / lx;
-    w.kinetic = r.kinetic_energy;
+    w.kinetic = r.energy.kinetic_energy;
     return w;
   }
 

@@ -7,6 +7,7 @@
 #include "core/Hdf5.hpp"
 #include "core/RunFileSchema.hpp"
 #include "host/run/Rows.hpp"
+#include "kernels/EnergyBook.hpp"
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -38,12 +39,12 @@ inline constexpr DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
     {"stress_x", GAVEL_TS(stress_x)},
     {"stress_y", GAVEL_TS(stress_y)},
     {"porosity", GAVEL_TS(porosity)},
-    {"elastic_energy", GAVEL_TS(elastic_energy)},
-    {"kinetic_energy", GAVEL_TS(kinetic_energy)},
-    {"kinetic_energy_gated", GAVEL_TS(kinetic_energy_gate)},
-    {"kinetic_energy_onstep", GAVEL_TS(kinetic_energy_onstep)},
-    {"friction_dissipation", GAVEL_TS(friction_dissipation)},
-    {"damping_dissipation", GAVEL_TS(damping_dissipation)},
+    {"elastic_energy", GAVEL_TS(energy.elastic_energy)},
+    {"kinetic_energy", GAVEL_TS(energy.kinetic_energy)},
+    {"kinetic_energy_gated", GAVEL_TS(energy.kinetic_energy_gate)},
+    {"kinetic_energy_onstep", GAVEL_TS(energy.kinetic_energy_onstep)},
+    {"friction_dissipation", GAVEL_TS(dissipated[kernels::kFriction])},
+    {"damping_dissipation", GAVEL_TS(dissipated[kernels::kDamping])},
     {"work_x", GAVEL_TS(work_x)},
     {"work_y", GAVEL_TS(work_y)},
     {"energy_residual", GAVEL_TS(energy_residual)},
@@ -76,8 +77,8 @@ inline constexpr DoubleColumn<CatalogRow> kCatalogDoubles[] = {
     {"kinetic_peak", GAVEL_CAT(kinetic_peak)},
     {"kinetic_max", GAVEL_CAT(kinetic_max)},
     {"kinetic_reference", GAVEL_CAT(kinetic_reference)},
-    {"friction_dissipation", GAVEL_CAT(friction_dissipation)},
-    {"damping_dissipation", GAVEL_CAT(damping_dissipation)},
+    {"friction_dissipation", GAVEL_CAT(dissipated[kernels::kFriction])},
+    {"damping_dissipation", GAVEL_CAT(dissipated[kernels::kDamping])},
     {"dissipation", GAVEL_CAT(dissipation)},
     {"work_x", GAVEL_CAT(work_x)},
     {"work_x_relax", GAVEL_CAT(work_x_relax)},
@@ -110,8 +111,8 @@ inline constexpr DoubleColumn<TraceRow> kTraceDoubles[] = {
     {"kinetic_energy", GAVEL_TR(kinetic_energy)},
     {"kinetic_energy_gated", GAVEL_TR(kinetic_energy_gate)},
     {"elastic_energy", GAVEL_TR(elastic_energy)},
-    {"friction_dissipation", GAVEL_TR(friction_dissipation)},
-    {"damping_dissipation", GAVEL_TR(damping_dissipation)},
+    {"friction_dissipation", GAVEL_TR(dissipated[kernels::kFriction])},
+    {"damping_dissipation", GAVEL_TR(dissipated[kernels::kDamping])},
     {"work_x", GAVEL_TR(work_x)},
     {"work_y", GAVEL_TR(work_y)},
     {"stress_y", GAVEL_TR(stress_y)},
@@ -179,6 +180,29 @@ static_assert(kCatalogColumns.exact(),
               "the writer's /catalog values must match format::kCatalog column for column");
 static_assert(kTraceColumns.exact(),
               "the writer's /traces/<k> values must match format::kTraces column for column");
+
+/// Whether `table` has a column `<name>_dissipation` for every channel of the energy book
+/// (kernels/EnergyBook.hpp), so that a new channel does not compile before its columns exist.
+constexpr bool hasDissipationColumns(const format::Table& table) {
+  constexpr std::string_view suffix = "_dissipation";
+  for (const char* channel : kernels::kDissipationNames) {
+    const std::string_view name(channel);
+    bool found = false;
+    for (const format::Column& c : table)
+      found =
+          found || (c.name.size() == name.size() + suffix.size() &&
+                    c.name.substr(0, name.size()) == name && c.name.substr(name.size()) == suffix);
+    if (!found) return false;
+  }
+  return true;
+}
+static_assert(hasDissipationColumns(format::kTimeseries) &&
+                  hasDissipationColumns(format::kTraces) && hasDissipationColumns(format::kCatalog),
+              "every dissipation channel of kernels/EnergyBook.hpp needs its column "
+              "<name>_dissipation in /timeseries, /traces/<k> and /catalog, bound above");
+static_assert(sizeof(kernels::EnergyLevels) == 4 * sizeof(double),
+              "a new member of kernels::EnergyLevels needs its /timeseries column "
+              "(core/RunFileSchema.hpp), bound above");
 
 /// The table's columns, created empty in the table's order.
 template <class Row>

@@ -28,13 +28,13 @@ StepState stateOf(const Scripted& s) {
   st.step = s.step;
   st.time = kDt * static_cast<double>(s.step);
   st.dt = kDt;
-  st.elastic_energy = s.elastic;
+  st.energy.elastic_energy = s.elastic;
   st.stress_y = s.stress_y;
   st.stress_x = 0.5 * s.stress_y;
-  st.kinetic_energy = 2.0 * s.kinetic_gate;
-  st.kinetic_energy_gate = s.kinetic_gate;
-  st.friction_dissipation = s.friction;
-  st.damping_dissipation = s.damping;
+  st.energy.kinetic_energy = 2.0 * s.kinetic_gate;
+  st.energy.kinetic_energy_gate = s.kinetic_gate;
+  st.dissipated[gavel::kernels::kFriction] = s.friction;
+  st.dissipated[gavel::kernels::kDamping] = s.damping;
   st.work_x = s.work_x;
   st.work_y = s.work_y;
   st.energy_residual = s.residual;
@@ -131,8 +131,8 @@ TEST_CASE("AvalancheRecorder: a scripted avalanche gives the catalog row worked 
   CHECK(a.kinetic_peak == Approx(49.0).epsilon(1e-15));
   CHECK(a.kinetic_energy0 == 3.0);
   // dissipation and work over [t0, t_r]
-  CHECK(a.friction_dissipation == Approx(2.75 - 2.0).epsilon(1e-14));
-  CHECK(a.damping_dissipation == Approx(1.5 - 1.0).epsilon(1e-14));
+  CHECK(a.dissipated[gavel::kernels::kFriction] == Approx(2.75 - 2.0).epsilon(1e-14));
+  CHECK(a.dissipated[gavel::kernels::kDamping] == Approx(1.5 - 1.0).epsilon(1e-14));
   CHECK(a.dissipation == Approx(0.75 + 0.5).epsilon(1e-14));
   CHECK(a.work_x_relax == Approx(1.5 - 0.5).epsilon(1e-14));
   CHECK(a.work_y_relax == 0.0); // platens halted

@@ -36,9 +36,9 @@ std::uint64_t trajectoryHash() {
   std::uint64_t h = 1469598103934665603ull;
   s.advance(20000, [&](const kernels::StepRecord* rows, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
-      h = fnv(h, &rows[i].elastic_energy, sizeof(double));
-      h = fnv(h, &rows[i].kinetic_energy, sizeof(double));
-      h = fnv(h, &rows[i].damping_dissipation, sizeof(double));
+      h = fnv(h, &rows[i].energy.elastic_energy, sizeof(double));
+      h = fnv(h, &rows[i].energy.kinetic_energy, sizeof(double));
+      h = fnv(h, &rows[i].dissipated[kernels::kDamping], sizeof(double));
       h = fnv(h, rows[i].work, sizeof(rows[i].work));
     }
   });

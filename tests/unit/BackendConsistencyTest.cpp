@@ -50,10 +50,10 @@ Trajectory run(int steps) {
   t.backend = Space::name();
   s.advance(steps, [&](const kernels::StepRecord* rows, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
-      t.elastic.push_back(rows[i].elastic_energy);
-      t.kinetic.push_back(rows[i].kinetic_energy);
-      t.friction.push_back(rows[i].friction_dissipation);
-      t.damping.push_back(rows[i].damping_dissipation);
+      t.elastic.push_back(rows[i].energy.elastic_energy);
+      t.kinetic.push_back(rows[i].energy.kinetic_energy);
+      t.friction.push_back(rows[i].dissipated[kernels::kFriction]);
+      t.damping.push_back(rows[i].dissipated[kernels::kDamping]);
       t.work.push_back(rows[i].work[0] + rows[i].work[1] + rows[i].work[2] + rows[i].work[3]);
     }
   });

@@ -96,8 +96,9 @@ TEMPLATE_LIST_TEST_CASE("Determinism: the same input gives bitwise the same traj
   CHECK(std::memcmp(ha.id.data(), hb.id.data(), ha.size() * sizeof(int)) == 0);
   const auto& ca = a->control();
   const auto& cb = b->control();
-  CHECK(test::sameBits(ca.elastic_energy, cb.elastic_energy));
-  CHECK(test::sameBits(ca.damping_dissipation.value(), cb.damping_dissipation.value()));
+  CHECK(test::sameBits(ca.energy.elastic_energy, cb.energy.elastic_energy));
+  CHECK(test::sameBits(ca.dissipated[kernels::kDamping].value(),
+                       cb.dissipated[kernels::kDamping].value()));
   CHECK(test::sameBits(ca.work[0].value(), cb.work[0].value()));
   CHECK(a->rebuilds() == b->rebuilds());
 }

@@ -104,7 +104,7 @@ TEMPLATE_LIST_TEST_CASE("Controller: the gate halts and resumes on the exact cro
     INFO("step " << k << ", E_K = " << network[k] << " K_D");
     CHECK(records[k].step == static_cast<std::int64_t>(k));
     CHECK(records[k].kinetic_reference == kinetic_reference);
-    CHECK(records[k].kinetic_energy_gate == network[k] * kinetic_reference);
+    CHECK(records[k].energy.kinetic_energy_gate == network[k] * kinetic_reference);
     CHECK(records[k].transition == literal[k]);
     const int driving_after = (k < 4 || (k >= 11 && k < 14)) ? 1 : 0;
     CHECK(records[k].driving == driving_after);

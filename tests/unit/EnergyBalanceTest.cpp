@@ -66,18 +66,19 @@ BalanceRun runBalance(Protocol protocol, double sigma, double mu, double alpha,
     for (std::size_t i = 0; i < count; ++i) {
       const auto& r = rows[i];
       if (first) {
-        u0 = r.elastic_energy;
-        ek0 = r.kinetic_energy_onstep;
+        u0 = r.energy.elastic_energy;
+        ek0 = r.energy.kinetic_energy_onstep;
         first = false;
       }
       if (r.step % (static_cast<std::int64_t>(stride) * refine) != 0) continue;
       const double work = r.work[0] + r.work[1] + r.work[2] + r.work[3];
       run.work.push_back(work);
-      run.residual.push_back(work - ((r.elastic_energy - u0) + (r.kinetic_energy_onstep - ek0) +
-                                     r.friction_dissipation + r.damping_dissipation));
-      run.friction = r.friction_dissipation;
-      run.damping = r.damping_dissipation;
-      run.elastic = r.elastic_energy - u0;
+      run.residual.push_back(
+          work - ((r.energy.elastic_energy - u0) + (r.energy.kinetic_energy_onstep - ek0) +
+                  r.dissipated[kernels::kFriction] + r.dissipated[kernels::kDamping]));
+      run.friction = r.dissipated[kernels::kFriction];
+      run.damping = r.dissipated[kernels::kDamping];
+      run.elastic = r.energy.elastic_energy - u0;
     }
   };
   const std::int64_t total = duration_steps * refine + 1;

@@ -35,7 +35,8 @@ TEMPLATE_LIST_TEST_CASE("Local damping: energy ratio (1 - alpha)/(1 + alpha) per
   std::vector<double> u;
   system.advance(static_cast<std::int64_t>(6.0 * pi / (std::sqrt(k_eff) * dt)),
                  [&](const kernels::StepRecord* rows, std::size_t count) {
-                   for (std::size_t i = 0; i < count; ++i) u.push_back(rows[i].elastic_energy);
+                   for (std::size_t i = 0; i < count; ++i)
+                     u.push_back(rows[i].energy.elastic_energy);
                  });
   // turning points: local maxima of U (|x| maximal), refined by a parabola through 3 samples
   for (std::size_t n = 1; n + 1 < u.size(); ++n) {

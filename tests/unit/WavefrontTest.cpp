@@ -80,10 +80,10 @@ long countDifferences(const Outcome& a, const Outcome& b) {
   for (std::size_t k = 0; k < a.records.size(); ++k) {
     const auto& r = a.records[k];
     const auto& t = b.records[k];
-    differ += !test::sameBits(r.elastic_energy, t.elastic_energy);
-    differ += !test::sameBits(r.kinetic_energy, t.kinetic_energy);
-    differ += !test::sameBits(r.friction_dissipation, t.friction_dissipation);
-    differ += !test::sameBits(r.damping_dissipation, t.damping_dissipation);
+    differ += !test::sameBits(r.energy.elastic_energy, t.energy.elastic_energy);
+    differ += !test::sameBits(r.energy.kinetic_energy, t.energy.kinetic_energy);
+    differ += !test::sameBits(r.dissipated[kernels::kFriction], t.dissipated[kernels::kFriction]);
+    differ += !test::sameBits(r.dissipated[kernels::kDamping], t.dissipated[kernels::kDamping]);
     for (int w = 0; w < kernels::kWallCount; ++w) {
       differ += !test::sameBits(r.wall_force[w], t.wall_force[w]);
       differ += !test::sameBits(r.work[w], t.work[w]);
