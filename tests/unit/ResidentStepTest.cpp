@@ -71,12 +71,15 @@ Outcome run(host::StepPath path, std::int64_t steps) {
 
 bool sameRecord(const kernels::StepRecord& r, const kernels::StepRecord& t) {
   bool same = r.step == t.step && r.driving == t.driving && r.transition == t.transition;
-  for (double kernels::StepRecord::*m :
-       {&kernels::StepRecord::time, &kernels::StepRecord::dt, &kernels::StepRecord::kinetic_energy,
-        &kernels::StepRecord::kinetic_energy_gate, &kernels::StepRecord::kinetic_energy_onstep,
-        &kernels::StepRecord::elastic_energy, &kernels::StepRecord::friction_dissipation,
-        &kernels::StepRecord::damping_dissipation, &kernels::StepRecord::kinetic_reference})
+  for (double kernels::StepRecord::*m : {&kernels::StepRecord::time, &kernels::StepRecord::dt,
+                                         &kernels::StepRecord::kinetic_reference})
     same = same && test::sameBits(r.*m, t.*m);
+  for (double kernels::EnergyLevels::*m :
+       {&kernels::EnergyLevels::kinetic_energy, &kernels::EnergyLevels::kinetic_energy_gate,
+        &kernels::EnergyLevels::kinetic_energy_onstep, &kernels::EnergyLevels::elastic_energy})
+    same = same && test::sameBits(r.energy.*m, t.energy.*m);
+  for (int k = 0; k < kernels::kDissipationChannels; ++k)
+    same = same && test::sameBits(r.dissipated[k], t.dissipated[k]);
   for (int w = 0; w < kernels::kWallCount; ++w)
     same = same && test::sameBits(r.work[w], t.work[w]) &&
            test::sameBits(r.wall_position[w], t.wall_position[w]) &&
