@@ -28,13 +28,7 @@ std::uint64_t trajectoryHash(gavel::host::StepPath path) {
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
   auto& c = s.control();
-  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
-      static_cast<int>(kernels::WallMode::Servo);
-  c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
-  c.servo_reference_overlap = 2e-7;
-  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
-      static_cast<int>(kernels::WallMode::Platen);
-  c.platen_speed = 0.5 * 2e-3 * (prep.walls[3] - prep.walls[2]) / (20000 * prep.dt);
+  test::setBiaxialWalls(c, 0.5 * 2e-3 * (prep.walls[3] - prep.walls[2]) / (20000 * prep.dt));
   s.pushControl();
   std::uint64_t h = 1469598103934665603ull;
   s.advance(20000, [&](const kernels::StepRecord* rows, std::size_t n) {

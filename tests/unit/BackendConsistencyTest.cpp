@@ -25,26 +25,15 @@ struct Trajectory {
 template <class Space>
 Trajectory run(int steps) {
   static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 4, 4); // 5008 disks
-  const int n = static_cast<int>(prep.particles.size());
   host::SystemParameters params;
   host::System<Space> s(Space(), params, prep.particles);
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
   auto& c = s.control();
-  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
-      static_cast<int>(kernels::WallMode::Servo);
-  c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
-  c.servo_reference_overlap = 2e-7;
-  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
-      static_cast<int>(kernels::WallMode::Platen);
   const double height = prep.walls[3] - prep.walls[2];
   c.strain_rate = 2.0e-8;
-  c.platen_speed = 0.5 * c.strain_rate * height;
-  c.gate_enabled = 1;
-  c.particle_count = n;
-  double mass = 0;
-  for (double m : prep.particles.mass) mass += m;
-  c.mean_mass = mass / n;
+  test::setBiaxialWalls(c, 0.5 * c.strain_rate * height);
+  test::enableGate(c, prep.particles);
   s.pushControl();
   Trajectory t;
   t.backend = Space::name();

@@ -140,4 +140,40 @@ inline bool sameBits(double a, double b) {
   return std::memcmp(&a, &b, sizeof(double)) == 0;
 }
 
+/// Positions, velocities, spins, forces and torques (and the IDs) that differ in bits between
+/// two particle sets of the same memory order.
+inline long particleDifferences(const host::HostParticles& p, const host::HostParticles& q) {
+  long differ = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    differ += p.id[i] != q.id[i];
+    for (auto m : {&host::HostParticles::x, &host::HostParticles::y, &host::HostParticles::vx,
+                   &host::HostParticles::vy, &host::HostParticles::omega, &host::HostParticles::fx,
+                   &host::HostParticles::fy, &host::HostParticles::torque})
+      differ += !sameBits((p.*m)[i], (q.*m)[i]);
+  }
+  return differ;
+}
+
+/// The walls of the step tests' biaxial protocol: left and right servo-controlled at 1e5 N/m
+/// (delta_ref = 2e-7 m), bottom and top platens at `platen_speed` [m/s].
+inline void setBiaxialWalls(kernels::ControlState& c, double platen_speed) {
+  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
+      static_cast<int>(kernels::WallMode::Servo);
+  c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
+  c.servo_reference_overlap = 2e-7;
+  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
+      static_cast<int>(kernels::WallMode::Platen);
+  c.platen_speed = platen_speed;
+}
+
+/// The gate on, with the particle count and mean mass [kg] of `particles` for K_D.
+inline void enableGate(kernels::ControlState& c, const host::HostParticles& particles) {
+  c.gate_enabled = 1;
+  const int n = static_cast<int>(particles.size());
+  c.particle_count = n;
+  double mass = 0;
+  for (double m : particles.mass) mass += m;
+  c.mean_mass = mass / n;
+}
+
 } // namespace gavel::test

@@ -27,7 +27,6 @@ struct Outcome {
 template <class Space>
 Outcome run(host::StepPath path, std::int64_t steps) {
   static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 2, 2);
-  const int n = static_cast<int>(prep.particles.size());
   host::SystemParameters params;
   params.batch_steps = 700; // batches also end with the records buffer, mid-way between rebuilds
   params.step_path = path;
@@ -35,22 +34,12 @@ Outcome run(host::StepPath path, std::int64_t steps) {
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
   auto& c = s.control();
-  c.wall_mode[kernels::kLeft] = c.wall_mode[kernels::kRight] =
-      static_cast<int>(kernels::WallMode::Servo);
-  c.wall_target_stress[kernels::kLeft] = c.wall_target_stress[kernels::kRight] = 1e5;
-  c.servo_reference_overlap = 2e-7;
-  c.wall_mode[kernels::kBottom] = c.wall_mode[kernels::kTop] =
-      static_cast<int>(kernels::WallMode::Platen);
   const double height = prep.walls[3] - prep.walls[2];
   c.strain_rate = 2.0e-8;
   // 2e-3 of the height in `steps` steps: disks near the platens move past s/2 (rebuilds)
-  c.platen_speed = 0.5 * 2e-3 * height / (static_cast<double>(steps) * prep.dt);
-  c.gate_enabled = 1;
+  test::setBiaxialWalls(c, 0.5 * 2e-3 * height / (static_cast<double>(steps) * prep.dt));
+  test::enableGate(c, prep.particles);
   c.stop_on_gate = 1;
-  c.particle_count = n;
-  double mass = 0;
-  for (double m : prep.particles.mass) mass += m;
-  c.mean_mass = mass / n;
   s.pushControl();
   Outcome out;
   const std::int64_t rebuilds_before = s.rebuilds();
@@ -91,15 +80,7 @@ bool sameRecord(const kernels::StepRecord& r, const kernels::StepRecord& t) {
 long countDifferences(const Outcome& a, const Outcome& b) {
   long differ = 0;
   REQUIRE(a.particles.size() == b.particles.size());
-  for (std::size_t i = 0; i < a.particles.size(); ++i) {
-    const auto& p = a.particles;
-    const auto& q = b.particles;
-    differ += p.id[i] != q.id[i];
-    for (auto m : {&host::HostParticles::x, &host::HostParticles::y, &host::HostParticles::vx,
-                   &host::HostParticles::vy, &host::HostParticles::omega, &host::HostParticles::fx,
-                   &host::HostParticles::fy, &host::HostParticles::torque})
-      differ += !test::sameBits((p.*m)[i], (q.*m)[i]);
-  }
+  differ += test::particleDifferences(a.particles, b.particles);
   REQUIRE(a.records.size() == b.records.size());
   for (std::size_t k = 0; k < a.records.size(); ++k)
     differ += !sameRecord(a.records[k], b.records[k]);

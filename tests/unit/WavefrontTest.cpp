@@ -67,15 +67,7 @@ Outcome run(int segments, bool reorder) {
 long countDifferences(const Outcome& a, const Outcome& b) {
   long differ = 0;
   REQUIRE(a.particles.size() == b.particles.size());
-  for (std::size_t i = 0; i < a.particles.size(); ++i) {
-    const auto& p = a.particles;
-    const auto& q = b.particles;
-    differ += p.id[i] != q.id[i];
-    for (auto m : {&host::HostParticles::x, &host::HostParticles::y, &host::HostParticles::vx,
-                   &host::HostParticles::vy, &host::HostParticles::omega, &host::HostParticles::fx,
-                   &host::HostParticles::fy, &host::HostParticles::torque})
-      differ += !test::sameBits((p.*m)[i], (q.*m)[i]);
-  }
+  differ += test::particleDifferences(a.particles, b.particles);
   REQUIRE(a.records.size() == b.records.size());
   for (std::size_t k = 0; k < a.records.size(); ++k) {
     const auto& r = a.records[k];
