@@ -36,6 +36,22 @@ def run(cmd, check=True, **kw):
     return subprocess.run(cmd, check=check, **kw)
 
 
+def running(fragment):
+    """Whether a process whose command line contains `fragment` runs (read from /proc: a fresh
+    Debian image has no pgrep)."""
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit() or int(pid) == os.getpid():
+            continue
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                command = f.read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if fragment in command:
+            return True
+    return False
+
+
 def walk_differences(a, b, name=""):
     """Every attribute and dataset of two HDF5 objects, compared as bytes."""
     out = []
@@ -125,8 +141,7 @@ def main():
     # the children get SIGTERM when their parent dies: they checkpoint and stop
     for _ in range(100):
         if not any(f.endswith(".h5.partial") for f in os.listdir(ens)):
-            r = subprocess.run(["pgrep", "-f", "--", f"--resume {ens}/"], capture_output=True)
-            if r.returncode != 0:
+            if not running(f"--resume {ens}/"):
                 break
         time.sleep(0.2)
     else:
