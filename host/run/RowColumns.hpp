@@ -31,7 +31,7 @@ struct IntegerColumn {
 };
 
 #define GAVEL_TS(member) [](const TimeseriesRow& r) { return r.state.member; }
-inline constexpr DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
+constexpr DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
     {"time", GAVEL_TS(time)},
     {"strain_x", GAVEL_TS(strain_x)},
     {"strain_y", GAVEL_TS(strain_y)},
@@ -55,13 +55,13 @@ inline constexpr DoubleColumn<TimeseriesRow> kTimeseriesDoubles[] = {
     {"anisotropy", [](const TimeseriesRow& r) { return r.anisotropy; }},
 };
 #undef GAVEL_TS
-inline constexpr IntegerColumn<TimeseriesRow> kTimeseriesIntegers[] = {
+constexpr IntegerColumn<TimeseriesRow> kTimeseriesIntegers[] = {
     {"step", [](const TimeseriesRow& r) { return r.state.step; }},
     {"driving", [](const TimeseriesRow& r) { return static_cast<std::int64_t>(r.state.driving); }},
 };
 
 #define GAVEL_CAT(member) [](const CatalogRow& r) { return r.member; }
-inline constexpr DoubleColumn<CatalogRow> kCatalogDoubles[] = {
+constexpr DoubleColumn<CatalogRow> kCatalogDoubles[] = {
     {"time0", GAVEL_CAT(time0)},
     {"strain_y0", GAVEL_CAT(strain_y0)},
     {"strain_x0", GAVEL_CAT(strain_x0)},
@@ -98,7 +98,7 @@ inline constexpr DoubleColumn<CatalogRow> kCatalogDoubles[] = {
     {"anisotropy_resume", GAVEL_CAT(anisotropy_resume)},
 };
 #undef GAVEL_CAT
-inline constexpr IntegerColumn<CatalogRow> kCatalogIntegers[] = {
+constexpr IntegerColumn<CatalogRow> kCatalogIntegers[] = {
     {"index", [](const CatalogRow& r) { return r.index; }},
     {"step0", [](const CatalogRow& r) { return r.step0; }},
     {"step_resume", [](const CatalogRow& r) { return r.step_resume; }},
@@ -106,7 +106,7 @@ inline constexpr IntegerColumn<CatalogRow> kCatalogIntegers[] = {
 };
 
 #define GAVEL_TR(member) [](const TraceRow& r) { return r.member; }
-inline constexpr DoubleColumn<TraceRow> kTraceDoubles[] = {
+constexpr DoubleColumn<TraceRow> kTraceDoubles[] = {
     {"time", GAVEL_TR(time)},
     {"kinetic_energy", GAVEL_TR(kinetic_energy)},
     {"kinetic_energy_gated", GAVEL_TR(kinetic_energy_gate)},
@@ -120,7 +120,7 @@ inline constexpr DoubleColumn<TraceRow> kTraceDoubles[] = {
     {"kinetic_reference", GAVEL_TR(kinetic_reference)},
 };
 #undef GAVEL_TR
-inline constexpr IntegerColumn<TraceRow> kTraceIntegers[] = {
+constexpr IntegerColumn<TraceRow> kTraceIntegers[] = {
     {"step", [](const TraceRow& r) { return r.step; }},
     {"driving", [](const TraceRow& r) { return r.driving; }},
 };
@@ -170,10 +170,14 @@ constexpr RowBinding<Row> bind(const format::Table& table, const DoubleColumn<Ro
   return {&table, doubles, D, integers, I};
 }
 
-inline constexpr auto kTimeseriesColumns =
+// The tables and bindings are constexpr without inline: internal linkage (this header has one
+// includer, RunFile.cpp), so that the lambdas' function pointers are constant expressions in the
+// static_asserts below; an inline variable's lambda gets a weak symbol, whose address GCC does
+// not treat as a constant non-null pointer under -fsanitize=undefined.
+constexpr auto kTimeseriesColumns =
     bind(format::kTimeseries, kTimeseriesDoubles, kTimeseriesIntegers);
-inline constexpr auto kCatalogColumns = bind(format::kCatalog, kCatalogDoubles, kCatalogIntegers);
-inline constexpr auto kTraceColumns = bind(format::kTraces, kTraceDoubles, kTraceIntegers);
+constexpr auto kCatalogColumns = bind(format::kCatalog, kCatalogDoubles, kCatalogIntegers);
+constexpr auto kTraceColumns = bind(format::kTraces, kTraceDoubles, kTraceIntegers);
 static_assert(kTimeseriesColumns.exact(),
               "the writer's /timeseries values must match format::kTimeseries column for column");
 static_assert(kCatalogColumns.exact(),
