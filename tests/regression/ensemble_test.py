@@ -6,9 +6,11 @@
 2. `gavel run ci --seeds 1-3 --jobs 2 --until-strain S1`: every dataset and attribute of each
    sample's file equals that of a single `gavel run ci --set run.seed=K` to S1, bit for bit,
    except the creation time.
-3. The ensemble's process is killed (SIGKILL) while `--resume DIR --until-strain S2` runs; its
-   children checkpoint and stop on their own; a second `--resume DIR` finishes them. Their
-   catalogs, time series, traces and snapshots equal those of single runs straight to S2.
+3. `--resume DIR --until-strain S2` is stopped by SIGTERM: the running samples get it and
+   checkpoint (exit 143, "stopped by signal 15"), the waiting one does not start, and a second
+   process on DIR meanwhile is refused (ensemble.lock). It is resumed and its process killed
+   (SIGKILL): its children checkpoint and stop on their own; a last `--resume DIR` finishes them.
+   Their catalogs, time series, traces and snapshots equal those of single runs straight to S2.
 4. `gavel analyze` on the three files reads every sample (the runs listed, the event counts)
    and pools them: one group of three runs holding every event.
 5. A sample whose file is corrupt fails, with its seed named, and does not stop the other.
@@ -28,7 +30,9 @@ import time
 import h5py
 import numpy as np
 
-S1, S2 = "3e-4", "5e-4"
+# the loading from S1 to S2 takes some seconds per sample (ci: about 2.5 s per 1e-3 of strain on
+# one core), so that the signals below reach samples that run
+S1, S2 = "3e-4", "2e-3"
 
 
 def run(cmd, check=True, **kw):
@@ -50,6 +54,17 @@ def running(fragment):
         if fragment in command:
             return True
     return False
+
+
+def samples_running(ens):
+    """Waits until the samples of the ensemble in `ens` run (their `gavel run --resume` processes
+    are there), then one second more, so that they are past their start."""
+    for _ in range(300):
+        if running(f"--resume {ens}/"):
+            time.sleep(1.0)
+            return
+        time.sleep(0.05)
+    raise RuntimeError(f"no sample of {ens} started within 15 s")
 
 
 def walk_differences(a, b, name=""):
@@ -132,10 +147,38 @@ def main():
     if quick:
         return finish(failures)
 
-    # 3. killed and resumed
+    # 3a. stopped by SIGTERM: the running samples get the signal and checkpoint, the waiting one
+    # does not start; a second process on the same ensemble is refused while this one holds it
+    p = subprocess.Popen([gavel, "run", "--resume", ens, "--until-strain", S2, "--jobs", "2"],
+                         stderr=subprocess.PIPE, text=True)
+    samples_running(ens)
+    r = run([gavel, "run", "--resume", ens], check=False, capture_output=True, text=True)
+    if r.returncode == 0 or "ensemble.lock is in use by another process" not in r.stderr:
+        failures.append(f"a second process on a running ensemble: exit {r.returncode}, "
+                        f"{r.stderr.strip()!r}")
+    else:
+        print("a second process on the running ensemble: refused (ensemble.lock is in use)")
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    print(err)
+    stopped = [s for s in (1, 2) if f"seed {s}: stopped by signal 15" in err]
+    if p.returncode != 128 + signal.SIGTERM or stopped != [1, 2] or \
+            "0 done, 0 failed, 3 stopped of 3" not in err or "seed 3:" in err:
+        failures.append(f"SIGTERM to the ensemble: exit {p.returncode}, samples stopped by the "
+                        f"signal {stopped} (expected [1, 2], seed 3 not started): {err.strip()!r}")
+    else:
+        print("SIGTERM: exit 143, seeds 1 and 2 stopped by the signal, seed 3 not started")
+    for seed in (1, 2):
+        with h5py.File(f"{ens}/ci-seed{seed:04d}.h5", "r") as f:
+            reached = float(f["timeseries/strain_y"][-1])
+        if not float(S1) < reached < float(S2):
+            failures.append(f"seed {seed}: after SIGTERM its file ends at eps_y {reached}, expected "
+                            f"a checkpoint between {S1} and {S2}")
+
+    # 3b. killed and resumed
     p = subprocess.Popen([gavel, "run", "--resume", ens, "--until-strain", S2, "--jobs", "2",
                           "--quiet"])
-    time.sleep(4.0)
+    samples_running(ens)
     p.send_signal(signal.SIGKILL)
     p.wait()
     # the children get SIGTERM when their parent dies: they checkpoint and stop
@@ -146,6 +189,14 @@ def main():
         time.sleep(0.2)
     else:
         failures.append("the children still run 20 s after their parent was killed")
+    short = []
+    for seed in (1, 2, 3):
+        with h5py.File(f"{ens}/ci-seed{seed:04d}.h5", "r") as f:
+            if float(f["timeseries/strain_y"][-1]) < float(S2) - 1e-5:
+                short.append(seed)
+    if not short:
+        failures.append("every sample had reached S2 when the ensemble was killed: the kill "
+                        "tested nothing")
     r = run([gavel, "run", "--resume", ens, "--jobs", "2", "--progress-interval", "2"],
             capture_output=True, text=True)
     print(r.stderr)
@@ -193,7 +244,7 @@ def main():
     # 5. one sample fails, the other goes on
     with open(f"{ens}/ci-seed0002.h5", "wb") as f:
         f.write(b"not a run file")
-    r = run([gavel, "run", "--resume", ens, "--until-strain", "6e-4", "--jobs", "2"],
+    r = run([gavel, "run", "--resume", ens, "--until-strain", "2.1e-3", "--jobs", "2"],
             check=False, capture_output=True, text=True)
     print(r.stderr)
     if r.returncode != 1 or "seed 2 (" not in r.stderr or "failed" not in r.stderr:
