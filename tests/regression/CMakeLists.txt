@@ -75,7 +75,8 @@ add_test(NAME run.relaxation_sampling
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/output_test.py $<TARGET_FILE:gavel> ${_work}/output sampling)
 set_tests_properties(run.relaxation_sampling PROPERTIES FIXTURES_REQUIRED output_run TIMEOUT 300)
 # Ensembles (gavel run --seeds/--replicas, app/Ensemble.hpp): each sample's file is the single
-# run's; killed, resumed and finished equals straight; a failing sample does not stop the others.
+# run's; SIGTERM reaches the running samples; a second process is refused (ensemble.lock);
+# killed, resumed and finished equals straight; a failing sample does not stop the others.
 # run.ensemble.input: the bad input and a two-sample ensemble only (for the instrumented build).
 add_test(NAME run.ensemble
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ensemble_test.py $<TARGET_FILE:gavel> ${_work}/ensemble)
