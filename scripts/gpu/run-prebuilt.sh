@@ -10,9 +10,11 @@
 #   protocol    `gavel run` D5kSc5, D20kSc5 (compaction friction 0, eps_y to 2e-4):
 #               loading steps per second under the full protocol
 #   resident    the resident step (run.step_kernel=resident, kernels/ResidentStep.hpp) on Cuda:
-#               `gavel run ci` against the launches on Cuda (bitwise, same_catalog.py) and
-#               against Serial (compare_catalogs.py), then D5kSc5 (compaction friction 0, eps_y
-#               to 2e-4) with each step kernel: loading steps per second
+#               `gavel run ci` on Serial, Cuda launches and Cuda resident, final states compared
+#               as 17-digit text (equal text: equal bits; the files come back for same_catalog.py),
+#               then D5kSc5 (compaction friction 0, eps_y to 2e-4) with each step kernel: loading
+#               steps per second. A later reproduce stage takes the resident step when it kept
+#               the bits and was faster
 #   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
 #   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
 #               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
@@ -117,15 +119,34 @@ for stage in "$@"; do
         --out "$out/ci-cuda-resident.h5" --overwrite
       wait
       grep -h "^gavel: finished\|steps/s" "$out"/resident-ci-*.log | tee -a "$summary"
+      # the final states as 17-digit text (without the file name): equal text is equal bits; the
+      # three run files come back in results.tar.gz for same_catalog.py on the CPU machine
+      for name in ci-serial ci-cuda ci-cuda-resident; do
+        "$bin/gavel" export "$out/$name.h5" --format xyz --out "$out/$name.xyz" --overwrite > /dev/null 2>&1
+        note "gavel-gpu: $name final state sha256 $(sed 's/ Comment=.*//' "$out/$name.xyz" | sha256sum | cut -c1-16)"
+      done
+      bitwise=0
+      cmp -s <(sed 's/ Comment=.*//' "$out/ci-cuda.xyz") <(sed 's/ Comment=.*//' "$out/ci-cuda-resident.xyz") && \
+        cmp -s <(sed 's/ Comment=.*//' "$out/ci-serial.xyz") <(sed 's/ Comment=.*//' "$out/ci-cuda-resident.xyz") && bitwise=1
+      note "gavel-gpu: ci final state, Serial = Cuda launches = Cuda resident: $([ $bitwise -eq 1 ] && echo yes || echo NO)"
       if [ -n "$python" ]; then
         "$python" tests/regression/same_catalog.py "$out/ci-cuda.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
-        "$python" tests/regression/compare_catalogs.py "$out/ci-serial.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
+        "$python" tests/regression/same_catalog.py "$out/ci-serial.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
       fi
+      declare -A rate
       for kernel in launches resident; do
-        timed "resident-protocol-$kernel" "$bin/gavel" run D5kSc5 --out "$runs/resident-$kernel.h5" --overwrite \
+        timed "resident-protocol-$kernel" "$bin/gavel" run "${GAVEL_RESIDENT_PRESET:-D5kSc5}" --out "$runs/resident-$kernel.h5" --overwrite \
           --set preparation.friction=0 --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
         grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/resident-protocol-$kernel.log" | tee -a "$summary"
+        # "gavel: stopped at step S, ... of loading (K steps, R steps/s)": the loading rate
+        rate[$kernel]=$(grep -E "^gavel: (finished|stopped)" "$out/resident-protocol-$kernel.log" | grep -oE "[0-9.e+]+ steps/s\)" | tail -n 1 | cut -d' ' -f1)
       done
+      # the reproduce stage's runs take the resident step when it kept the bits and was faster
+      if [ $bitwise -eq 1 ] && [ -n "${rate[resident]}" ] && [ -n "${rate[launches]}" ] && \
+         awk -v a="${rate[resident]}" -v b="${rate[launches]}" 'BEGIN { exit !(a + 0 > b + 0) }'; then
+        export GAVEL_REPRO_STEP_KERNEL=resident
+      fi
+      note "gavel-gpu: loading steps/s launches ${rate[launches]:-?}, resident ${rate[resident]:-?}; reproduce runs take run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
       ;;
     fig1)
       (bash scripts/experiments/dense-vs-loose.sh "$bin/gavel" "$out/fig1" --set run.backend=serial \
@@ -173,7 +194,9 @@ for stage in "$@"; do
       gpu_presets=${GAVEL_REPRO_GPU:-D5kFc5,D5kFc6,D5kFc7}
       [ $mps -eq 1 ] || gpu_presets=${gpu_presets%%,*}
       repro=(python3 scripts/reproduce/reproduce.py run --gavel "$bin/gavel" --runs "$runs" --budget "$limit" --chunk "$limit" --min-chunk 30)
-      "${repro[@]}" --presets "$gpu_presets" --seeds 1 --backend cuda --jobs 8 > "$out/repro-gpu.log" 2>&1 &
+      note "gavel-gpu: the Cuda runs with run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
+      "${repro[@]}" --presets "$gpu_presets" --seeds 1 --backend cuda --jobs 8 \
+        --step-kernel "${GAVEL_REPRO_STEP_KERNEL:-launches}" > "$out/repro-gpu.log" 2>&1 &
       "${repro[@]}" --presets "${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}" --seeds "${GAVEL_REPRO_SEEDS:-2-5}" --backend serial \
         --jobs "${GAVEL_REPRO_CPU_JOBS:-12}" > "$out/repro-cpu.log" 2>&1 &
       wait

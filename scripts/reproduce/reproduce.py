@@ -210,6 +210,8 @@ def run_one(args, preset, seed, deadline):
             cmd = [args.gavel, "run", "--resume", str(path)]
             if args.until_strain:
                 cmd += ["--set", f"loading.until_strain={args.until_strain}"]
+        if args.step_kernel:  # may change on resume: the bits are the same either way
+            cmd += ["--set", f"run.step_kernel={args.step_kernel}"]
         cmd += ["--max-wall-time", f"{chunk:.0f}"]
         start = time.time()
         before = _steps(path) if state == "running" else 0
@@ -575,6 +577,10 @@ def main():
                         help="stop the runs at this eps_y (default: the preset's, 0.1)")
     parser.add_argument("--set", action="append", default=[],
                         help="extra configuration keys for new runs (key=value)")
+    parser.add_argument("--step-kernel", default=None,
+                        choices=["auto", "launches", "resident"],
+                        help="run.step_kernel for every invocation, new or resumed (the bits do "
+                             "not depend on it; the speed does)")
     parser.add_argument("--budget", type=float, default=3600.0,
                         help="seconds of wall time for all runs of this invocation")
     parser.add_argument("--chunk", type=float, default=3600.0,
