@@ -20,7 +20,7 @@
 #               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
 #               file carried back in .gpu-bin/runs/ (or in $OUT's copy)
 #   lprep       L5kSc5 preparation only (calibrated, eps_y to 1e-6), for its porosity
-#   consistency the backend consistency test alone
+#   consistency the backend consistency test and the resident step tests ([resident])
 #   quickbench  copy bandwidth and gavel-bench at N = 1e6 and 1e7 only
 #   reproduce   scripts/reproduce/reproduce.py on this machine until the call's time is nearly up
 #               (GAVEL_CALL_SECONDS, default 570): the presets of GAVEL_REPRO_GPU (default
@@ -174,7 +174,7 @@ for stage in "$@"; do
       grep -E "^gavel: " "$out/lprep.log" | tee -a "$summary"
       ;;
     consistency)
-      timed consistency "$bin/gavel_unit_tests" "Backend consistency*" --durations yes
+      timed consistency "$bin/gavel_unit_tests" "Backend consistency*,[resident]" --durations yes
       grep -E "max relative difference|passed|failed" "$out/consistency.log" | head -n 6 | tee -a "$summary"
       ;;
     quickbench)
