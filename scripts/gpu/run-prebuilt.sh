@@ -11,10 +11,12 @@
 #               loading steps per second under the full protocol
 #   resident    the resident step (run.step_kernel=resident, kernels/ResidentStep.hpp) on Cuda:
 #               `gavel run ci` on Serial, Cuda launches and Cuda resident, final states compared
-#               as 17-digit text (equal text: equal bits; the files come back for same_catalog.py),
-#               then D5kSc5 (compaction friction 0, eps_y to 2e-4) with each step kernel: loading
-#               steps per second. A later reproduce stage takes the resident step when it kept
-#               the bits and was faster
+#               as 17-digit text (equal text: equal bits; the files come back for same_catalog.py);
+#               then GAVEL_RESIDENT_PRESET (default D5kSc5, compaction friction 0) prepared once
+#               and resumed to eps_y GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel
+#               (at most GAVEL_RESIDENT_SECONDS, default 90, each): loading steps per second and
+#               the two end states compared. A later reproduce stage takes the resident step
+#               when it kept the bits and was faster
 #   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
 #   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
 #               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
@@ -26,11 +28,13 @@
 #               (GAVEL_CALL_SECONDS, default 570): the presets of GAVEL_REPRO_GPU (default
 #               D5kFc5,D5kFc6,D5kFc7) on Cuda side by side (through CUDA MPS when its daemon starts),
 #               and those of GAVEL_REPRO_CPU (default D2kFc5,D2kFc6,D2kFc7) with the seeds
-#               GAVEL_REPRO_SEEDS (default 2-5) on Serial, one CPU core each; the run files stay in
-#               build-gpu/runs for the next call on a warm machine (resumed), and the reduced files,
-#               ledgers, logs and the full files' checksums (reproduce.py pack) come back in
-#               $OUT/results.tar.gz, for reproduce.py reduce --packed here; the full run files
-#               named in GAVEL_RETURN_RUNS come back beside it
+#               GAVEL_REPRO_SEEDS (default 2-5) on GAVEL_REPRO_CPU_BACKEND (default serial, one CPU
+#               core each; cuda: on the card too, when MPS runs); the Cuda runs take the step
+#               kernel GAVEL_REPRO_STEP_KERNEL (set by the resident stage; default launches). The
+#               run files stay in build-gpu/runs for the next call on a warm machine (resumed),
+#               and the reduced files, ledgers, logs and the full files' checksums (reproduce.py
+#               pack) come back in $OUT/results.tar.gz, for reproduce.py reduce --packed here;
+#               the full run files named in GAVEL_RETURN_RUNS come back beside it
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -114,39 +118,48 @@ for stage in "$@"; do
       ;;
     resident)
       timed resident-ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
-      timed resident-ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite
+      timed resident-ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite &
       timed resident-ci-cuda-resident "$bin/gavel" run ci --set run.backend=cuda --set run.step_kernel=resident \
         --out "$out/ci-cuda-resident.h5" --overwrite
       wait
       grep -h "^gavel: finished\|steps/s" "$out"/resident-ci-*.log | tee -a "$summary"
-      # the final states as 17-digit text (without the file name): equal text is equal bits; the
-      # three run files come back in results.tar.gz for same_catalog.py on the CPU machine
-      for name in ci-serial ci-cuda ci-cuda-resident; do
-        "$bin/gavel" export "$out/$name.h5" --format xyz --out "$out/$name.xyz" --overwrite > /dev/null 2>&1
-        note "gavel-gpu: $name final state sha256 $(sed 's/ Comment=.*//' "$out/$name.xyz" | sha256sum | cut -c1-16)"
-      done
+      # final states as 17-digit text without the file name (equal text: equal bits)
+      state() { "$bin/gavel" export "$1" --format xyz --out "$1.xyz" --overwrite > /dev/null 2>&1; sed 's/ Comment=.*//' "$1.xyz"; }
       bitwise=0
-      cmp -s <(sed 's/ Comment=.*//' "$out/ci-cuda.xyz") <(sed 's/ Comment=.*//' "$out/ci-cuda-resident.xyz") && \
-        cmp -s <(sed 's/ Comment=.*//' "$out/ci-serial.xyz") <(sed 's/ Comment=.*//' "$out/ci-cuda-resident.xyz") && bitwise=1
+      for name in ci-serial ci-cuda ci-cuda-resident; do
+        note "gavel-gpu: $name final state sha256 $(state "$out/$name.h5" | sha256sum | cut -c1-16)"
+      done
+      cmp -s <(state "$out/ci-cuda.h5") <(state "$out/ci-cuda-resident.h5") && \
+        cmp -s <(state "$out/ci-serial.h5") <(state "$out/ci-cuda-resident.h5") && bitwise=1
       note "gavel-gpu: ci final state, Serial = Cuda launches = Cuda resident: $([ $bitwise -eq 1 ] && echo yes || echo NO)"
       if [ -n "$python" ]; then
         "$python" tests/regression/same_catalog.py "$out/ci-cuda.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
         "$python" tests/regression/same_catalog.py "$out/ci-serial.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
       fi
+      # loading steps/s of one prepared sample (prepared once, with the launches), resumed to
+      # eps_y = GAVEL_PROTOCOL_STRAIN with each step kernel; the two end states compared too
+      preset=${GAVEL_RESIDENT_PRESET:-D5kSc5}
+      timed "resident-prepare-$preset" "$bin/gavel" run "$preset" --out "$runs/resident-prep.h5" --overwrite \
+        --set preparation.friction=0 --set run.backend=cuda --until-strain 1e-6
+      grep -E "^gavel: (prepared|finished|stopped)" "$out/resident-prepare-$preset.log" | tee -a "$summary"
       declare -A rate
       for kernel in launches resident; do
-        timed "resident-protocol-$kernel" "$bin/gavel" run "${GAVEL_RESIDENT_PRESET:-D5kSc5}" --out "$runs/resident-$kernel.h5" --overwrite \
-          --set preparation.friction=0 --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
-        grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/resident-protocol-$kernel.log" | tee -a "$summary"
+        cp "$runs/resident-prep.h5" "$runs/resident-$kernel.h5"
+        timed "resident-protocol-$kernel" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$bin/gavel" run \
+          --resume "$runs/resident-$kernel.h5" --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
+        grep -E "^gavel: (finished|stopped)|steps/s" "$out/resident-protocol-$kernel.log" | tail -n 3 | tee -a "$summary"
         # "gavel: stopped at step S, ... of loading (K steps, R steps/s)": the loading rate
         rate[$kernel]=$(grep -E "^gavel: (finished|stopped)" "$out/resident-protocol-$kernel.log" | grep -oE "[0-9.e+]+ steps/s\)" | tail -n 1 | cut -d' ' -f1)
       done
-      # the reproduce stage's runs take the resident step when it kept the bits and was faster
-      if [ $bitwise -eq 1 ] && [ -n "${rate[resident]}" ] && [ -n "${rate[launches]}" ] && \
+      same=0
+      cmp -s <(state "$runs/resident-launches.h5") <(state "$runs/resident-resident.h5") && same=1
+      note "gavel-gpu: $preset resumed to eps_y ${GAVEL_PROTOCOL_STRAIN:-0.0002}, launches = resident final state: $([ $same -eq 1 ] && echo yes || echo NO)"
+      # the reproduce stage's Cuda runs take the resident step when it kept the bits and was faster
+      if [ $bitwise -eq 1 ] && [ $same -eq 1 ] && [ -n "${rate[resident]}" ] && [ -n "${rate[launches]}" ] && \
          awk -v a="${rate[resident]}" -v b="${rate[launches]}" 'BEGIN { exit !(a + 0 > b + 0) }'; then
         export GAVEL_REPRO_STEP_KERNEL=resident
       fi
-      note "gavel-gpu: loading steps/s launches ${rate[launches]:-?}, resident ${rate[resident]:-?}; reproduce runs take run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
+      note "gavel-gpu: $preset loading steps/s: launches ${rate[launches]:-?}, resident ${rate[resident]:-?}; reproduce runs take run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
       ;;
     fig1)
       (bash scripts/experiments/dense-vs-loose.sh "$bin/gavel" "$out/fig1" --set run.backend=serial \
@@ -184,7 +197,7 @@ for stage in "$@"; do
       grep -v '^{' "$out/quickbench.log" | tee -a "$summary"
       ;;
     reproduce)
-      limit=$(( call_start + ${GAVEL_CALL_SECONDS:-570} - $(date +%s) - 45 ))
+      limit=$(( call_start + ${GAVEL_CALL_SECONDS:-570} - $(date +%s) - 60 ))
       note "gavel-gpu: reproduce for at most $limit s"
       mps=0
       if command -v nvidia-cuda-mps-control >/dev/null && nvidia-cuda-mps-control -d 2>>"$out/mps.log"; then
@@ -193,12 +206,18 @@ for stage in "$@"; do
       note "gavel-gpu: CUDA MPS daemon: $([ $mps -eq 1 ] && echo started || echo 'not available')"
       gpu_presets=${GAVEL_REPRO_GPU:-D5kFc5,D5kFc6,D5kFc7}
       [ $mps -eq 1 ] || gpu_presets=${gpu_presets%%,*}
+      # GAVEL_REPRO_CPU_BACKEND=cuda puts the second list on the card as well (one MPS client per
+      # sample, each driven by a CPU core); without MPS it stays on the CPU cores
+      cpu_backend=${GAVEL_REPRO_CPU_BACKEND:-serial}
+      [ $mps -eq 1 ] || cpu_backend=serial
+      note "gavel-gpu: the second list (${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}, seeds ${GAVEL_REPRO_SEEDS:-2-5}) on $cpu_backend"
       repro=(python3 scripts/reproduce/reproduce.py run --gavel "$bin/gavel" --runs "$runs" --budget "$limit" --chunk "$limit" --min-chunk 30)
       note "gavel-gpu: the Cuda runs with run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
       "${repro[@]}" --presets "$gpu_presets" --seeds 1 --backend cuda --jobs 8 \
         --step-kernel "${GAVEL_REPRO_STEP_KERNEL:-launches}" > "$out/repro-gpu.log" 2>&1 &
-      "${repro[@]}" --presets "${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}" --seeds "${GAVEL_REPRO_SEEDS:-2-5}" --backend serial \
-        --jobs "${GAVEL_REPRO_CPU_JOBS:-12}" > "$out/repro-cpu.log" 2>&1 &
+      cpu_kernel=launches; [ "$cpu_backend" = cuda ] && cpu_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}
+      "${repro[@]}" --presets "${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}" --seeds "${GAVEL_REPRO_SEEDS:-2-5}" --backend "$cpu_backend" \
+        --step-kernel "$cpu_kernel" --jobs "${GAVEL_REPRO_CPU_JOBS:-12}" > "$out/repro-cpu.log" 2>&1 &
       wait
       [ $mps -eq 1 ] && echo quit | nvidia-cuda-mps-control
       tail -n 20 "$out/repro-gpu.log" "$out/repro-cpu.log" | tee -a "$summary"
