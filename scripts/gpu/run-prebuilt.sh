@@ -29,7 +29,8 @@
 #               D5kFc5,D5kFc6,D5kFc7) on Cuda side by side (through CUDA MPS when its daemon starts),
 #               and those of GAVEL_REPRO_CPU (default D2kFc5,D2kFc6,D2kFc7) with the seeds
 #               GAVEL_REPRO_SEEDS (default 2-5) on GAVEL_REPRO_CPU_BACKEND (default serial, one CPU
-#               core each; cuda: on the card too, when MPS runs); the Cuda runs take the step
+#               core each; cuda: on the card too, when MPS runs; auto: cuda when the resident
+#               step was chosen); the Cuda runs take the step
 #               kernel GAVEL_REPRO_STEP_KERNEL (set by the resident stage; default launches). The
 #               run files stay in build-gpu/runs for the next call on a warm machine (resumed),
 #               and the reduced files, ledgers, logs and the full files' checksums (reproduce.py
@@ -209,6 +210,8 @@ for stage in "$@"; do
       # GAVEL_REPRO_CPU_BACKEND=cuda puts the second list on the card as well (one MPS client per
       # sample, each driven by a CPU core); without MPS it stays on the CPU cores
       cpu_backend=${GAVEL_REPRO_CPU_BACKEND:-serial}
+      # auto: on the card when the resident step was chosen (one SM per sample), else the CPU
+      [ "$cpu_backend" = auto ] && { [ "${GAVEL_REPRO_STEP_KERNEL:-}" = resident ] && cpu_backend=cuda || cpu_backend=serial; }
       [ $mps -eq 1 ] || cpu_backend=serial
       note "gavel-gpu: the second list (${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}, seeds ${GAVEL_REPRO_SEEDS:-2-5}) on $cpu_backend"
       repro=(python3 scripts/reproduce/reproduce.py run --gavel "$bin/gavel" --runs "$runs" --budget "$limit" --chunk "$limit" --min-chunk 30)
