@@ -35,7 +35,8 @@
 #               run files stay in build-gpu/runs for the next call on a warm machine (resumed),
 #               and the reduced files, ledgers, logs and the full files' checksums (reproduce.py
 #               pack) come back in $OUT/results.tar.gz, for reproduce.py reduce --packed here;
-#               the full run files named in GAVEL_RETURN_RUNS come back beside it
+#               the full run files named in GAVEL_RETURN_RUNS come back beside it;
+#               GAVEL_REPRO_MORE="PRESETS:SEEDS" resumes (or starts) those on Cuda as well
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -221,9 +222,15 @@ for stage in "$@"; do
       cpu_kernel=launches; [ "$cpu_backend" = cuda ] && cpu_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}
       "${repro[@]}" --presets "${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}" --seeds "${GAVEL_REPRO_SEEDS:-2-5}" --backend "$cpu_backend" \
         --step-kernel "$cpu_kernel" --jobs "${GAVEL_REPRO_CPU_JOBS:-12}" > "$out/repro-cpu.log" 2>&1 &
+      # GAVEL_REPRO_MORE="PRESETS:SEEDS" (e.g. "D2kFc5,D2kFc6:1", runs carried in .gpu-bin/runs/
+      # from another machine): resumed on Cuda beside the others, with the same step kernel
+      if [ -n "${GAVEL_REPRO_MORE:-}" ]; then
+        "${repro[@]}" --presets "${GAVEL_REPRO_MORE%%:*}" --seeds "${GAVEL_REPRO_MORE##*:}" --backend cuda \
+          --step-kernel "${GAVEL_REPRO_STEP_KERNEL:-launches}" --jobs 8 > "$out/repro-more.log" 2>&1 &
+      fi
       wait
       [ $mps -eq 1 ] && echo quit | nvidia-cuda-mps-control
-      tail -n 20 "$out/repro-gpu.log" "$out/repro-cpu.log" | tee -a "$summary"
+      tail -n 20 "$out"/repro-*.log | tee -a "$summary"
       for f in "$runs"/*.log; do grep -h "steps/s\|^gavel: \(prepared\|finished\|stopped\)" "$f" | tail -n 3 | sed "s|^|$(basename "$f"): |"; done | tee -a "$summary"
       # pack, not reduce: that machine's Python has no h5py; here: reproduce.py reduce --packed DIR
       python3 scripts/reproduce/reproduce.py pack --gavel "$bin/gavel" --runs "$runs" --into "$out/reproduction" > "$out/pack.log" 2>&1

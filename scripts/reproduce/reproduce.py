@@ -208,6 +208,8 @@ def run_one(args, preset, seed, deadline):
                 cmd += ["--set", s]
         else:
             cmd = [args.gavel, "run", "--resume", str(path)]
+            if args.backend != "default":  # a run carried from another machine moves with it
+                cmd += ["--set", f"run.backend={args.backend}"]
             if args.until_strain:
                 cmd += ["--set", f"loading.until_strain={args.until_strain}"]
         if args.step_kernel:  # may change on resume: the bits are the same either way
