@@ -189,7 +189,7 @@ for stage in "$@"; do
       grep -E "^gavel: " "$out/lprep.log" | tee -a "$summary"
       ;;
     consistency)
-      timed consistency "$bin/gavel_unit_tests" "Backend consistency*,[resident]" --durations yes
+      timed consistency timeout -s TERM -k 10 "${GAVEL_CONSISTENCY_SECONDS:-240}" "$bin/gavel_unit_tests" "Backend consistency*,[resident]" --durations yes
       grep -E "max relative difference|passed|failed" "$out/consistency.log" | head -n 6 | tee -a "$summary"
       ;;
     quickbench)
@@ -257,3 +257,8 @@ keep=(! -name summary.txt ! -name D2kSc5.h5 ! -name results.tar.gz ! -name .retu
 if [ -f "$out/.returned" ]; then while read -r name; do keep+=(! -path "./$name"); done < "$out/.returned"; fi
 (cd "$out" && find . -type f "${keep[@]}" -print0 | tar --null -czf results.tar.gz -T - \
    && find . -type f "${keep[@]}" -delete && rm -f .returned && find . -mindepth 1 -type d -empty -delete)
+# the device tool returns files of at most 16 MiB: a larger archive comes back in parts
+# (here: cat results.tar.gz.part-* > results.tar.gz)
+if [ "$(stat -c %s "$out/results.tar.gz")" -gt $((15 * 1024 * 1024)) ]; then
+  (cd "$out" && split -b 15m -d results.tar.gz results.tar.gz.part- && rm results.tar.gz)
+fi
