@@ -57,8 +57,15 @@ set_tests_properties(run.step_kernel.same PROPERTIES FIXTURES_REQUIRED step_kern
 add_test(NAME run.old_format
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/old_format_test.py $<TARGET_FILE:gavel>
                  ${PROJECT_SOURCE_DIR}/tests/data/run-format1-ci40.h5 ${_work}/old_format)
+# With OpenMP built, a run started on Serial is also resumed on OpenMP: moving a run to another
+# backend keeps its bits.
+set(_resume_other "")
+if("OPENMP" IN_LIST GAVEL_BACKENDS)
+  set(_resume_other --other-backend openmp)
+endif()
 add_test(NAME run.resume_bitwise
-         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume)
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.py $<TARGET_FILE:gavel> ${_work}/resume
+                 ${_resume_other})
 set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900)
 add_test(NAME run.wall_time
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/wall_time_test.py $<TARGET_FILE:gavel> ${_work}/wall_time)

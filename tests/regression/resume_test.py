@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """Interrupted and resumed equals uninterrupted, bit for bit.
 
-Runs `gavel run ci` three times with the same configuration: once straight through; once
-stopped with --stop-at-step and resumed; once interrupted by SIGTERM while loading (wherever
-the signal lands) and resumed. The catalogs, time series, traces and snapshots must be bitwise
-equal.
+Runs `gavel run ci` with the same configuration: once straight through; once stopped with
+--stop-at-step and resumed; once interrupted by SIGTERM while loading (wherever the signal
+lands) and resumed; and, with --other-backend B, once on Serial stopped with --stop-at-step and
+resumed with `--set run.backend=B` (a run moved to another backend, or machine). The catalogs,
+time series, traces and snapshots must be bitwise equal.
 
-Usage: resume_test.py GAVEL WORKDIR [--until-strain X] [--stop-at-step N]
+Usage: resume_test.py GAVEL WORKDIR [--until-strain X] [--stop-at-step N] [--other-backend B]
 """
 import os
 import signal
@@ -65,7 +66,10 @@ def main():
     gavel, work = sys.argv[1], sys.argv[2]
     until = "0.00175"
     stop_at = "430800"
+    other_backend = None
     for i, arg in enumerate(sys.argv):
+        if arg == "--other-backend":
+            other_backend = sys.argv[i + 1]
         if arg == "--until-strain":
             until = sys.argv[i + 1]
         if arg == "--stop-at-step":
@@ -97,8 +101,21 @@ def main():
     if process.returncode == 143:
         run([gavel, "run", "--resume", signalled, "-q"])
 
+    others = [stopped, signalled]
+    if other_backend:
+        moved = os.path.join(work, f"moved-{other_backend}.h5")
+        run(base + ["--out", moved, "-q", "--stop-at-step", stop_at, "--set", "run.backend=serial"])
+        r = run([gavel, "run", "--resume", moved, "--set", f"run.backend={other_backend}"],
+                capture_output=True, text=True)
+        resuming = [l for l in r.stderr.splitlines() if l.startswith("gavel: resuming")]
+        print(resuming[0] if resuming else r.stderr)
+        if not resuming or not resuming[0].lower().endswith(f" on {other_backend.lower()}"):
+            print(f"FAIL: the resume did not say it ran on {other_backend}")
+            return 1
+        others.append(moved)
+
     failed = False
-    for other in [stopped, signalled]:
+    for other in others:
         differences, events, rows = compare(straight, other)
         print(f"{os.path.basename(other)} vs {os.path.basename(straight)}: {events} avalanches, "
               f"{rows} time-series rows, {len(differences)} differing datasets")
