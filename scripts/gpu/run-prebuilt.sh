@@ -37,6 +37,10 @@
 #               pack) come back in $OUT/results.tar.gz, for reproduce.py reduce --packed here;
 #               the full run files named in GAVEL_RETURN_RUNS come back beside it;
 #               GAVEL_REPRO_MORE="PRESETS:SEEDS" resumes (or starts) those on Cuda as well
+#   ensemble    bench/ensemble/ensemble-gpu.sh: K copies of one prepared GAVEL_ENSEMBLE_PRESET
+#               (default D2kSc5) resumed side by side on Cuda (MPS when it starts) to eps_y
+#               GAVEL_ENSEMBLE_STRAIN (2e-4), K in GAVEL_ENSEMBLE_K ("1 8 16"), each step kernel of
+#               GAVEL_ENSEMBLE_KERNELS ("launches resident"): aggregate loading steps/s
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -243,10 +247,16 @@ for stage in "$@"; do
         else note "gavel-gpu: $name.h5 not returned (absent or over 16 MiB)"; fi
       done
       ;;
+    ensemble)
+      timed ensemble-gpu bash bench/ensemble/ensemble-gpu.sh "$bin/gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" \
+        "${GAVEL_ENSEMBLE_STRAIN:-2e-4}" "${GAVEL_ENSEMBLE_K:-1 8 16}" "${GAVEL_ENSEMBLE_KERNELS:-launches resident}" \
+        "$runs/ensemble-gpu" "${GAVEL_ENSEMBLE_SECONDS:-90}"
+      tee -a "$summary" < "$out/ensemble-gpu.log"
+      ;;
     wait)
       wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"
       ;;
-    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci resident bench protocol fig1 production lprep wait)" ;;
+    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci resident bench protocol fig1 production lprep consistency quickbench reproduce ensemble wait)" ;;
   esac
 done
 wait

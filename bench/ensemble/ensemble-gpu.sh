@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Ensemble throughput on one GPU: K copies of one prepared sample of PRESET, each its own
+# `gavel run --resume` process on Cuda (through CUDA MPS when its daemon starts, so that the
+# processes' kernels run side by side), from eps_y of the preparation to STRAIN, for each K of
+# KLIST and each step kernel of KERNELS. Copies of one sample follow one trajectory, so every K
+# does the same work per sample; the samples of an ensemble differ only in their seeds.
+# Per K it prints the wall time, the aggregate loading steps per second two ways (the sum over
+# the samples of each one's loading steps over its loading seconds, from its "gavel: stopped at
+# step" line; and all loading steps over the wall time, process starts included) and the
+# aggregate particle-steps per second (times N).
+# Usage: bench/ensemble/ensemble-gpu.sh GAVEL [PRESET=D2kSc5] [STRAIN=2e-4] [KLIST="1 8 32"]
+#        [KERNELS="launches resident"] [WORKDIR=/tmp/gavel-ensemble-gpu] [SECONDS_PER_RUN=120]
+set -uo pipefail
+gavel=$1 preset=${2:-D2kSc5} strain=${3:-2e-4} klist=${4:-1 8 32} kernels=${5:-launches resident}
+work=${6:-/tmp/gavel-ensemble-gpu} limit=${7:-120}
+rm -rf "$work"; mkdir -p "$work"
+particles=$("$gavel" presets | awk -v p="$preset" '$1 == p { print $2 }')
+mps=0
+if command -v nvidia-cuda-mps-control >/dev/null && nvidia-cuda-mps-control -d 2>>"$work/mps.log"; then
+  sleep 1; echo get_server_list | nvidia-cuda-mps-control >>"$work/mps.log" 2>&1 && mps=1
+fi
+echo "gavel ensemble-gpu bench: $preset (N = $particles) to eps_y $strain; CUDA MPS $([ $mps -eq 1 ] && echo on || echo off); $(nvidia-smi --query-gpu=name --format=csv,noheader 2>/dev/null | head -n 1)"
+"$gavel" run "$preset" --set preparation.friction=0 --set run.backend=cuda --until-strain 1e-6 \
+  --out "$work/prepared.h5" 2> "$work/prepare.log" || { echo "preparation failed: $(tail -n 3 "$work/prepare.log")"; exit 1; }
+grep -E "^gavel: prepared" "$work/prepare.log"
+for kernel in $kernels; do
+  for k in $klist; do
+    dir="$work/$kernel-$k"; mkdir -p "$dir"
+    for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-$s.h5"; done
+    t0=$(date +%s.%N)
+    for s in $(seq 1 "$k"); do
+      timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir/sample-$s.h5" --set run.step_kernel="$kernel" \
+        --until-strain "$strain" 2> "$dir/sample-$s.log" &
+    done
+    wait
+    t1=$(date +%s.%N)
+    grep -h "^gavel: \(stopped\|finished\).* steps/s)" "$dir"/sample-*.log |
+      sed -E 's/.*\(([0-9]+) steps, ([0-9.e+]+) steps\/s\).*/\1 \2/' |
+      awk -v n="$particles" -v k="$k" -v kernel="$kernel" -v wall="$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" \
+        '{ r += $2; steps += $1; c += 1 }
+         END { printf "%-8s K = %3d: %d of %d samples ended, %.1f s wall, %.4g loading steps/s (sum of rates), %.4g (steps / wall), %.4g particle-steps/s\n",
+               kernel, k, c, k, wall, r, steps / wall, r * n }'
+  done
+done
+[ $mps -eq 1 ] && echo quit | nvidia-cuda-mps-control
+exit 0
