@@ -1,6 +1,7 @@
 /// \file Presets.cpp
 /// Built-in presets: the nine samples of the paper's Table I, three of our own at N = 1593 for the
-/// pressure series (D2kFc5, D2kFc6, D2kFc7: not in the paper), `demo` and `ci`. Every preset is
+/// pressure series (D2kFc5, D2kFc6, D2kFc7: not in the paper), a loose sample beside D2kFc5
+/// (L2kFc5, not in the paper), `demo` and `ci`. Every preset is
 /// defaults() with the values of one row below; change a preset here.
 #include "core/Error.hpp"
 #include "host/config/Config.hpp"
@@ -75,6 +76,11 @@ const PresetRow preset_rows[] = {
    "not in the paper: D2kSc5's sample at the fast rate, sigma_x = 1e6 N/m"},
   {"D2kFc7",  1593,  1.0e7, 7.0e-9, 0.126, "dense", 0.1, calibrate, 0.0, kDenseTaps,
    "not in the paper: D2kSc5's sample at the fast rate, sigma_x = 1e7 N/m"},
+  // Not in the paper: a loose sample beside D2kFc5 (the same N, sigma_x and rate), for the
+  // dense-loose contrast of the paper's Fig. 1 at N = 1593. The target is L5kSc5's 0.192 shifted
+  // by D2kSc5 - D5kSc5 = +0.006, as the dense series is; compacted with friction, not tapped.
+  {"L2kFc5",  1593,  1.0e5, 7.0e-9, 0.198, "loose", 0.1, calibrate, 0.6, 0,
+   "not in the paper: a loose sample beside D2kFc5 (same N, sigma_x and rate), for Fig. 1"},
   {"demo",    400,   1.0e5, 2.0e-8, 0.165, "dense", 0.03,  0.0,     0.0, 0,
    "small dense sample: hundreds of avalanches in a few minutes on a laptop"},
   {"ci",      200,   1.0e5, 8.0e-9, 0.17,  "dense", 0.005, 0.0,     0.0, 0,

@@ -515,7 +515,7 @@ def run_sigma(path):
 
 
 def _order(preset, name):
-    names = list(PAPER) + ["D2kFc5", "D2kFc6", "D2kFc7"]
+    names = list(PAPER) + ["D2kFc5", "D2kFc6", "D2kFc7", "L2kFc5"]
     return (names.index(preset) if preset in names else len(names), name)
 
 

@@ -26,7 +26,7 @@ bool contains(const std::string& text, const std::string& part) {
 }
 
 const std::string all_presets = "D20kSc5, L20kSc5, D5kSc5, L5kSc5, D2kSc5, D5kSc6, D5kFc5, D5kFc6, "
-                                "D5kFc7, D2kFc5, D2kFc6, D2kFc7, "
+                                "D5kFc7, D2kFc5, D2kFc6, D2kFc7, L2kFc5, "
                                 "demo, ci";
 
 /// A value just outside the key's lower or upper bound, as --set text.
