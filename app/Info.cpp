@@ -49,7 +49,7 @@ void printRunInfo(const std::string& path) {
             << attr<double>(f, "energy_residual_relative") << " (max "
             << attr<double>(f, "energy_residual_max_relative") << "), servo error max "
             << attr<double>(f, "servo_error_max") << " rms " << attr<double>(f, "servo_error_rms")
-            << "\n";
+            << ", neighbour rebuilds " << attr<std::int64_t>(f, "neighbor_rebuilds") << "\n";
   if (f.isGroup("checkpoint") && f.openGroup("checkpoint").hasAttribute("current")) {
     // "resume with" only for a checkpoint that `gavel run --resume` accepts
     try {

@@ -120,6 +120,9 @@ def check_sample(f, args):
             fail("`gavel info` prints a warning for a sample that met its target")
         if ("S = %s" % ("%.6g" % float(s["rate_parameter_S"]))) not in info:
             fail("`gavel info` does not print S as stored")
+        rebuilds = int(f.attrs["neighbor_rebuilds"])
+        if rebuilds < 1 or f"neighbour rebuilds {rebuilds}\n" not in info:
+            fail(f"`gavel info` does not print neighbour rebuilds {rebuilds} (the root attribute)")
 
 
 def main():
