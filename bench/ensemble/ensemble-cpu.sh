@@ -11,9 +11,9 @@ set -euo pipefail
 gavel=$1 preset=${2:-ci} strain=${3:-2e-3} k=${4:-2} work=${5:-/tmp/gavel-ensemble-bench}
 rm -rf "$work"; mkdir -p "$work"
 particles=$("$gavel" presets | awk -v p="$preset" '$1 == p { print $2 }')
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/rates.sh"
 aggregate() { # the logs' "stopped/finished at step" lines -> "samples, sum of steps/s"
-  grep -h "^gavel: \(stopped\|finished\).* steps/s)" "$@" |
-    sed -E 's/.*\(([0-9]+) steps, ([0-9.e+]+) steps\/s\).*/\1 \2/' |
+  loading_rates "$@" |
     awk -v n="$particles" '{ s += $2; c += 1 } END { printf "%d samples, %.4g loading steps/s, %.4g particle-steps/s", c, s, s * n }'
 }
 echo "gavel ensemble bench: $preset (N = $particles) to eps_y $strain, K = $k; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"

@@ -15,10 +15,10 @@ gavel=$1 preset=${2:-D2kSc5} strain=${3:-2e-4} klist=${4:-1 8 32} kernels=${5:-l
 work=${6:-/tmp/gavel-ensemble-gpu} limit=${7:-120}
 rm -rf "$work"; mkdir -p "$work"
 particles=$("$gavel" presets | awk -v p="$preset" '$1 == p { print $2 }')
-mps=0
-if command -v nvidia-cuda-mps-control >/dev/null && nvidia-cuda-mps-control -d 2>>"$work/mps.log"; then
-  sleep 1; echo get_server_list | nvidia-cuda-mps-control >>"$work/mps.log" 2>&1 && mps=1
-fi
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source "$here/rates.sh"
+source "$here/../../scripts/gpu/mps.sh"
+mps_start "$work/mps.log"
 echo "gavel ensemble-gpu bench: $preset (N = $particles) to eps_y $strain; CUDA MPS $([ $mps -eq 1 ] && echo on || echo off); $(nvidia-smi --query-gpu=name --format=csv,noheader 2>/dev/null | head -n 1)"
 "$gavel" run "$preset" --set preparation.friction=0 --set run.backend=cuda --until-strain 1e-6 \
   --out "$work/prepared.h5" 2> "$work/prepare.log" || { echo "preparation failed: $(tail -n 3 "$work/prepare.log")"; exit 1; }
@@ -34,13 +34,12 @@ for kernel in $kernels; do
     done
     wait
     t1=$(date +%s.%N)
-    grep -h "^gavel: \(stopped\|finished\).* steps/s)" "$dir"/sample-*.log |
-      sed -E 's/.*\(([0-9]+) steps, ([0-9.e+]+) steps\/s\).*/\1 \2/' |
+    loading_rates "$dir"/sample-*.log |
       awk -v n="$particles" -v k="$k" -v kernel="$kernel" -v wall="$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" \
         '{ r += $2; steps += $1; c += 1 }
          END { printf "%-8s K = %3d: %d of %d samples ended, %.1f s wall, %.4g loading steps/s (sum of rates), %.4g (steps / wall), %.4g particle-steps/s\n",
                kernel, k, c, k, wall, r, steps / wall, r * n }'
   done
 done
-[ $mps -eq 1 ] && echo quit | nvidia-cuda-mps-control
+mps_stop
 exit 0

@@ -48,6 +48,7 @@
 set -uo pipefail
 call_start=$(date +%s)
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$root/scripts/gpu/mps.sh"
 cd "$root"
 bin="$root/.gpu-bin"
 out=${OUT:-$root/build-gpu/logs}
@@ -205,10 +206,7 @@ for stage in "$@"; do
     reproduce)
       limit=$(( call_start + ${GAVEL_CALL_SECONDS:-570} - $(date +%s) - 60 ))
       note "gavel-gpu: reproduce for at most $limit s"
-      mps=0
-      if command -v nvidia-cuda-mps-control >/dev/null && nvidia-cuda-mps-control -d 2>>"$out/mps.log"; then
-        sleep 1; echo get_server_list | nvidia-cuda-mps-control >>"$out/mps.log" 2>&1 && mps=1
-      fi
+      mps_start "$out/mps.log"
       note "gavel-gpu: CUDA MPS daemon: $([ $mps -eq 1 ] && echo started || echo 'not available')"
       gpu_presets=${GAVEL_REPRO_GPU:-D5kFc5,D5kFc6,D5kFc7}
       [ $mps -eq 1 ] || gpu_presets=${gpu_presets%%,*}
@@ -233,7 +231,7 @@ for stage in "$@"; do
           --step-kernel "${GAVEL_REPRO_STEP_KERNEL:-launches}" --jobs 8 > "$out/repro-more.log" 2>&1 &
       fi
       wait
-      [ $mps -eq 1 ] && echo quit | nvidia-cuda-mps-control
+      mps_stop
       tail -n 20 "$out"/repro-*.log | tee -a "$summary"
       for f in "$runs"/*.log; do grep -h "steps/s\|^gavel: \(prepared\|finished\|stopped\)" "$f" | tail -n 3 | sed "s|^|$(basename "$f"): |"; done | tee -a "$summary"
       # pack, not reduce: that machine's Python has no h5py; here: reproduce.py reduce --packed DIR
