@@ -11,8 +11,8 @@ Usage: faults.py GAVEL WORKDIR CASE
   outputs     export/analyze never overwrite their input or an existing file; --out a folder;
               export of a state with NaN coordinates; gavel plot on a file with 0 avalanches
   locking     a second writer, --overwrite, --resume, info, export, analyze on a running file
-  kills       SIGKILL at 20 seeded times over preparation and loading, each followed by resume;
-              SIGTERM, SIGINT and SIGHUP exit statuses
+  kills       SIGKILL at 20 seeded times over preparation and loading (8 of them timed from the
+              start of loading), each followed by resume; SIGTERM, SIGINT and SIGHUP exit statuses
   disk        a file that cannot grow (RLIMIT_FSIZE, and a small tmpfs where it can be mounted)
               while running and while resuming; then resume with room
   corrupt     damaged checkpoints: garbage, NaN, a broken current slot with a good older one,
@@ -244,17 +244,29 @@ def case_locking(gavel, work):
 def case_kills(gavel, work):
     total = reference_seconds(work)
     rng = random.Random(14)
-    # 20 seeded kill times over the whole run: preparation (about its first half) and loading
-    times = sorted(rng.uniform(0.05, 0.97) * total for _ in range(20))
+    # 20 seeded kills. The first 12 at times over the whole run, from the reference run's wall
+    # time: preparation (about its first half) and loading. The other 8 once the run file has
+    # appeared (loading has begun), after a seeded fraction of what the reference had left then,
+    # so that they land in loading even when this machine runs slower or faster than it did for
+    # the reference run.
+    times = sorted(rng.uniform(0.05, 0.97) * total for _ in range(12))
+    fractions = [rng.uniform(0.0, 0.8) for _ in range(8)]
     kills_in_loading = 0
     restarted = False
-    for seed, delay in enumerate(times):
+    for seed in range(len(times) + len(fractions)):
         x = os.path.join(work, f"kill{seed}.h5")
         for stale in (x, x + ".partial"):
             if os.path.exists(stale):
                 os.remove(stale)
+        start = time.monotonic()
         p = subprocess.Popen(base(gavel, x), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(delay)
+        if seed < len(times):
+            delay = times[seed]
+        else:
+            wait_for(x, p)
+            loading_began = time.monotonic() - start
+            delay = loading_began + fractions[seed - len(times)] * max(0.0, total - loading_began)
+        time.sleep(max(0.0, delay - (time.monotonic() - start)))
         if p.poll() is not None:
             check(p.returncode == 0, f"kill {seed}: ran to its end before {delay:.2f} s")
             same_as_reference(work, x, f"kill {seed}")

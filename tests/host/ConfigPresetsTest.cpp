@@ -35,11 +35,11 @@ const std::vector<TableRow> table_one = {
 
 } // namespace
 
-TEST_CASE("the presets are Table I in order, then the N = 1593 pressure series and its loose sample, demo and ci") {
+TEST_CASE("the presets: Table I in order, the N = 1593 series and L2kFc5, demo and ci") {
   CHECK(gavel::host::presetNames() ==
         std::vector<std::string>{"D20kSc5", "L20kSc5", "D5kSc5", "L5kSc5", "D2kSc5", "D5kSc6",
-                                 "D5kFc5", "D5kFc6", "D5kFc7", "D2kFc5", "D2kFc6", "D2kFc7", "L2kFc5",
-                                 "demo", "ci"});
+                                 "D5kFc5", "D5kFc6", "D5kFc7", "D2kFc5", "D2kFc6", "D2kFc7",
+                                 "L2kFc5", "demo", "ci"});
   for (const auto& p : gavel::host::presets()) {
     INFO(p.name);
     CHECK(gavel::host::isPreset(p.name));
