@@ -12,8 +12,10 @@ every gavel invocation bounded by `--chunk` seconds of wall time (`gavel run --m
 which checkpoints and exits with status 75 before the time is up), until the run is finished or
 `--budget` seconds have passed. Cut off at any point (a kill, the end of a batch job), it is
 started again with the same arguments and goes on from the run files' checkpoints; a run file
-cut off during its preparation (no checkpoint yet) is started again from scratch. Every
-invocation is appended to `<run>.ledger.jsonl` beside the run file (start, wall time, exit
+cut off during its preparation (no checkpoint yet) is started again from scratch. SIGTERM,
+SIGINT or SIGHUP to the driver is passed on to its gavel processes (which checkpoint and stop);
+the driver waits for them, writes their ledger entries, starts nothing more and exits with
+128 + the signal. Every invocation is appended to `<run>.ledger.jsonl` beside the run file (start, wall time, exit
 status, steps, host, card, commit), which is where the wall times of Table I come from.
 
 `reduce` writes, for every run file, `gavel export --format catalog` (the reduced file that
@@ -37,8 +39,10 @@ import platform
 import re
 import shutil
 import socket
+import signal
 import subprocess
 import sys
+import threading
 import time
 import tomllib
 from pathlib import Path
@@ -181,6 +185,45 @@ def gavel_version(gavel):
     return out.stdout.strip()
 
 
+# The stop signal the driver received (0: none) and its live gavel processes, to which the
+# signal is passed on (see stop_on_signals).
+_stop = 0
+_children = set()
+_children_lock = threading.Lock()
+
+
+def _pass_on(signum, frame):
+    global _stop
+    _stop = signum
+    with _children_lock:
+        children = list(_children)
+    for child in children:
+        if child.poll() is None:
+            child.send_signal(signum)
+
+
+def stop_on_signals():
+    """SIGTERM, SIGINT, SIGHUP: passed on to every running gavel, and no new one is started."""
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        signal.signal(sig, _pass_on)
+
+
+def run_gavel(cmd, out):
+    """cmd's exit status, or None when a stop signal came before it could start."""
+    with _children_lock:
+        if _stop:
+            return None
+        child = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
+        _children.add(child)
+    if _stop and child.poll() is None:  # the signal came between the check and the start
+        child.send_signal(_stop)
+    try:
+        return child.wait()
+    finally:
+        with _children_lock:
+            _children.discard(child)
+
+
 def run_one(args, preset, seed, deadline):
     """Runs or resumes one (preset, seed) until it is finished, fails, or the deadline comes."""
     runs = Path(args.runs)
@@ -189,6 +232,9 @@ def run_one(args, preset, seed, deadline):
     card = card_name(args.backend)
     prepare_chunk = args.chunk
     while True:
+        if _stop:
+            log(f"{path.name}: stopped by signal {_stop}")
+            return "stopped"
         state = file_state(path)
         if state == "finished":
             log(f"{path.name}: finished")
@@ -222,7 +268,9 @@ def run_one(args, preset, seed, deadline):
         with open(logfile, "a") as out:
             out.write(f"== {now_iso()} {' '.join(cmd)}\n")
             out.flush()
-            rc = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT).returncode
+            rc = run_gavel(cmd, out)
+        if rc is None:
+            continue  # not started: the stop is logged at the top of the loop
         wall = time.time() - start
         entry = {"start": datetime.datetime.fromtimestamp(start, datetime.timezone.utc)
                  .strftime("%Y-%m-%dT%H:%M:%SZ"), "wall_s": round(wall, 1), "exit": rc,
@@ -230,6 +278,8 @@ def run_one(args, preset, seed, deadline):
                  "host": socket.gethostname(), "card": card, "gavel": gavel_version(args.gavel)}
         with open(ledger, "a") as f:
             f.write(json.dumps(entry) + "\n")
+        if _stop:
+            continue
         if rc not in (0, EXIT_OUT_OF_WALL_TIME):
             # a preparation is not checkpointed: one that did not fit in the chunk is started
             # again with twice the time, as long as the budget allows
@@ -253,6 +303,7 @@ def _steps(path):
 
 
 def command_run(args):
+    stop_on_signals()
     Path(args.runs).mkdir(parents=True, exist_ok=True)
     deadline = time.time() + args.budget
     jobs = [(p, s) for p in args.presets for s in args.seeds]
@@ -261,7 +312,9 @@ def command_run(args):
         states = {futures[f]: f.result() for f in concurrent.futures.as_completed(futures)}
     for (p, s), state in sorted(states.items()):
         log(f"{run_name(p, s)}: {state}")
-    return 0 if all(v != "failed" for v in states.values()) else 1
+    if any(v == "failed" for v in states.values()):
+        return 1
+    return 128 + _stop if _stop else 0
 
 
 def ledger_totals(ledger):
@@ -604,7 +657,7 @@ def main():
         return command_pack(args)
     if args.command in ("run", "all"):
         rc = command_run(args)
-        if args.command == "run":
+        if args.command == "run" or _stop:
             return rc
     if args.command in ("reduce", "all"):
         command_reduce(args)

@@ -2,9 +2,11 @@
 """scripts/reproduce/reproduce.py end to end on the ci preset, cut off and started again.
 
 1. `reproduce.py run` for two seeds, each gavel invocation limited to a few seconds
-   (--chunk), is killed (SIGKILL of the driver and its gavel processes) part way and started
-   again with the same arguments until both runs are finished; each run's catalog must equal,
-   bit for bit, an uninterrupted `gavel run` of that seed.
+   (--chunk), is stopped with SIGTERM to the driver alone once both runs load (it must pass the
+   signal on, wait for its gavel processes to checkpoint, give every invocation its ledger entry
+   and exit 143), then killed (SIGKILL of the driver and its gavel processes) part way, and
+   started again with the same arguments until both runs are finished; each run's catalog must
+   equal, bit for bit, an uninterrupted `gavel run` of that seed.
 2. `reduce` writes the reduced files (`gavel export --format catalog`): `gavel analyze` gives
    the same exponents, event counts and interevent statistics on a reduced file as on its run
    file, and the manifest's checksums are those of the files.
@@ -44,7 +46,46 @@ def main():
               "--into", str(into), "--presets", "ci", "--seeds", "1-2", "--jobs", "2",
               "--until-strain", UNTIL, "--chunk", "6", "--min-chunk", "1", "--budget", "600"]
 
-    # 1. killed part way (after the first run files exist), then started again until done
+    # 1a. SIGTERM to the driver alone while both runs load
+    names = [f"ci-seed{seed:04d}" for seed in (1, 2)]
+    process = subprocess.Popen(driver, start_new_session=True)
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline and process.poll() is None and \
+            not all((runs / f"{n}.h5").exists() for n in names):
+        time.sleep(0.05)
+    if process.poll() is not None:
+        failures.append("the driver ended before both runs were loading: SIGTERM not tested")
+    else:
+        process.send_signal(signal.SIGTERM)
+        try:
+            rc = process.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            rc = None
+            failures.append("the driver did not exit within 120 s of SIGTERM")
+        try:
+            os.killpg(process.pid, 0)  # a process of its group is still there
+            failures.append("a gavel process outlived the driver's SIGTERM")
+            os.killpg(process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        if rc != 143:
+            failures.append(f"the driver exited {rc} after SIGTERM, expected 143")
+        stopped = 0
+        for n in names:
+            started = (runs / f"{n}.log").read_text().count("\n== ")
+            started += (runs / f"{n}.log").read_text().startswith("== ")
+            ledger = runs / f"{n}.ledger.jsonl"
+            entries = [json.loads(line) for line in
+                       (ledger.read_text().splitlines() if ledger.exists() else [])]
+            print(f"{n}: after SIGTERM {started} invocations started, {len(entries)} in the "
+                  f"ledger, the last exited {entries[-1]['exit'] if entries else None}")
+            if len(entries) != started:
+                failures.append(f"{n}: {started} invocations but {len(entries)} ledger entries")
+            stopped += bool(entries) and entries[-1]["exit"] == 143
+        if stopped == 0:
+            failures.append("no gavel invocation was stopped by the passed-on SIGTERM")
+
+    # 1b. killed part way (after the first run files exist), then started again until done
     kills = 0
     for attempt in range(2):
         process = subprocess.Popen(driver, start_new_session=True)
