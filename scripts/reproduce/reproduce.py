@@ -15,8 +15,9 @@ started again with the same arguments and goes on from the run files' checkpoint
 cut off during its preparation (no checkpoint yet) is started again from scratch. SIGTERM,
 SIGINT or SIGHUP to the driver is passed on to its gavel processes (which checkpoint and stop);
 the driver waits for them, writes their ledger entries, starts nothing more and exits with
-128 + the signal. Every invocation is appended to `<run>.ledger.jsonl` beside the run file (start, wall time, exit
-status, steps, host, card, commit), which is where the wall times of Table I come from.
+128 + the signal. Every invocation is appended to `<run>.ledger.jsonl` beside the run file
+(start, wall time, exit status, steps, host, card, commit), which is where the wall times of
+Table I come from.
 
 `reduce` writes, for every run file, `gavel export --format catalog` (the reduced file that
 `gavel analyze` reads like the run) and its analysis JSON into `--into`, and a manifest
