@@ -54,6 +54,8 @@ struct Manifest {
   /// resume that gave one; every sample (new or resumed) runs to it. 0: the configuration's
   /// end (loading.until_strain)
   double until_strain = 0.0;
+  /// samples per process (--group); 1: a process each
+  std::int64_t group = 1;
 };
 
 void writeManifest(const std::string& directory, const Manifest& m) {
@@ -73,6 +75,7 @@ void writeManifest(const std::string& directory, const Manifest& m) {
     text << (i ? ", " : "") << quotedString(m.sets[i]);
   text << "]\n";
   if (m.until_strain > 0) text << "until_strain = " << m.until_strain << "\n";
+  if (m.group > 1) text << "group = " << m.group << "\n";
   // written beside and renamed, so a kill leaves the old manifest or the new one, never half
   const std::string path = directory + "/" + kManifest;
   const std::string temporary = path + ".partial";
@@ -106,6 +109,7 @@ Manifest readManifest(const std::string& directory) {
     m.seeds = toml::find<std::vector<std::int64_t>>(v, "seeds");
     m.sets = toml::find<std::vector<std::string>>(v, "sets");
     if (v.contains("until_strain")) m.until_strain = toml::find<double>(v, "until_strain");
+    if (v.contains("group")) m.group = toml::find<std::int64_t>(v, "group");
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
@@ -135,6 +139,7 @@ struct Sample {
   std::int64_t avalanches = -1;
   double fraction = 0.0; ///< of the loading done; 0 in preparation
   std::string outcome;   ///< how it ended, for the summary
+  int end_status = -1;   ///< a grouped sample's exit status, from its "end STATUS" line; -1: none
 };
 
 /// The last non-empty line of a log, for a failure's message.
@@ -146,9 +151,15 @@ std::string lastLine(const std::string& path) {
   return last;
 }
 
-/// One progress line of a child: "STEP STRAIN AVALANCHES FRACTION STAGE" (Main.cpp writes it).
+/// One progress line of a child (writeProgressLine), or a grouped sample's "end STATUS".
 void parseReport(Sample& s, const std::string& line) {
   std::istringstream in(line);
+  if (line.rfind("end ", 0) == 0) { // a grouped sample's last line (app/Group.hpp)
+    std::string word;
+    int status = -1;
+    if (in >> word >> status && status >= 0) s.end_status = status;
+    return;
+  }
   long long step = 0, avalanches = -1;
   std::string strain, fraction;
   if (!(in >> step >> strain >> avalanches >> fraction)) return;
@@ -203,18 +214,39 @@ std::string formatStrain(double strain) {
   return s.str();
 }
 
-/// Starts the child of one sample: `gavel run ...` with its output appended to the log.
-void startChild(Sample& s, const std::vector<std::string>& args, bool set_threads,
-                int threads_per_child) {
-  int pipe_fds[2];
-  if (pipe2(pipe_fds, O_CLOEXEC) != 0)
-    throw Error(std::string("gavel run: cannot create a pipe: ") + std::strerror(errno));
-  const int log_fd = open(s.log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+/// Starts the child of one sample or of a group: `gavel run ...` or `gavel run-group ...`, its
+/// output appended to the first sample's log, sample k's progress pipe on descriptor
+/// kChildProgressFd + k.
+void startChild(const std::vector<Sample*>& group, const std::vector<std::string>& args,
+                bool set_threads, int threads_per_child) {
+  std::vector<int> read_fds, write_fds; // the write ends above every descriptor dup2 targets
+  const auto closeAll = [&]() {
+    for (const int fd : read_fds) close(fd);
+    for (const int fd : write_fds) close(fd);
+  };
+  for (std::size_t k = 0; k < group.size(); ++k) {
+    int pipe_fds[2];
+    if (pipe2(pipe_fds, O_CLOEXEC) != 0) {
+      const int e = errno;
+      closeAll();
+      throw Error(std::string("gavel run: cannot create a pipe: ") + std::strerror(e));
+    }
+    const int high = fcntl(pipe_fds[1], F_DUPFD_CLOEXEC, kChildProgressFd + kMaxGroupSize + 16);
+    close(pipe_fds[1]);
+    read_fds.push_back(pipe_fds[0]);
+    if (high < 0) {
+      const int e = errno;
+      closeAll();
+      throw Error(std::string("gavel run: cannot create a pipe: ") + std::strerror(e));
+    }
+    write_fds.push_back(high);
+  }
+  const std::string& log = group.front()->log;
+  const int log_fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0) {
     const int e = errno;
-    close(pipe_fds[0]);
-    close(pipe_fds[1]);
-    throw Error("gavel run: cannot open the log " + s.log + ": " + std::strerror(e));
+    closeAll();
+    throw Error("gavel run: cannot open the log " + log + ": " + std::strerror(e));
   }
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -224,8 +256,7 @@ void startChild(Sample& s, const std::vector<std::string>& args, bool set_thread
   const pid_t pid = fork();
   if (pid < 0) {
     const int e = errno;
-    close(pipe_fds[0]);
-    close(pipe_fds[1]);
+    closeAll();
     close(log_fd);
     throw Error(std::string("gavel run: cannot start a process: ") + std::strerror(e));
   }
@@ -238,30 +269,32 @@ void startChild(Sample& s, const std::vector<std::string>& args, bool set_thread
     std::signal(SIGHUP, SIG_DFL);
     dup2(log_fd, STDOUT_FILENO);
     dup2(log_fd, STDERR_FILENO);
-    if (pipe_fds[1] == kChildProgressFd)
-      fcntl(kChildProgressFd, F_SETFD, 0);
-    else
-      dup2(pipe_fds[1], kChildProgressFd);
+    // dup2 leaves the copy open across exec; the write ends lie above every target
+    for (std::size_t k = 0; k < write_fds.size(); ++k)
+      dup2(write_fds[k], kChildProgressFd + static_cast<int>(k));
     if (set_threads) setenv("OMP_NUM_THREADS", threads.c_str(), 1);
     execv("/proc/self/exe", argv.data());
     _exit(127);
   }
-  close(pipe_fds[1]);
+  for (const int fd : write_fds) close(fd);
   close(log_fd);
-  fcntl(pipe_fds[0], F_SETFL, O_NONBLOCK);
-  s.pid = pid;
-  s.progress_fd = pipe_fds[0];
-  s.pending.clear();
-  s.stage.clear();
-  s.stage_steps = 0;
-  s.state = SampleState::Running;
+  for (std::size_t k = 0; k < group.size(); ++k) {
+    Sample& s = *group[k];
+    fcntl(read_fds[k], F_SETFL, O_NONBLOCK);
+    s.pid = pid;
+    s.progress_fd = read_fds[k];
+    s.pending.clear();
+    s.stage.clear();
+    s.stage_steps = 0;
+    s.end_status = -1;
+    s.state = SampleState::Running;
+  }
 }
 
-/// Reads how a child ended into its sample.
-void finishChild(Sample& s, int status) {
+/// Reads a sample's exit status (its process's, or its "end STATUS" line in a group).
+void finishCode(Sample& s, int code) {
   s.pid = -1;
-  if (WIFEXITED(status)) {
-    const int code = WEXITSTATUS(status);
+  {
     if (code == 0) {
       s.state = SampleState::Done;
       s.outcome = "done";
@@ -275,6 +308,14 @@ void finishChild(Sample& s, int status) {
       s.state = SampleState::Failed;
       s.outcome = "failed (exit status " + std::to_string(code) + "): " + lastLine(s.log);
     }
+  }
+}
+
+/// Reads how a child ended into its sample.
+void finishChild(Sample& s, int status) {
+  s.pid = -1;
+  if (WIFEXITED(status)) {
+    finishCode(s, WEXITSTATUS(status));
   } else if (WIFSIGNALED(status)) {
     s.state = SampleState::Failed;
     s.outcome = "failed: killed by signal " + std::to_string(WTERMSIG(status));
@@ -308,6 +349,15 @@ bool ends(SampleState state) {
 }
 
 } // namespace
+
+void writeProgressLine(int fd, const host::ProgressReport& r) {
+  dprintf(fd, "%lld %.17g %lld %.17g %s\n", static_cast<long long>(r.step), r.strain_y,
+          static_cast<long long>(r.avalanches), r.fraction, r.stage.c_str());
+}
+
+void writeEndLine(int fd, int status) {
+  dprintf(fd, "end %d\n", status);
+}
 
 std::vector<std::int64_t> parseSeeds(const std::string& text) {
   const auto bad = [&](const std::string& why) {
@@ -373,7 +423,11 @@ int runEnsemble(const EnsembleOptions& options) {
                 formatStrain(run.until_strain));
   if (options.jobs < 0)
     throw Error("gavel run: --jobs = " + std::to_string(options.jobs) +
-                " is not a number of samples; expected >= 1 (or 0: one per core)");
+                " is not a number of processes; expected >= 1 (or 0: one per core)");
+  if (options.group < 0 || options.group > kMaxGroupSize)
+    throw Error("gavel run: --group = " + std::to_string(options.group) +
+                " is not a number of samples per process; expected 1 to " +
+                std::to_string(kMaxGroupSize));
 
   Manifest manifest;
   std::string directory = options.directory;
@@ -387,6 +441,10 @@ int runEnsemble(const EnsembleOptions& options) {
     lock = FileLock::acquire(directory + "/" + kLock, FileLock::Mode::Exclusive,
                              "gavel run --resume " + directory, true);
     manifest = readManifest(directory);
+    if (options.group > 0 && options.group != manifest.group) {
+      manifest.group = options.group; // for this and later resumes
+      writeManifest(directory, manifest);
+    }
     // the ensemble's stop: a resume given --until-strain moves it, for this and later resumes
     if (run.until_strain_given) {
       manifest.until_strain = run.until_strain;
@@ -402,6 +460,7 @@ int runEnsemble(const EnsembleOptions& options) {
       seed_set = seed_set || assignedKey(s) == "run.seed";
     }
     config.validate();
+    if (options.group > 0) manifest.group = options.group;
     if (options.replicas < 0)
       throw Error("gavel run: --replicas = " + std::to_string(options.replicas) +
                   " is not a number of samples; expected >= 1");
@@ -457,8 +516,10 @@ int runEnsemble(const EnsembleOptions& options) {
     samples[i].log = samples[i].file.substr(0, samples[i].file.size() - 3) + ".log";
   }
   const int cores = std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = std::min<std::int64_t>(options.jobs > 0 ? options.jobs : cores,
-                                          static_cast<std::int64_t>(samples.size()));
+  // processes: one per sample, or one per group of manifest.group samples
+  const std::int64_t processes =
+      (static_cast<std::int64_t>(samples.size()) + manifest.group - 1) / manifest.group;
+  const int jobs = std::min<std::int64_t>(options.jobs > 0 ? options.jobs : cores, processes);
   // the children share the cores: OpenMP runs get cores / jobs threads each (the bits do not
   // depend on the thread count), unless OMP_NUM_THREADS says otherwise
   const bool set_threads = std::getenv("OMP_NUM_THREADS") == nullptr;
@@ -469,8 +530,9 @@ int runEnsemble(const EnsembleOptions& options) {
           ? run.start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                             std::chrono::duration<double>(run.max_wall_time))
           : std::chrono::steady_clock::time_point::max();
-  const auto childArgs = [&](const Sample& s, double seconds_left) {
-    std::vector<std::string> a{"gavel", "run"};
+  // one sample's `gavel run` arguments (without "gavel run"), its progress on descriptor `fd`
+  const auto sampleArgs = [&](const Sample& s, double seconds_left, int fd) {
+    std::vector<std::string> a;
     // a new ensemble starts every sample afresh; a resumed one continues the samples that have
     // a run file (a finished one returns at once) and starts those that have none
     const bool resume = options.resume && fs::exists(s.file);
@@ -487,9 +549,23 @@ int runEnsemble(const EnsembleOptions& options) {
       a.insert(a.end(), {"--until-strain", formatSeconds(manifest.until_strain)});
     if (std::isfinite(seconds_left))
       a.insert(a.end(), {"--max-wall-time", formatSeconds(seconds_left)});
+    // a group's samples take the resident step, which groups them; the bits do not change
+    if (manifest.group > 1) a.insert(a.end(), {"--set", "run.step_kernel=resident"});
     a.insert(a.end(), {"--progress-interval", formatSeconds(run.progress_interval), "--progress-fd",
-                       std::to_string(kChildProgressFd)});
+                       std::to_string(fd)});
+    if (manifest.group > 1) a.insert(a.end(), {"--log", s.log});
     if (!options.resume && run.overwrite) a.push_back("--overwrite");
+    return a;
+  };
+  // the child of a group: `gavel run ARGS` for one sample, `gavel run-group ARGS --next ARGS
+  // ...` for several
+  const auto childArgs = [&](const std::vector<Sample*>& group, double seconds_left) {
+    std::vector<std::string> a{"gavel", manifest.group > 1 ? "run-group" : "run"};
+    for (std::size_t k = 0; k < group.size(); ++k) {
+      if (k > 0) a.push_back("--next");
+      const auto one = sampleArgs(*group[k], seconds_left, kChildProgressFd + static_cast<int>(k));
+      a.insert(a.end(), one.begin(), one.end());
+    }
     return a;
   };
 
@@ -497,8 +573,13 @@ int runEnsemble(const EnsembleOptions& options) {
   {
     std::ostringstream line;
     line << "gavel: ensemble " << directory << ": " << samples.size() << " samples of "
-         << manifest.target << " (seeds " << seedList(manifest.seeds) << "), " << jobs
-         << " at once; each sample's log beside its run file";
+         << manifest.target << " (seeds " << seedList(manifest.seeds) << "), ";
+    if (manifest.group > 1)
+      line << manifest.group << " to a process (one launch per batch), " << jobs
+           << " processes at once";
+    else
+      line << jobs << " at once";
+    line << "; each sample's log beside its run file";
     progress.note(line.str());
   }
   g_ensemble_signal = 0;
@@ -510,62 +591,89 @@ int runEnsemble(const EnsembleOptions& options) {
   if (!options.resume && run.overwrite)
     for (const auto& s : samples) fs::remove(s.log);
 
-  std::map<pid_t, std::size_t> running;
+  std::map<pid_t, std::vector<std::size_t>> running; // a process's samples
   std::size_t next = 0;
+  const auto announce = [&](const Sample& s) {
+    if (s.state == SampleState::Failed)
+      progress.warn("gavel: seed " + std::to_string(s.seed) + " (" + s.file + ") " + s.outcome +
+                    "; log: " + s.log + "; the other samples go on");
+    else
+      progress.note("gavel: seed " + std::to_string(s.seed) + ": " + s.outcome + " (" + s.file +
+                    ")");
+  };
   bool forwarded = false;
   for (;;) {
     const int signal_seen = g_ensemble_signal;
     if (signal_seen && !forwarded) {
-      for (const auto& [pid, index] : running) kill(pid, signal_seen);
+      for (const auto& [pid, indices] : running) kill(pid, signal_seen);
       forwarded = true;
     }
     while (!signal_seen && running.size() < static_cast<std::size_t>(jobs) &&
            next < samples.size()) {
-      Sample& s = samples[next++];
       const double left =
           deadline == std::chrono::steady_clock::time_point::max()
               ? std::numeric_limits<double>::infinity()
               : std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+      std::vector<Sample*> group;
+      std::vector<std::size_t> indices;
+      while (next < samples.size() && static_cast<std::int64_t>(group.size()) < manifest.group) {
+        indices.push_back(next);
+        group.push_back(&samples[next++]);
+      }
       if (left < kMinimumChildSeconds) {
-        s.state = SampleState::NotStarted;
-        s.outcome = "not started: the wall time ran out";
+        for (Sample* s : group) {
+          s->state = SampleState::NotStarted;
+          s->outcome = "not started: the wall time ran out";
+        }
         continue;
       }
-      startChild(s, childArgs(s, left), set_threads, threads_per_child);
-      running[s.pid] = static_cast<std::size_t>(&s - samples.data());
+      startChild(group, childArgs(group, left), set_threads, threads_per_child);
+      running[group.front()->pid] = indices;
     }
     if (running.empty()) break;
     // wait for progress or the end of a child
     std::vector<pollfd> fds;
     std::vector<std::size_t> owners;
-    for (const auto& [pid, index] : running)
-      if (samples[index].progress_fd >= 0) {
-        fds.push_back({samples[index].progress_fd, POLLIN, 0});
-        owners.push_back(index);
-      }
+    for (const auto& [pid, indices] : running)
+      for (const std::size_t index : indices)
+        if (samples[index].progress_fd >= 0) {
+          fds.push_back({samples[index].progress_fd, POLLIN, 0});
+          owners.push_back(index);
+        }
     const int ready = poll(fds.data(), fds.size(), 200);
     if (ready > 0)
       for (std::size_t k = 0; k < fds.size(); ++k)
-        if (fds[k].revents != 0) drain(samples[owners[k]]);
+        if (fds[k].revents != 0) {
+          Sample& s = samples[owners[k]];
+          drain(s);
+          // a grouped sample that has ended while its process runs on for the others
+          if (s.end_status >= 0 && s.state == SampleState::Running) {
+            finishCode(s, s.end_status);
+            announce(s);
+          }
+        }
     int status = 0;
     pid_t done;
     while ((done = waitpid(-1, &status, WNOHANG)) > 0) {
       const auto it = running.find(done);
       if (it == running.end()) continue;
-      Sample& s = samples[it->second];
-      if (s.progress_fd >= 0) drain(s);
-      if (s.progress_fd >= 0) {
-        close(s.progress_fd);
-        s.progress_fd = -1;
+      for (const std::size_t index : it->second) {
+        Sample& s = samples[index];
+        if (s.progress_fd >= 0) drain(s);
+        if (s.progress_fd >= 0) {
+          close(s.progress_fd);
+          s.progress_fd = -1;
+        }
+        if (s.state != SampleState::Running) continue; // announced at its "end" line
+        // a grouped sample's own status when it said it; else its process's (one sample, or a
+        // group that crashed)
+        if (s.end_status >= 0)
+          finishCode(s, s.end_status);
+        else
+          finishChild(s, status);
+        announce(s);
       }
-      finishChild(s, status);
       running.erase(it);
-      if (s.state == SampleState::Failed)
-        progress.warn("gavel: seed " + std::to_string(s.seed) + " (" + s.file + ") " + s.outcome +
-                      "; log: " + s.log + "; the other samples go on");
-      else
-        progress.note("gavel: seed " + std::to_string(s.seed) + ": " + s.outcome + " (" + s.file +
-                      ")");
     }
     // the ensemble's line: samples, strain range, events, aggregate rate and time left
     int count[7] = {0, 0, 0, 0, 0, 0, 0};

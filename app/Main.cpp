@@ -2,6 +2,7 @@
 // analysis commands `gavel analyze` and `gavel plot` (analysis/cli).
 #include "analysis/cli/Commands.hpp"
 #include "app/Ensemble.hpp"
+#include "app/Group.hpp"
 #include "app/Inspect.hpp"
 #include "core/Error.hpp"
 #include "core/Hdf5.hpp"
@@ -9,6 +10,7 @@
 #include "host/run/RunCommand.hpp"
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -32,6 +34,35 @@ void guarded(F&& body) {
   }
 }
 
+/// The options of one run, for `gavel run` and for each sample of `gavel run-group`.
+void addRunOptions(CLI::App* cmd, gavel::host::RunOptions& run) {
+  cmd->add_option("target", run.target, "a preset name (see `gavel presets`) or a TOML file");
+  cmd->add_option("--out,-o", run.out,
+                  "run file to write (default: <preset or file stem>.h5); for an ensemble, "
+                  "its folder");
+  cmd->add_option("--set", run.sets,
+                  "override a configuration key: --set loading.strain_rate=1e-8 (repeatable)");
+  cmd->add_option(
+      "--until-strain", run.until_strain,
+      "checkpoint and stop when eps_y reaches this strain; a later --resume continues to "
+      "loading.until_strain (raised to this strain when it lies beyond)");
+  cmd->add_option("--resume", run.resume,
+                  "continue the run in this file from its checkpoint, or every sample of the "
+                  "ensemble in this folder");
+  cmd->add_option("--stop-at-step", run.stop_at_step,
+                  "checkpoint and stop once this loading step is done (chained runs, tests)");
+  cmd->add_option("--max-wall-time", run.max_wall_time,
+                  "seconds of wall time for this command: loading checkpoints and stops before "
+                  "they run out (exit status 75; continue with --resume); preparation is not "
+                  "checkpointed and fails if they run out during it");
+  cmd->add_flag("--overwrite", run.overwrite, "replace an existing run file");
+  cmd->add_flag("--quiet,-q", run.quiet, "no progress output (for scripts)");
+  cmd->add_option("--progress-interval", run.progress_interval,
+                  "seconds between progress lines when stderr is not a terminal (a log file, a "
+                  "batch job); each line: stage, step, strain, avalanches, steps/s, time left")
+      ->capture_default_str();
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -46,32 +77,7 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand(
       "run",
       "prepare a sample and load it biaxially (kinetic-energy-gated driving), writing a run file");
-  run_cmd->add_option("target", run.target, "a preset name (see `gavel presets`) or a TOML file");
-  run_cmd->add_option("--out,-o", run.out,
-                      "run file to write (default: <preset or file stem>.h5); for an ensemble, "
-                      "its folder");
-  run_cmd->add_option("--set", run.sets,
-                      "override a configuration key: --set loading.strain_rate=1e-8 (repeatable)");
-  run_cmd->add_option(
-      "--until-strain", run.until_strain,
-      "checkpoint and stop when eps_y reaches this strain; a later --resume continues to "
-      "loading.until_strain (raised to this strain when it lies beyond)");
-  run_cmd->add_option("--resume", run.resume,
-                      "continue the run in this file from its checkpoint, or every sample of the "
-                      "ensemble in this folder");
-  run_cmd->add_option("--stop-at-step", run.stop_at_step,
-                      "checkpoint and stop once this loading step is done (chained runs, tests)");
-  run_cmd->add_option("--max-wall-time", run.max_wall_time,
-                      "seconds of wall time for this command: loading checkpoints and stops before "
-                      "they run out (exit status 75; continue with --resume); preparation is not "
-                      "checkpointed and fails if they run out during it");
-  run_cmd->add_flag("--overwrite", run.overwrite, "replace an existing run file");
-  run_cmd->add_flag("--quiet,-q", run.quiet, "no progress output (for scripts)");
-  run_cmd
-      ->add_option("--progress-interval", run.progress_interval,
-                   "seconds between progress lines when stderr is not a terminal (a log file, a "
-                   "batch job); each line: stage, step, strain, avalanches, steps/s, time left")
-      ->capture_default_str();
+  addRunOptions(run_cmd, run);
   gavel::app::EnsembleOptions ensemble;
   run_cmd->add_option("--replicas", ensemble.replicas,
                       "run an ensemble of this many independent samples (seeds run.seed, "
@@ -83,6 +89,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--jobs,-j", ensemble.jobs,
                       "ensembles: samples running at once (default: one per core; on a GPU they "
                       "share the card)");
+  run_cmd->add_option(
+      "--group", ensemble.group,
+      "ensembles on the serial or cuda backend: samples per process, advanced by one kernel "
+      "launch per batch, one team each (run.step_kernel=resident; default 1: a process each)");
   int progress_fd = -1;
   run_cmd
       ->add_option("--progress-fd", progress_fd,
@@ -102,6 +112,11 @@ int main(int argc, char** argv) {
     if (is_ensemble) {
       if (run_cmd->count("--stop-at-step") > 0)
         throw CLI::ValidationError("gavel run", "--stop-at-step is for single runs, not ensembles");
+      if (run_cmd->count("--group") > 0 && ensemble.group < 1)
+        throw CLI::ValidationError("gavel run",
+                                   "--group = " + std::to_string(ensemble.group) +
+                                       " is not a number of samples per process; expected 1 to " +
+                                       std::to_string(gavel::app::kMaxGroupSize));
       if (run_cmd->count("--replicas") > 0 && ensemble.replicas < 1)
         throw CLI::ValidationError("gavel run",
                                    "--replicas = " + std::to_string(ensemble.replicas) +
@@ -114,6 +129,8 @@ int main(int argc, char** argv) {
     }
     if (run_cmd->count("--jobs") > 0)
       throw CLI::ValidationError("gavel run", "--jobs is for ensembles (--replicas or --seeds)");
+    if (run_cmd->count("--group") > 0)
+      throw CLI::ValidationError("gavel run", "--group is for ensembles (--replicas or --seeds)");
     if (progress_fd >= 0) {
       if (fcntl(progress_fd, F_GETFD) < 0)
         throw CLI::ValidationError("gavel run", "--progress-fd = " + std::to_string(progress_fd) +
@@ -121,8 +138,7 @@ int main(int argc, char** argv) {
       std::signal(SIGPIPE, SIG_IGN); // the reader gone: the writes fail, the run goes on
       run.on_progress_interval = 1.0;
       run.on_progress = [progress_fd](const gavel::host::ProgressReport& r) {
-        dprintf(progress_fd, "%lld %.17g %lld %.17g %s\n", static_cast<long long>(r.step),
-                r.strain_y, static_cast<long long>(r.avalanches), r.fraction, r.stage.c_str());
+        gavel::app::writeProgressLine(progress_fd, r);
       };
     }
     guarded([&]() {
@@ -130,6 +146,48 @@ int main(int argc, char** argv) {
       setenv("OMP_PROC_BIND", "false", 0);
       Kokkos::ScopeGuard kokkos;
       return gavel::host::runCommand(run);
+    });
+  });
+
+  // internal: the process of one group of an ensemble's samples (app/Group.hpp); its
+  // arguments are the samples' `gavel run` arguments, separated by --next, each with its own
+  // --progress-fd and --log
+  auto* group_cmd = app.add_subcommand(
+      "run-group", "several samples in one process (started by gavel run --group)");
+  group_cmd->group("");
+  group_cmd->prefix_command();
+  std::vector<gavel::app::GroupMember> members;
+  group_cmd->callback([&]() {
+    std::vector<std::vector<std::string>> segments(1);
+    for (const auto& a : group_cmd->remaining()) {
+      if (a == "--next")
+        segments.emplace_back();
+      else
+        segments.back().push_back(a);
+    }
+    for (auto& segment : segments) {
+      gavel::app::GroupMember m;
+      m.run.start = process_start;
+      CLI::App one{"gavel run-group: one sample"};
+      addRunOptions(&one, m.run);
+      one.add_option("--progress-fd", m.progress_fd, "its progress lines");
+      one.add_option("--log", m.log, "its messages (appended)");
+      std::reverse(segment.begin(), segment.end());
+      one.parse(segment);
+      m.run.until_strain_given = one.count("--until-strain") > 0;
+      if (m.run.target.empty() == m.run.resume.empty())
+        throw CLI::ValidationError("gavel run-group",
+                                   "each sample needs a preset/TOML target or --resume FILE");
+      if (m.progress_fd >= 0 && fcntl(m.progress_fd, F_GETFD) < 0)
+        throw CLI::ValidationError("gavel run-group",
+                                   "--progress-fd = " + std::to_string(m.progress_fd) +
+                                       " is not an open file descriptor");
+      members.push_back(std::move(m));
+    }
+    guarded([&]() {
+      setenv("OMP_PROC_BIND", "false", 0);
+      Kokkos::ScopeGuard kokkos;
+      return gavel::app::runGroup(members);
     });
   });
 

@@ -7,6 +7,7 @@
 #include "core/Error.hpp"
 #include "host/DeviceState.hpp"
 #include "host/Observables.hpp"
+#include "host/SampleGroup.hpp"
 #include "host/SystemState.hpp"
 #include "kernels/Control.hpp"
 #include "kernels/FrictionChange.hpp"
@@ -216,7 +217,10 @@ public:
                                                                   st.records, st.errors, st.blocks};
       if (_parameters.step_path == StepPath::Resident) {
         const kernels::ResidentStep<ExecSpace, memory_space> resident{step, controller, batch};
-        resident.launch(_space);
+        if (SampleGroup::member())
+          SampleGroup::active()->launch(resident, _space); // one launch for the group's samples
+        else
+          resident.launch(_space);
       } else {
         const Kokkos::TeamPolicy<ExecSpace> control_policy(_space, 1, Launch::team_size);
         constexpr bool host_controller =

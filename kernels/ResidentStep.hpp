@@ -106,4 +106,29 @@ struct ResidentStep {
   }
 };
 
+/// Many samples' resident batches in one launch: a league of `samples` teams, team k runs the
+/// batch of `steps[k]` (ResidentStep::operator() above, with its own sample's state and
+/// controller). The teams share nothing, so each sample's trajectory has the bits it has
+/// when its ResidentStep is launched alone. The launch returns when every team has ended its
+/// batch. `steps` points to `samples` functors in MemorySpace (host/SampleGroup.hpp copies them
+/// there, bytewise, as Kokkos copies a functor for a launch).
+template <class ExecSpace, class MemorySpace>
+struct ResidentGroup {
+  using Step = ResidentStep<ExecSpace, MemorySpace>;
+  using member_type = typename Step::member_type;
+
+  const Step* steps = nullptr; ///< the samples' batches, in MemorySpace
+  int samples = 0;             ///< league size [1]
+
+  void launch(const ExecSpace& space) const {
+    Kokkos::parallel_for("gavel::ResidentGroup",
+                         Kokkos::TeamPolicy<ExecSpace>(space, samples, Step::Launch::team_size),
+                         *this);
+  }
+
+  KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
+    steps[team.league_rank()](team);
+  }
+};
+
 } // namespace gavel::kernels

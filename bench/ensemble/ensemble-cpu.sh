@@ -3,6 +3,8 @@
 #   alone      one sample by itself (seed 1)
 #   separate   K `gavel run` processes started side by side by this script (seeds 1..K)
 #   ensemble   `gavel run PRESET --seeds 1-K --jobs K` (app/Ensemble.cpp)
+#   grouped    `gavel run PRESET --seeds 1-K --group K --set run.backend=openmp`: one process,
+#              one launch per batch for the K samples, one sample per OpenMP thread
 # and for each: the wall time, the aggregate loading steps per second (the sum over the samples
 # of the loading steps over the loading seconds, from each run's "gavel: stopped at step" line)
 # and the aggregate particle-steps per second (times N).
@@ -32,3 +34,8 @@ t0=$(date +%s.%N)
 "$gavel" run "$preset" --seeds "1-$k" --jobs "$k" --until-strain "$strain" --out "$work/ensemble" 2> "$work/ensemble.log"
 t1=$(date +%s.%N)
 echo "ensemble: $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s wall, $(aggregate "$work"/ensemble/*.log)"
+t0=$(date +%s.%N)
+"$gavel" run "$preset" --seeds "1-$k" --group "$k" --set run.backend=openmp --until-strain "$strain" \
+  --out "$work/grouped" 2> "$work/grouped.log"
+t1=$(date +%s.%N)
+echo "grouped:  $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s wall, $(aggregate "$work"/grouped/*-seed*.log); $(grep -h "^gavel run-group:" "$work"/grouped/*.log | sed 's/^gavel run-group: //')"

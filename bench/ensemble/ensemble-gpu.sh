@@ -4,14 +4,18 @@
 # processes' kernels run side by side), from eps_y of the preparation to STRAIN, for each K of
 # KLIST and each step kernel of KERNELS. Copies of one sample follow one trajectory, so every K
 # does the same work per sample; the samples of an ensemble differ only in their seeds.
+# The kernel "group" runs the K copies in one process instead (`gavel run --resume DIR --group K`,
+# app/Group.hpp: one launch per batch, a team per sample, the resident step).
 # Per K it prints the wall time, the aggregate loading steps per second two ways (the sum over
 # the samples of each one's loading steps over its loading seconds, from its "gavel: stopped at
 # step" line; and all loading steps over the wall time, process starts included) and the
 # aggregate particle-steps per second (times N).
 # Usage: bench/ensemble/ensemble-gpu.sh GAVEL [PRESET=D2kSc5] [STRAIN=2e-4] [KLIST="1 8 32"]
-#        [KERNELS="launches resident"] [WORKDIR=/tmp/gavel-ensemble-gpu] [SECONDS_PER_RUN=120]
+#        [KERNELS="launches resident group"] [WORKDIR=/tmp/gavel-ensemble-gpu] [SECONDS_PER_RUN=120]
 set -uo pipefail
-gavel=$1 preset=${2:-D2kSc5} strain=${3:-2e-4} klist=${4:-1 8 32} kernels=${5:-launches resident}
+# GROUP_KLIST (environment) gives the group kernel its own K list (default: KLIST), since one
+# process holds many more samples than the card takes processes.
+gavel=$1 preset=${2:-D2kSc5} strain=${3:-2e-4} klist=${4:-1 8 32} kernels=${5:-launches resident group}
 work=${6:-/tmp/gavel-ensemble-gpu} limit=${7:-120}
 rm -rf "$work"; mkdir -p "$work"
 particles=$("$gavel" presets | awk -v p="$preset" '$1 == p { print $2 }')
@@ -24,16 +28,30 @@ echo "gavel ensemble-gpu bench: $preset (N = $particles) to eps_y $strain; CUDA 
   --out "$work/prepared.h5" 2> "$work/prepare.log" || { echo "preparation failed: $(tail -n 3 "$work/prepare.log")"; exit 1; }
 grep -E "^gavel: prepared" "$work/prepare.log"
 for kernel in $kernels; do
-  for k in $klist; do
+  ks=$klist; [ "$kernel" = group ] && ks=${GROUP_KLIST:-$klist}
+  for k in $ks; do
     dir="$work/$kernel-$k"; mkdir -p "$dir"
-    for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-$s.h5"; done
     t0=$(date +%s.%N)
-    for s in $(seq 1 "$k"); do
-      timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir/sample-$s.h5" --set run.step_kernel="$kernel" \
-        --until-strain "$strain" 2> "$dir/sample-$s.log" &
-    done
-    wait
-    t1=$(date +%s.%N)
+    if [ "$kernel" = group ]; then
+      # an ensemble folder of K copies (its list names them as seeds 1..K), resumed as one group
+      printf 'format = "gavel-ensemble"\nformat_version = 1\ntarget = "%s"\nstem = "sample"\nseeds = [%s]\nsets = []\n' \
+        "$preset" "$(seq -s, 1 "$k")" > "$dir/ensemble.toml"
+      for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-seed$(printf %04d "$s").h5"; done
+      t0=$(date +%s.%N)
+      timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir" --group "$k" --jobs 1 \
+        --until-strain "$strain" 2> "$dir/ensemble.log"
+      t1=$(date +%s.%N)
+      grep -h "^gavel run-group:" "$dir"/*.log
+    else
+      for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-$s.h5"; done
+      t0=$(date +%s.%N)
+      for s in $(seq 1 "$k"); do
+        timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir/sample-$s.h5" --set run.step_kernel="$kernel" \
+          --until-strain "$strain" 2> "$dir/sample-$s.log" &
+      done
+      wait
+      t1=$(date +%s.%N)
+    fi
     loading_rates "$dir"/sample-*.log |
       awk -v n="$particles" -v k="$k" -v kernel="$kernel" -v wall="$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" \
         '{ r += $2; steps += $1; c += 1 }

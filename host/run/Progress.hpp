@@ -38,23 +38,25 @@ struct ProgressReport {
 
 class Progress {
 public:
-  /// \param log_interval seconds between lines when stderr is not a terminal [s], > 0
-  explicit Progress(bool quiet, double log_interval = 30.0)
+  /// \param log_interval seconds between lines when the output is not a terminal [s], > 0
+  /// \param out where the lines go (stderr; a grouped sample's own log, app/Group.hpp)
+  explicit Progress(bool quiet, double log_interval = 30.0, std::FILE* out = stderr)
       : _quiet(quiet)
-      , _tty(isatty(fileno(stderr)) != 0)
+      , _out(out)
+      , _tty(isatty(fileno(out)) != 0)
       , _log_interval(log_interval) {}
 
   /// A message on its own line (stage changes, results), unless quiet.
   void note(const std::string& line) {
     if (_quiet) return;
     clear();
-    std::fprintf(stderr, "%s\n", line.c_str());
+    std::fprintf(_out, "%s\n", line.c_str());
   }
 
   /// A warning about the run's results or its file: printed with --quiet too.
   void warn(const std::string& line) {
     clear();
-    std::fprintf(stderr, "%s\n", line.c_str());
+    std::fprintf(_out, "%s\n", line.c_str());
   }
 
   /// Calls `observer` from status() at most every `interval` seconds of wall time [s] (the
@@ -107,21 +109,21 @@ public:
     const std::string text = line(stage, steps, detail, _rate, _left, !_tty);
     _last = now;
     if (!_tty) {
-      std::fprintf(stderr, "%s\n", text.c_str());
-      std::fflush(stderr);
+      std::fprintf(_out, "%s\n", text.c_str());
+      std::fflush(_out);
       return;
     }
     std::string padded = text;
     if (padded.size() < _width) padded.append(_width - padded.size(), ' ');
     _width = padded.size();
-    std::fprintf(stderr, "\r%s", padded.c_str());
-    std::fflush(stderr);
+    std::fprintf(_out, "\r%s", padded.c_str());
+    std::fflush(_out);
     _drawn = true;
   }
 
   void clear() {
     if (_drawn) {
-      std::fprintf(stderr, "\r%s\r", std::string(_width, ' ').c_str());
+      std::fprintf(_out, "\r%s\r", std::string(_width, ' ').c_str());
       _drawn = false;
     }
   }
@@ -179,7 +181,9 @@ private:
     _observer(r);
   }
 
-  bool _quiet, _tty;
+  bool _quiet;
+  std::FILE* _out;
+  bool _tty;
   double _log_interval; ///< [s]
   bool _drawn = false;
   bool _started = false;

@@ -191,7 +191,7 @@ void failingWith(RunFile& file, Body&& body) {
 
 int runCommand(const RunOptions& options) {
   // a stop that ended an earlier run of this process (the Python package runs several) is done
-  g_stop_requested = 0;
+  if (!options.grouped) g_stop_requested = 0;
   if (!(options.max_wall_time > 0)) {
     std::ostringstream value;
     value << options.max_wall_time;
@@ -211,7 +211,8 @@ int runCommand(const RunOptions& options) {
     throw Error("gavel run: --progress-interval = " + value.str() +
                 " is not a positive number of seconds");
   }
-  Progress progress(options.quiet, options.progress_interval);
+  Progress progress(options.quiet, options.progress_interval,
+                    options.log != nullptr ? options.log : stderr);
   if (options.on_progress)
     progress.observe(options.on_progress, options.on_progress_interval, options.start);
   RunOutcome outcome;
@@ -234,7 +235,7 @@ int runCommand(const RunOptions& options) {
       id.preset = config.run.preset;
       id.seed = config.run.seed;
       outcome.finished = false;
-      catchStopSignals();
+      if (!options.grouped) catchStopSignals();
       const int status = withBackend(config.run.backend, config.sample.particles, [&](auto space) {
         using Space = decltype(space);
         id.backend = Space::name();
@@ -317,7 +318,7 @@ int runCommand(const RunOptions& options) {
       for (const auto& line : skipped)
         progress.warn("gavel: warning: " + line + "; resuming from /checkpoint/" + checkpoint.slot +
                       " (step " + std::to_string(checkpoint.system.control.step) + ")");
-      catchStopSignals();
+      if (!options.grouped) catchStopSignals();
       file.setPhysics(physicsToml(config));
       failingWith(file, [&]() {
         if (config != stored) {
@@ -358,7 +359,7 @@ int runCommand(const RunOptions& options) {
     // a signal that stopped the preparation (which has no checkpoint) ends with its own status
     if (!g_stop_requested) throw;
     progress.clear();
-    std::cerr << e.what() << "\n";
+    std::fprintf(options.log != nullptr ? options.log : stderr, "%s\n", e.what());
     return signalStatus();
   }
   if (outcome.interrupted && g_stop_requested) return signalStatus();

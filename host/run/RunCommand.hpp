@@ -4,6 +4,7 @@
 #include "host/run/Progress.hpp"
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <string>
@@ -32,6 +33,11 @@ struct RunOptions {
   /// may call requestRunStop. Empty: none (the gavel executable). It must not throw.
   std::function<void(const ProgressReport&)> on_progress;
   double on_progress_interval = 0.5; ///< [s]
+  /// Where the progress lines and messages go (nullptr: stderr); a grouped sample's own log.
+  std::FILE* log = nullptr;
+  /// One sample of a group (app/Group.hpp): the group installs the stop signals' handlers and
+  /// clears a stop once for all its samples, so that this run does neither.
+  bool grouped = false;
 };
 
 /// Exit status of a run stopped with a checkpoint because --max-wall-time ran out (sysexits.h's

@@ -40,7 +40,9 @@
 #   ensemble    bench/ensemble/ensemble-gpu.sh: K copies of one prepared GAVEL_ENSEMBLE_PRESET
 #               (default D2kSc5) resumed side by side on Cuda (MPS when it starts) to eps_y
 #               GAVEL_ENSEMBLE_STRAIN (2e-4), K in GAVEL_ENSEMBLE_K ("1 8 16"), each step kernel of
-#               GAVEL_ENSEMBLE_KERNELS ("launches resident"): aggregate loading steps/s
+#               GAVEL_ENSEMBLE_KERNELS ("launches resident group"; group: one process of K
+#               samples, one launch per batch, K in GAVEL_ENSEMBLE_GROUP_K, "1 8 32 132 264"):
+#               aggregate loading steps/s
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -246,8 +248,8 @@ for stage in "$@"; do
       done
       ;;
     ensemble)
-      timed ensemble-gpu bash bench/ensemble/ensemble-gpu.sh "$bin/gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" \
-        "${GAVEL_ENSEMBLE_STRAIN:-2e-4}" "${GAVEL_ENSEMBLE_K:-1 8 16}" "${GAVEL_ENSEMBLE_KERNELS:-launches resident}" \
+      GROUP_KLIST=${GAVEL_ENSEMBLE_GROUP_K:-1 8 32 132 264} timed ensemble-gpu bash bench/ensemble/ensemble-gpu.sh "$bin/gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" \
+        "${GAVEL_ENSEMBLE_STRAIN:-2e-4}" "${GAVEL_ENSEMBLE_K:-1 8 16}" "${GAVEL_ENSEMBLE_KERNELS:-launches resident group}" \
         "$runs/ensemble-gpu" "${GAVEL_ENSEMBLE_SECONDS:-90}"
       tee -a "$summary" < "$out/ensemble-gpu.log"
       ;;

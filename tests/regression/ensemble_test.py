@@ -14,10 +14,16 @@
 4. `gavel analyze` on the three files reads every sample (the runs listed, the event counts)
    and pools them: one group of three runs holding every event.
 5. A sample whose file is corrupt fails, with its seed named, and does not stop the other.
+6. Grouped (`--group 3`: three samples in one process, their resident batches in one kernel
+   launch; on the OpenMP backend, Serial with --quick): each file's catalog, time series,
+   traces, snapshots and sample equal those of the single runs of 2 (separate launches,
+   Serial), the group's log says that its launches held more than one batch on average, and
+   a SIGTERM, a resume to S2 (equal to the single runs straight to S2 of 3b) and a corrupt
+   sample behave as in 3 and 5.
 
 Usage: ensemble_test.py GAVEL WORKDIR [--quick]
-  --quick: only 1 and a two-sample ensemble to eps_y 1e-4, its files against the single runs
-  (for the instrumented build)
+  --quick: only 1, a two-sample ensemble to eps_y 1e-4, its files against the single runs, and
+  the grouped ensemble's files against them (for the instrumented build)
 """
 import json
 import os
@@ -113,6 +119,9 @@ def main():
         (["run", "ci", "--jobs", "2"], "--jobs is for ensembles"),
         (["run", "ci", "--replicas", "2", "--stop-at-step", "10"], "--stop-at-step is for single"),
         (["run", "ci", "--replicas", "2", "--set", "loading.strain_rate=-1"], "loading.strain_rate"),
+        (["run", "ci", "--replicas", "2", "--group", "0"],
+         "--group = 0 is not a number of samples per process; expected 1 to 512"),
+        (["run", "ci", "--group", "2"], "--group is for ensembles"),
     ]
     for args, expected in bad:
         r = run([gavel] + args + ["--out", os.path.join(work, "bad")], check=False,
@@ -145,6 +154,7 @@ def main():
     if r.returncode == 0 or "holds an ensemble already" not in r.stderr:
         failures.append(f"a second ensemble in {ens} was not refused: {r.stderr.strip()!r}")
     if quick:
+        grouped(gavel, work, seeds, first, failures, quick)
         return finish(failures)
 
     # 3a. stopped by SIGTERM: the running samples get the signal and checkpoint, the waiting one
@@ -252,7 +262,76 @@ def main():
     if "2 done, 1 failed, 0 stopped of 3; failed: seed 2" not in r.stderr:
         failures.append("the other samples did not finish beside the failed one")
 
+    grouped(gavel, work, seeds, first, failures, quick)
     return finish(failures)
+
+
+def grouped(gavel, work, seeds, first, failures, quick):
+    """6. The samples of one process, their batches in one launch (see the module's text)."""
+    gens = os.path.join(work, "grouped")
+    backend = "serial" if quick else "openmp"
+    r = run([gavel, "run", "ci", "--seeds", f"1-{len(seeds)}", "--group", str(len(seeds)),
+             "--set", f"run.backend={backend}", "--until-strain", first, "--out", gens],
+            check=False, capture_output=True, text=True)
+    print(r.stderr)
+    if r.returncode != 0 or f"{len(seeds)} to a process (one launch per batch)" not in r.stderr:
+        failures.append(f"grouped ensemble: exit {r.returncode}, {r.stderr.strip()!r}")
+    for seed in seeds:
+        d = groups_differences(os.path.join(work, f"single{seed}.h5"), f"{gens}/ci-seed{seed:04d}.h5")
+        if d:
+            failures.append(f"grouped seed {seed} ({backend}) differs from the single run: {d[:5]}")
+        else:
+            print(f"grouped seed {seed} ({backend}): identical to the single run (Serial, "
+                  "launches)")
+    shared = launches_shared(f"{gens}/ci-seed0001.log")
+    if not shared or shared[-1] <= 1.5:
+        failures.append(f"the group's launches held {shared} batches each: expected more than 1.5")
+    else:
+        print(f"grouped: {shared[-1]} batches per launch")
+    if quick:
+        return
+    # SIGTERM reaches every sample of the group, which checkpoint
+    p = subprocess.Popen([gavel, "run", "--resume", gens, "--until-strain", S2],
+                         stderr=subprocess.PIPE, text=True)
+    samples_running(gens)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    print(err)
+    stopped = [s for s in seeds if f"seed {s}: stopped by signal 15" in err]
+    if p.returncode != 128 + signal.SIGTERM or stopped != list(seeds):
+        failures.append(f"SIGTERM to the grouped ensemble: exit {p.returncode}, stopped "
+                        f"{stopped}: {err.strip()!r}")
+    else:
+        print("grouped, SIGTERM: exit 143, every sample stopped by the signal")
+    r = run([gavel, "run", "--resume", gens, "--progress-interval", "2"], capture_output=True,
+            text=True)
+    if "3 done, 0 failed, 0 stopped of 3" not in r.stderr:
+        failures.append(f"the resumed grouped ensemble did not report 3 done: {r.stderr.strip()!r}")
+    for seed in (1, 3):
+        d = groups_differences(os.path.join(work, f"straight{seed}.h5"),
+                               f"{gens}/ci-seed{seed:04d}.h5")
+        if d:
+            failures.append(f"grouped seed {seed}: stopped and resumed differs from straight: {d[:5]}")
+        else:
+            print(f"grouped seed {seed}: stopped, resumed and finished = straight to {S2}")
+    # a corrupt sample fails; the others of its group go on
+    with open(f"{gens}/ci-seed0002.h5", "wb") as f:
+        f.write(b"not a run file")
+    r = run([gavel, "run", "--resume", gens, "--until-strain", "2.1e-3"], check=False,
+            capture_output=True, text=True)
+    print(r.stderr)
+    if r.returncode != 1 or "2 done, 1 failed, 0 stopped of 3; failed: seed 2" not in r.stderr:
+        failures.append(f"a corrupt sample in a group: exit {r.returncode}, {r.stderr.strip()!r}")
+
+
+def launches_shared(log):
+    """The batches per group launch of each `gavel run-group` line in a log."""
+    out = []
+    with open(log) as f:
+        for line in f:
+            if line.startswith("gavel run-group:") and "per launch)" in line:
+                out.append(float(line.rsplit("(", 1)[1].split()[0]))
+    return out
 
 
 def finish(failures):

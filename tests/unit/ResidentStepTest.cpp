@@ -4,10 +4,13 @@
 // energy bookkeeping every step) give bitwise the same particles, StepRecords and controller
 // state, and the batches end at the same steps for the same reasons (rebuild, gate, records
 // buffer full). A kernel error stops both paths at the same step with the same report.
+#include "host/SampleGroup.hpp"
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
 #include <catch2/catch.hpp>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -24,11 +27,13 @@ struct Outcome {
 };
 
 /// The backend consistency protocol on 1252 disks (a 2 x 2 tiling of a prepared packing).
+/// `rate` scales the platens' speed (1: 2e-3 of the height in `steps` steps); `batch` is the
+/// records buffer [steps].
 template <class Space>
-Outcome run(host::StepPath path, std::int64_t steps) {
+Outcome run(host::StepPath path, std::int64_t steps, double rate = 1.0, int batch = 700) {
   static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 2, 2);
   host::SystemParameters params;
-  params.batch_steps = 700; // batches also end with the records buffer, mid-way between rebuilds
+  params.batch_steps = batch; // batches also end with the records buffer, between rebuilds
   params.step_path = path;
   host::System<Space> s(Space(), params, prep.particles);
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
@@ -37,7 +42,7 @@ Outcome run(host::StepPath path, std::int64_t steps) {
   const double height = prep.walls[3] - prep.walls[2];
   c.strain_rate = 2.0e-8;
   // 2e-3 of the height in `steps` steps: disks near the platens move past s/2 (rebuilds)
-  test::setBiaxialWalls(c, 0.5 * 2e-3 * height / (static_cast<double>(steps) * prep.dt));
+  test::setBiaxialWalls(c, rate * 0.5 * 2e-3 * height / (static_cast<double>(steps) * prep.dt));
   test::enableGate(c, prep.particles);
   c.stop_on_gate = 1;
   s.pushControl();
@@ -156,4 +161,42 @@ TEMPLATE_LIST_TEST_CASE("Resident step: a kernel error stops it at the launches'
   INFO(launches);
   CHECK_THAT(launches, Contains("particle 25 overlaps a neighbour by more than its radius"));
   CHECK(resident == launches); // the same step number and particle
+}
+
+TEMPLATE_LIST_TEST_CASE("Resident group: three samples in one launch per batch keep their bits",
+                        "[resident]", gavel::test::Backends) {
+  using Space = TestType;
+  constexpr std::int64_t steps = 10000;
+  // three protocols whose batches end at different steps (platen speeds 1, 1.6 and 0.7;
+  // records buffers of 700, 500 and 900 steps)
+  const double rates[3] = {1.0, 1.6, 0.7};
+  const int buffers[3] = {700, 500, 900};
+  Outcome alone[3], grouped[3];
+  for (int k = 0; k < 3; ++k)
+    alone[k] = run<Space>(host::StepPath::Launches, steps, rates[k], buffers[k]);
+  std::int64_t launches = 0, batches = 0;
+  {
+    host::SampleGroup group(3);
+    std::vector<std::thread> threads;
+    for (int k = 0; k < 3; ++k)
+      threads.emplace_back([&, k]() {
+        std::unique_lock<std::mutex> held(group.hostLock());
+        host::SampleGroup::enter(held);
+        grouped[k] = run<Space>(host::StepPath::Resident, steps, rates[k], buffers[k]);
+        group.leave();
+      });
+    for (auto& t : threads) t.join();
+    launches = group.launches();
+    batches = group.batches();
+  }
+  INFO(Space::name() << ": " << launches << " group launches for " << batches << " batches");
+  // the launches were shared, and some held fewer than three batches: the samples' batches
+  // ended at different steps, and a sample that had ended left the others to go on
+  CHECK(batches > launches);
+  CHECK(batches < 3 * launches);
+  for (int k = 0; k < 3; ++k) {
+    INFO("sample " << k);
+    CHECK(grouped[k].calls == alone[k].calls);
+    CHECK(countDifferences(alone[k], grouped[k]) == 0);
+  }
 }

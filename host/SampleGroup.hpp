@@ -1,0 +1,193 @@
+#pragma once
+/// \file SampleGroup.hpp
+/// Several samples in one process, their resident batches advanced by one kernel launch
+/// (kernels::ResidentGroup, one team per sample). Each sample runs on its own host thread, and
+/// the threads take turns: a thread holds the group's host lock whenever it runs host code
+/// (Kokkos calls, HDF5 calls, the driver), so that the process behaves as one thread to Kokkos
+/// and HDF5, neither of which is thread-safe in this stack. A thread gives the lock up only
+/// while it waits for a group launch:
+///
+///   System::advance of sample k -> SampleGroup::launch(its ResidentStep)
+///     the batch is kept; if every live sample has one kept, this thread launches them all in
+///     one ResidentGroup and fences, else it waits (lock released) until another thread has
+///   -> back in System::advance with the batch done, as after ResidentStep::launch
+///
+/// A sample that ends (done, stopped, failed) leaves the group; the others go on without it.
+///
+/// Kokkos 3.x's OpenMP backend keeps its instance in a thread-local pointer
+/// (Kokkos::Impl::t_openmp_instance) that only the thread which initialised Kokkos has, and
+/// every host View is initialised on that backend when it is compiled in. A sample thread
+/// therefore takes the initialising thread's pointer while it is a member (enter() to leave()).
+/// The host lock makes this safe: one thread at a time uses the instance, as one thread would.
+/// Kokkos 4 and later have no such pointer (compiled out below).
+#include "core/Error.hpp"
+#include "kernels/ResidentStep.hpp"
+#include <Kokkos_Core.hpp>
+#include <condition_variable>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+namespace gavel::host {
+
+class SampleGroup {
+public:
+  /// A group of `samples` threads (each joins by existing: it counts as live until leave()).
+  explicit SampleGroup(int samples)
+      : _live(samples) {
+#if defined(KOKKOS_ENABLE_OPENMP) && KOKKOS_VERSION < 40000
+    _openmp_instance = Kokkos::Impl::t_openmp_instance; // this thread initialised Kokkos
+#endif
+    if (samples < 1)
+      throw Error("gavel::SampleGroup: a group needs at least one sample, got " +
+                  std::to_string(samples));
+    if (s_active) throw Error("gavel::SampleGroup: a process runs one group at a time");
+    s_active = this;
+  }
+  ~SampleGroup() {
+    s_active = nullptr;
+  }
+  SampleGroup(const SampleGroup&) = delete;
+  SampleGroup& operator=(const SampleGroup&) = delete;
+
+  /// The process's group, or nullptr when none runs.
+  static SampleGroup* active() {
+    return s_active;
+  }
+
+  /// The lock every sample thread holds while it runs host code.
+  std::mutex& hostLock() {
+    return _lock;
+  }
+
+  /// Called by a sample thread, holding `held` (a lock on hostLock()), before it runs: the
+  /// lock that launch() releases while this thread waits.
+  static void enter(std::unique_lock<std::mutex>& held) {
+    t_held = &held;
+#if defined(KOKKOS_ENABLE_OPENMP) && KOKKOS_VERSION < 40000
+    Kokkos::Impl::t_openmp_instance = s_active->_openmp_instance;
+#endif
+  }
+
+  /// The sample of this thread has ended: it leaves the group (the caller holds the host lock).
+  /// If every remaining sample waits with a batch, they are launched now.
+  void leave() {
+    --_live;
+    if (_live > 0 && _pending && _pending->size() == static_cast<std::size_t>(_live)) fire();
+    if (t_held != nullptr) {
+      t_held = nullptr;
+#if defined(KOKKOS_ENABLE_OPENMP) && KOKKOS_VERSION < 40000
+      if (std::this_thread::get_id() != _initialising) Kokkos::Impl::t_openmp_instance = nullptr;
+#endif
+    }
+  }
+
+  /// Whether this thread is a sample of the group (entered and not left).
+  static bool member() {
+    return s_active != nullptr && t_held != nullptr;
+  }
+
+  /// Runs `step` as part of the next group launch: returns once that launch is done (the
+  /// caller holds the host lock; it is released while the thread waits).
+  template <class ExecSpace, class MemorySpace>
+  void launch(const kernels::ResidentStep<ExecSpace, MemorySpace>& step, const ExecSpace& space) {
+    using P = Pending<ExecSpace, MemorySpace>;
+    if (!_pending) _pending = std::make_unique<P>(space);
+    auto* pending = dynamic_cast<P*>(_pending.get());
+    if (!pending)
+      throw Error(std::string("gavel run --group: the samples of a group must run on one "
+                              "backend; this one runs on ") +
+                  ExecSpace::name());
+    pending->steps.push_back(step);
+    const std::uint64_t generation = _generation;
+    if (pending->steps.size() == static_cast<std::size_t>(_live)) {
+      fire();
+    } else {
+      _wake.wait(*t_held, [&]() { return _generation != generation; });
+    }
+    if (!_failure.empty()) throw Error(_failure);
+  }
+
+  /// Group launches so far, and the batches they ran (sum over the launches of their samples).
+  std::int64_t launches() const {
+    return _launches;
+  }
+  std::int64_t batches() const {
+    return _batches;
+  }
+
+private:
+  struct PendingBase {
+    virtual ~PendingBase() = default;
+    virtual std::size_t size() const = 0;
+    virtual void run() = 0; ///< one launch of every kept batch, fenced; then none is kept
+  };
+
+  template <class ExecSpace, class MemorySpace>
+  struct Pending final : PendingBase {
+    using Step = kernels::ResidentStep<ExecSpace, MemorySpace>;
+    explicit Pending(const ExecSpace& s)
+        : space(s) {}
+    std::size_t size() const override { return steps.size(); }
+    void run() override {
+      kernels::ResidentGroup<ExecSpace, MemorySpace> group;
+      group.samples = static_cast<int>(steps.size());
+      if constexpr (Step::host_memory) {
+        group.steps = steps.data();
+        group.launch(space);
+      } else {
+        // the functors' bytes, as Kokkos copies a functor to the device for a launch: their
+        // Views' trackers are never used on the device, and the originals outlive the launch
+        const std::size_t bytes = steps.size() * sizeof(Step);
+        if (device.extent(0) < bytes)
+          device = Kokkos::View<unsigned char*, MemorySpace>(
+              Kokkos::view_alloc(Kokkos::WithoutInitializing, "gavel::SampleGroup::steps"), bytes);
+        Kokkos::View<const unsigned char*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged> host(
+            reinterpret_cast<const unsigned char*>(steps.data()), bytes);
+        Kokkos::deep_copy(space, Kokkos::subview(device, std::make_pair<std::size_t>(0, bytes)),
+                          host);
+        group.steps = reinterpret_cast<const Step*>(device.data());
+        group.launch(space);
+      }
+      space.fence();
+      steps.clear();
+    }
+    ExecSpace space;
+    std::vector<Step> steps;
+    Kokkos::View<unsigned char*, MemorySpace> device;
+  };
+
+  void fire() {
+    const std::size_t samples = _pending->size();
+    try {
+      _pending->run();
+    } catch (const std::exception& e) {
+      _failure = std::string("gavel run --group: a group launch failed: ") + e.what();
+    }
+    ++_launches;
+    _batches += static_cast<std::int64_t>(samples);
+    ++_generation;
+    _wake.notify_all();
+  }
+
+  inline static SampleGroup* s_active = nullptr;
+  inline static thread_local std::unique_lock<std::mutex>* t_held = nullptr;
+  std::mutex _lock;
+  std::condition_variable _wake;
+  int _live; ///< samples that have not left
+  std::unique_ptr<PendingBase> _pending;
+  std::uint64_t _generation = 0; ///< launches done, for the waiters
+  std::string _failure;          ///< a launch's error, thrown in every sample that waited for it
+  std::int64_t _launches = 0, _batches = 0;
+  std::thread::id _initialising = std::this_thread::get_id();
+#if defined(KOKKOS_ENABLE_OPENMP) && KOKKOS_VERSION < 40000
+  Kokkos::Impl::OpenMPExec* _openmp_instance = nullptr;
+#endif
+};
+
+} // namespace gavel::host
