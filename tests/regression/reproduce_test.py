@@ -85,13 +85,26 @@ def main():
         if stopped == 0:
             failures.append("no gavel invocation was stopped by the passed-on SIGTERM")
 
-    # 1b. killed part way (after the first run files exist), then started again until done
+    # 1b. killed part way, 1 s (then 2 s) after the restarted driver's first gavel invocation
+    # began (a new "== " line in a run's log: timed from the driver's own progress, not from
+    # the wall clock, so that a fast machine does not finish the runs first), then started
+    # again until done
+    def invocations():
+        total = 0
+        for n in names:
+            log = runs / f"{n}.log"
+            text = log.read_text() if log.exists() else ""
+            total += text.count("\n== ") + text.startswith("== ")
+        return total
+
     kills = 0
     for attempt in range(2):
+        before = invocations()
         process = subprocess.Popen(driver, start_new_session=True)
-        deadline = time.monotonic() + 10.0 + 5.0 * attempt
-        while time.monotonic() < deadline and process.poll() is None:
-            time.sleep(0.2)
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline and process.poll() is None and invocations() == before:
+            time.sleep(0.05)
+        time.sleep(1.0 + attempt)
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
             process.wait()
