@@ -19,7 +19,9 @@
 /// every host View is initialised on that backend when it is compiled in. A sample thread
 /// therefore takes the initialising thread's pointer while it is a member (enter() to leave()).
 /// The host lock makes this safe: one thread at a time uses the instance, as one thread would.
-/// Kokkos 4 and later have no such pointer (compiled out below).
+/// The hand-over is compiled for Kokkos 3 only: the headers of Kokkos 5.2.2, which the sources
+/// are checked against, have no such pointer, and grouped OpenMP samples are tested on 3.4.01
+/// only.
 #include "core/Error.hpp"
 #include "kernels/ResidentStep.hpp"
 #include <Kokkos_Core.hpp>
