@@ -91,8 +91,8 @@ int main(int argc, char** argv) {
                       "share the card)");
   run_cmd->add_option(
       "--group", ensemble.group,
-      "ensembles on the serial or cuda backend: samples per process, advanced by one kernel "
-      "launch per batch, one team each (run.step_kernel=resident; default 1: a process each)");
+      "ensembles: samples per process, advanced by one kernel launch per batch, one team each "
+      "(run.step_kernel=resident; default 1: a process each)");
   int progress_fd = -1;
   run_cmd
       ->add_option("--progress-fd", progress_fd,
