@@ -294,20 +294,18 @@ void startChild(const std::vector<Sample*>& group, const std::vector<std::string
 /// Reads a sample's exit status (its process's, or its "end STATUS" line in a group).
 void finishCode(Sample& s, int code) {
   s.pid = -1;
-  {
-    if (code == 0) {
-      s.state = SampleState::Done;
-      s.outcome = "done";
-    } else if (code == host::kExitOutOfWallTime) {
-      s.state = SampleState::OutOfTime;
-      s.outcome = "stopped at the wall-time limit (checkpointed)";
-    } else if (code == 128 + SIGINT || code == 128 + SIGTERM || code == 128 + SIGHUP) {
-      s.state = SampleState::Interrupted;
-      s.outcome = "stopped by signal " + std::to_string(code - 128);
-    } else {
-      s.state = SampleState::Failed;
-      s.outcome = "failed (exit status " + std::to_string(code) + "): " + lastLine(s.log);
-    }
+  if (code == 0) {
+    s.state = SampleState::Done;
+    s.outcome = "done";
+  } else if (code == host::kExitOutOfWallTime) {
+    s.state = SampleState::OutOfTime;
+    s.outcome = "stopped at the wall-time limit (checkpointed)";
+  } else if (code == 128 + SIGINT || code == 128 + SIGTERM || code == 128 + SIGHUP) {
+    s.state = SampleState::Interrupted;
+    s.outcome = "stopped by signal " + std::to_string(code - 128);
+  } else {
+    s.state = SampleState::Failed;
+    s.outcome = "failed (exit status " + std::to_string(code) + "): " + lastLine(s.log);
   }
 }
 
