@@ -16,7 +16,9 @@ target_link_libraries(gavel_format_reference PRIVATE gavel_core)
 gavel_target_options(gavel_format_reference)
 set(GAVEL_RUN_FILE_SCHEMA ${PROJECT_BINARY_DIR}/generated/run_file_schema.json
     CACHE INTERNAL "the run-file schema as JSON (gavel_format_reference --json)")
+# the folder may not exist yet: in a serial build (-j1) this can run before the version header
 add_custom_command(OUTPUT ${GAVEL_RUN_FILE_SCHEMA}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/generated
                    COMMAND gavel_format_reference --json ${GAVEL_RUN_FILE_SCHEMA}
                    DEPENDS gavel_format_reference
                    COMMENT "gavel: run-file schema (generated/run_file_schema.json)")

@@ -12,11 +12,12 @@
 #   resident    the resident step (run.step_kernel=resident, kernels/ResidentStep.hpp) on Cuda:
 #               `gavel run ci` on Serial, Cuda launches and Cuda resident, final states compared
 #               as 17-digit text (equal text: equal bits; the files come back for same_catalog.py);
-#               then GAVEL_RESIDENT_PRESET (default D5kSc5, compaction friction 0) prepared once
-#               and resumed to eps_y GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel
-#               (at most GAVEL_RESIDENT_SECONDS, default 90, each): loading steps per second and
-#               the two end states compared. A later reproduce stage takes the resident step
-#               when it kept the bits and was faster
+#               then each preset of GAVEL_RESIDENT_PRESETS (default D5kSc5; compaction friction
+#               0, looser preparation tolerances) prepared once and resumed to eps_y
+#               GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel (at most
+#               GAVEL_RESIDENT_SECONDS, default 90, each): loading steps per second and the two
+#               end states compared. GAVEL_RESIDENT_CI=0 skips the ci part. A later reproduce
+#               stage takes the resident step when it kept the bits and was faster
 #   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
 #   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
 #               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
@@ -126,49 +127,61 @@ for stage in "$@"; do
       done
       ;;
     resident)
-      timed resident-ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
-      timed resident-ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite &
-      timed resident-ci-cuda-resident "$bin/gavel" run ci --set run.backend=cuda --set run.step_kernel=resident \
-        --out "$out/ci-cuda-resident.h5" --overwrite
-      wait
-      grep -h "^gavel: finished\|steps/s" "$out"/resident-ci-*.log | tee -a "$summary"
+      # GAVEL_RESIDENT_CI=0 skips the ci comparison (a later call on the same binaries); the
+      # preparations below then take GAVEL_RESIDENT_PREP_KERNEL (default launches)
+      bitwise=0
+      prep_kernel=${GAVEL_RESIDENT_PREP_KERNEL:-launches}
       # final states as 17-digit text without the file name (equal text: equal bits)
       state() { "$bin/gavel" export "$1" --format xyz --out "$1.xyz" --overwrite > /dev/null 2>&1; sed 's/ Comment=.*//' "$1.xyz"; }
-      bitwise=0
-      for name in ci-serial ci-cuda ci-cuda-resident; do
-        note "gavel-gpu: $name final state sha256 $(state "$out/$name.h5" | sha256sum | cut -c1-16)"
-      done
-      cmp -s <(state "$out/ci-cuda.h5") <(state "$out/ci-cuda-resident.h5") && \
-        cmp -s <(state "$out/ci-serial.h5") <(state "$out/ci-cuda-resident.h5") && bitwise=1
-      note "gavel-gpu: ci final state, Serial = Cuda launches = Cuda resident: $([ $bitwise -eq 1 ] && echo yes || echo NO)"
-      if [ -n "$python" ]; then
-        "$python" tests/regression/same_catalog.py "$out/ci-cuda.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
-        "$python" tests/regression/same_catalog.py "$out/ci-serial.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
+      if [ "${GAVEL_RESIDENT_CI:-1}" = 1 ]; then
+        timed resident-ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
+        timed resident-ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite &
+        timed resident-ci-cuda-resident "$bin/gavel" run ci --set run.backend=cuda --set run.step_kernel=resident \
+          --out "$out/ci-cuda-resident.h5" --overwrite
+        wait
+        grep -h "^gavel: finished\|steps/s" "$out"/resident-ci-*.log | tee -a "$summary"
+        for name in ci-serial ci-cuda ci-cuda-resident; do
+          note "gavel-gpu: $name final state sha256 $(state "$out/$name.h5" | sha256sum | cut -c1-16)"
+        done
+        cmp -s <(state "$out/ci-cuda.h5") <(state "$out/ci-cuda-resident.h5") && \
+          cmp -s <(state "$out/ci-serial.h5") <(state "$out/ci-cuda-resident.h5") && bitwise=1
+        note "gavel-gpu: ci final state, Serial = Cuda launches = Cuda resident: $([ $bitwise -eq 1 ] && echo yes || echo NO)"
+        if [ -n "$python" ]; then
+          "$python" tests/regression/same_catalog.py "$out/ci-cuda.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
+          "$python" tests/regression/same_catalog.py "$out/ci-serial.h5" "$out/ci-cuda-resident.h5" | tee -a "$summary"
+        fi
+        # the preparations below take the resident step when it kept the bits (they are not measured)
+        [ $bitwise -eq 1 ] && prep_kernel=resident
       fi
-      # loading steps/s of one prepared sample (prepared once, with the launches), resumed to
-      # eps_y = GAVEL_PROTOCOL_STRAIN with each step kernel; the two end states compared too
-      preset=${GAVEL_RESIDENT_PRESET:-D5kSc5}
-      timed "resident-prepare-$preset" "$bin/gavel" run "$preset" --out "$runs/resident-prep.h5" --overwrite \
-        --set preparation.friction=0 --set run.backend=cuda --until-strain 1e-6
-      grep -E "^gavel: (prepared|finished|stopped)" "$out/resident-prepare-$preset.log" | tee -a "$summary"
+      # loading steps/s of one prepared sample per preset of GAVEL_RESIDENT_PRESETS (default
+      # D5kSc5), prepared once (compaction friction 0 and the looser tolerances of the CPU
+      # benchmark: the loading that follows has the same N and contact count), resumed to eps_y =
+      # GAVEL_PROTOCOL_STRAIN with each step kernel; the two end states compared too
       declare -A rate
-      for kernel in launches resident; do
-        cp "$runs/resident-prep.h5" "$runs/resident-$kernel.h5"
-        timed "resident-protocol-$kernel" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$bin/gavel" run \
-          --resume "$runs/resident-$kernel.h5" --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
-        grep -E "^gavel: (finished|stopped)|steps/s" "$out/resident-protocol-$kernel.log" | tail -n 3 | tee -a "$summary"
-        # "gavel: stopped at step S, ... of loading (K steps, R steps/s)": the loading rate
-        rate[$kernel]=$(grep -E "^gavel: (finished|stopped)" "$out/resident-protocol-$kernel.log" | grep -oE "[0-9.e+]+ steps/s\)" | tail -n 1 | cut -d' ' -f1)
+      for preset in ${GAVEL_RESIDENT_PRESETS:-${GAVEL_RESIDENT_PRESET:-D5kSc5}}; do
+        timed "resident-prepare-$preset" "$bin/gavel" run "$preset" --out "$runs/resident-prep-$preset.h5" --overwrite \
+          --set preparation.friction=0 --set preparation.stress_tolerance=1e-2 --set preparation.unbalanced_tolerance=1e-3 \
+          --set run.backend=cuda --set run.step_kernel=$prep_kernel --until-strain 1e-6
+        grep -E "^gavel: (prepared|finished|stopped)" "$out/resident-prepare-$preset.log" | tee -a "$summary"
+        for kernel in launches resident; do
+          cp "$runs/resident-prep-$preset.h5" "$runs/resident-$preset-$kernel.h5"
+          timed "resident-protocol-$preset-$kernel" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$bin/gavel" run \
+            --resume "$runs/resident-$preset-$kernel.h5" --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
+          grep -E "^gavel: (finished|stopped)|steps/s" "$out/resident-protocol-$preset-$kernel.log" | tail -n 3 | tee -a "$summary"
+          # "gavel: stopped at step S, ... of loading (K steps, R steps/s)": the loading rate
+          rate[$preset-$kernel]=$(grep -E "^gavel: (finished|stopped)" "$out/resident-protocol-$preset-$kernel.log" | grep -oE "[0-9.e+]+ steps/s\)" | tail -n 1 | cut -d' ' -f1)
+        done
+        same=0
+        cmp -s <(state "$runs/resident-$preset-launches.h5") <(state "$runs/resident-$preset-resident.h5") && same=1
+        note "gavel-gpu: $preset resumed to eps_y ${GAVEL_PROTOCOL_STRAIN:-0.0002}, launches = resident final state: $([ $same -eq 1 ] && echo yes || echo NO)"
+        note "gavel-gpu: $preset loading steps/s: launches ${rate[$preset-launches]:-?}, resident ${rate[$preset-resident]:-?}"
+        # the reproduce stage's Cuda runs take the resident step when it kept the bits and was faster
+        if [ $bitwise -eq 1 ] && [ $same -eq 1 ] && [ -n "${rate[$preset-resident]}" ] && [ -n "${rate[$preset-launches]}" ] && \
+           awk -v a="${rate[$preset-resident]}" -v b="${rate[$preset-launches]}" 'BEGIN { exit !(a + 0 > b + 0) }'; then
+          export GAVEL_REPRO_STEP_KERNEL=resident
+        fi
       done
-      same=0
-      cmp -s <(state "$runs/resident-launches.h5") <(state "$runs/resident-resident.h5") && same=1
-      note "gavel-gpu: $preset resumed to eps_y ${GAVEL_PROTOCOL_STRAIN:-0.0002}, launches = resident final state: $([ $same -eq 1 ] && echo yes || echo NO)"
-      # the reproduce stage's Cuda runs take the resident step when it kept the bits and was faster
-      if [ $bitwise -eq 1 ] && [ $same -eq 1 ] && [ -n "${rate[resident]}" ] && [ -n "${rate[launches]}" ] && \
-         awk -v a="${rate[resident]}" -v b="${rate[launches]}" 'BEGIN { exit !(a + 0 > b + 0) }'; then
-        export GAVEL_REPRO_STEP_KERNEL=resident
-      fi
-      note "gavel-gpu: $preset loading steps/s: launches ${rate[launches]:-?}, resident ${rate[resident]:-?}; reproduce runs take run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
+      note "gavel-gpu: reproduce runs take run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
       ;;
     fig1)
       (bash scripts/experiments/dense-vs-loose.sh "$bin/gavel" "$out/fig1" --set run.backend=serial \
@@ -248,7 +261,7 @@ for stage in "$@"; do
       done
       ;;
     ensemble)
-      GROUP_KLIST=${GAVEL_ENSEMBLE_GROUP_K:-1 8 32 132 264} timed ensemble-gpu bash bench/ensemble/ensemble-gpu.sh "$bin/gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" \
+      PREP_KERNEL=${GAVEL_REPRO_STEP_KERNEL:-launches} GROUP_KLIST=${GAVEL_ENSEMBLE_GROUP_K:-1 8 32 132 264} timed ensemble-gpu bash bench/ensemble/ensemble-gpu.sh "$bin/gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" \
         "${GAVEL_ENSEMBLE_STRAIN:-2e-4}" "${GAVEL_ENSEMBLE_K:-1 8 16}" "${GAVEL_ENSEMBLE_KERNELS:-launches resident group}" \
         "$runs/ensemble-gpu" "${GAVEL_ENSEMBLE_SECONDS:-90}"
       tee -a "$summary" < "$out/ensemble-gpu.log"
