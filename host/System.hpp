@@ -25,6 +25,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace gavel::host {
@@ -32,8 +33,26 @@ namespace gavel::host {
 /// How a batch of steps is launched; both give the same bits.
 enum class StepPath {
   Launches, ///< per step the passes (StepKernels::launch), then the controller
-  Resident  ///< one launch per batch, one team per sample (kernels/ResidentStep.hpp)
+  Resident, ///< one launch per batch, one team per sample (kernels/ResidentStep.hpp)
+  Auto      ///< chooseStepPath's choice for the backend and N
 };
+
+/// What StepPath::Auto runs on ExecSpace for `particles` disks (the one owner of the rule;
+/// docs/benchmarks.md has the measurements behind it):
+/// - Serial: the resident step. Its one thread does the launches' work (one segment of the
+///   fused step) without their per-step launch and host controller call: as fast at N = 1593,
+///   5 to 37 % faster at N = 200 on the CPU machine.
+/// - OpenMP: the launches, which spread a step over every thread (the resident step is one).
+/// - Cuda (any device memory space): the launches. The resident step's rate on a GPU has not
+///   been measured, so no crossover in N is known.
+template <class ExecSpace>
+StepPath chooseStepPath(StepPath requested, [[maybe_unused]] std::int64_t particles) {
+  if (requested != StepPath::Auto) return requested;
+#ifdef KOKKOS_ENABLE_SERIAL
+  if constexpr (std::is_same_v<ExecSpace, Kokkos::Serial>) return StepPath::Resident;
+#endif
+  return StepPath::Launches;
+}
 
 struct SystemParameters {
   kernels::LinearContactParameters contact; ///< k_n, k_t, mu, k_n^bw
@@ -46,8 +65,9 @@ struct SystemParameters {
   /// (two passes when a thread would get fewer than 8 blocks); -1: always two passes. The
   /// trajectory has the same bits for every choice. Ignored on CUDA (two passes).
   int wavefront_segments = 0;
-  /// Launches per step or one resident launch per batch. The resident path on a host backend
-  /// is one thread walking the fused step as one segment (wavefront_segments is then ignored).
+  /// Launches per step or one resident launch per batch (Auto: chooseStepPath). The resident
+  /// path on a host backend is one thread walking the fused step as one segment
+  /// (wavefront_segments is then ignored).
   StepPath step_path = StepPath::Launches;
 };
 
@@ -69,6 +89,7 @@ public:
       : _space(space)
       , _parameters(parameters) {
     const int n = static_cast<int>(init.size());
+    _parameters.step_path = chooseStepPath<ExecSpace>(parameters.step_path, n);
     if (n < 1) throw Error("gavel::System: at least one particle is needed, got 0");
     _state = DeviceState<ExecSpace>(n, parameters.batch_steps);
     _state.list.skin = _state.old_list.skin = parameters.skin;

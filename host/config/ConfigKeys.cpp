@@ -141,7 +141,8 @@ std::vector<KeyEntry> buildEntries() {
                         "How a batch of steps is launched: \"launches\" (per step the pair and "
                         "particle passes, then the controller), \"resident\" (one launch per "
                         "batch, one team per sample: kernels/ResidentStep.hpp) or \"auto\" "
-                        "(\"launches\" on every backend for now). The same bits either way."));
+                        "(\"resident\" on Serial, \"launches\" on OpenMP and Cuda: "
+                        "host/System.hpp chooseStepPath). The same bits either way."));
   // [sample]
   e.push_back(integer("sample.particles", &Config::sample, &SampleSection::particles, "1", ge(2),
                       "N, number of disks (Table I)."));

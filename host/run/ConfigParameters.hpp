@@ -20,9 +20,10 @@ inline SystemParameters systemParameters(const Config& config, double friction, 
   p.neighbor_capacity = config.neighbor.capacity;
   p.reorder = config.neighbor.reorder;
   p.batch_steps = config.neighbor.batch_steps;
-  // "auto" keeps the launches on every backend: where the resident step is faster depends on N
-  // and the device, and that crossover has not been measured
-  p.step_path = config.run.step_kernel == "resident" ? StepPath::Resident : StepPath::Launches;
+  // "auto": the System chooses for its backend and N (host/System.hpp chooseStepPath)
+  p.step_path = config.run.step_kernel == "resident"   ? StepPath::Resident
+                : config.run.step_kernel == "launches" ? StepPath::Launches
+                                                       : StepPath::Auto;
   return p;
 }
 

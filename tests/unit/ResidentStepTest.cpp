@@ -11,6 +11,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -199,4 +200,28 @@ TEMPLATE_LIST_TEST_CASE("Resident group: three samples in one launch per batch k
     CHECK(grouped[k].calls == alone[k].calls);
     CHECK(countDifferences(alone[k], grouped[k]) == 0);
   }
+}
+
+TEMPLATE_LIST_TEST_CASE("Step path: auto takes the resident step on Serial only, a request wins",
+                        "[resident]", gavel::test::Backends) {
+  using Space = TestType;
+  const bool serial =
+#ifdef KOKKOS_ENABLE_SERIAL
+      std::is_same_v<Space, Kokkos::Serial>;
+#else
+      false;
+#endif
+  for (const std::int64_t n : {200, 1593, 6374, 1000000}) {
+    INFO(Space::name() << ", N = " << n);
+    CHECK(host::chooseStepPath<Space>(host::StepPath::Auto, n) ==
+          (serial ? host::StepPath::Resident : host::StepPath::Launches));
+    CHECK(host::chooseStepPath<Space>(host::StepPath::Launches, n) == host::StepPath::Launches);
+    CHECK(host::chooseStepPath<Space>(host::StepPath::Resident, n) == host::StepPath::Resident);
+  }
+  // the System runs what the rule chose, and reports it
+  const auto prep = test::preparedPacking(313, 77);
+  host::SystemParameters params;
+  params.step_path = host::StepPath::Auto;
+  host::System<Space> s(Space(), params, prep.particles);
+  CHECK(s.parameters().step_path == (serial ? host::StepPath::Resident : host::StepPath::Launches));
 }
