@@ -5,7 +5,7 @@ sampling while relaxing, and the storage of the run file's columns.
 Usage: output_test.py GAVEL WORKDIR progress|sampling
 
   progress  `gavel run ci --until-strain 0.0008` with stderr a pipe (not a terminal) and
-            --progress-interval 0.5: every status line has the stage, the step, the stage's
+            --progress-interval 0.2: every status line has the stage, the step, the stage's
             fields, the steps per second and the time left, and they parse; each [loading]
             line's rate is positive and no more than its steps since the previous line over the
             interval allow; the steps, strain and avalanche count never decrease. A
@@ -27,7 +27,7 @@ import h5py
 import numpy as np
 
 UNTIL = "0.0008"
-INTERVAL = 0.5  # --progress-interval [s]
+INTERVAL = 0.2  # --progress-interval [s]
 DEFAULT_RELAXATION_ROWS = 100  # output.timeseries_relaxation_interval's default [steps]
 CHUNK_ROWS = {"timeseries": 2048, "catalog": 256, "traces": 1024}  # docs/runs.md
 DEFLATE_LEVEL = 1

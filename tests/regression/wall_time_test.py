@@ -4,7 +4,7 @@
 1. `--stop-at-step 0` stops right after the checkpoint written at the start of loading (the
    prepared sample); its resume must give the uninterrupted run's catalog, time series and
    traces bit for bit.
-2. `--max-wall-time T`, with T a few seconds more than the preparation takes, must stop during
+2. `--max-wall-time T`, with T the preparation's time plus half the loading's, must stop during
    loading with exit status 75, a checkpoint and finished = 0, and its resume must again give
    the uninterrupted run bit for bit.
 3. A limit that runs out during the preparation fails with a message naming --max-wall-time;
@@ -42,7 +42,7 @@ def main():
                                    ("straight.h5", "prepared.h5", "limited.h5"))
     failures = []
 
-    done, _ = run(base + ["--out", straight, "-q"])
+    done, straight_seconds = run(base + ["--out", straight, "-q"])
     if done.returncode != 0:
         print("FAIL: the uninterrupted run failed")
         return 1
@@ -65,9 +65,16 @@ def main():
     if events < 2:
         failures.append("the test run needs at least 2 avalanches")
 
-    # 2. a wall-time limit that falls during loading (the loading of this run takes several
-    # times the 6 s left after a preparation as long as the one measured above)
-    for limit in (prepare_seconds + 6.0, 2.0 * prepare_seconds + 6.0):
+    # 2. a wall-time limit that falls during loading: the preparation's time (measured above)
+    # plus half the loading's (the uninterrupted run less its preparation), so that the limit
+    # falls mid-loading however fast this build and machine run
+    loading_seconds = max(straight_seconds - prepare_seconds, 0.0)
+    print(f"preparation {prepare_seconds:.2f} s, loading {loading_seconds:.2f} s", flush=True)
+    if loading_seconds < 1.0:
+        failures.append(f"the test run's loading takes {loading_seconds:.2f} s: too short to "
+                        "stop in its middle (expected at least 1 s)")
+    for limit in (prepare_seconds + 0.5 * loading_seconds,
+                  2.0 * prepare_seconds + 0.5 * loading_seconds):
         done, seconds = run(base + ["--out", limited, "--max-wall-time", f"{limit:.2f}"])
         if "ran out during" not in done.stderr:
             break
