@@ -24,10 +24,9 @@ source "$here/rates.sh"
 source "$here/../../scripts/gpu/mps.sh"
 mps_start "$work/mps.log"
 echo "gavel ensemble-gpu bench: $preset (N = $particles) to eps_y $strain; CUDA MPS $([ $mps -eq 1 ] && echo on || echo off); $(nvidia-smi --query-gpu=name --format=csv,noheader 2>/dev/null | head -n 1)"
-# the preparation (not measured): compaction friction 0 and looser tolerances, so that it is short;
-# PREP_KERNEL (environment, default launches) is its step kernel
-"$gavel" run "$preset" --set preparation.friction=0 --set preparation.stress_tolerance=1e-2 \
-  --set preparation.unbalanced_tolerance=1e-3 --set run.backend=cuda --set run.step_kernel="${PREP_KERNEL:-launches}" \
+source "$here/../../scripts/gpu/quick-prep.sh"
+# the short preparation (not measured); PREP_KERNEL (environment, default launches) is its step kernel
+"$gavel" run "$preset" "${quick_prep[@]}" --set run.backend=cuda --set run.step_kernel="${PREP_KERNEL:-launches}" \
   --until-strain 1e-6 \
   --out "$work/prepared.h5" 2> "$work/prepare.log" || { echo "preparation failed: $(tail -n 3 "$work/prepare.log")"; exit 1; }
 grep -E "^gavel: prepared" "$work/prepare.log"

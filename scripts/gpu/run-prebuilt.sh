@@ -52,6 +52,7 @@ set -uo pipefail
 call_start=$(date +%s)
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 source "$root/scripts/gpu/mps.sh"
+source "$root/scripts/gpu/quick-prep.sh"
 cd "$root"
 bin="$root/.gpu-bin"
 out=${OUT:-$root/build-gpu/logs}
@@ -154,14 +155,13 @@ for stage in "$@"; do
         [ $bitwise -eq 1 ] && prep_kernel=resident
       fi
       # loading steps/s of one prepared sample per preset of GAVEL_RESIDENT_PRESETS (default
-      # D5kSc5), prepared once (compaction friction 0 and the looser tolerances of the CPU
-      # benchmark: the loading that follows has the same N and contact count), resumed to eps_y =
-      # GAVEL_PROTOCOL_STRAIN with each step kernel; the two end states compared too
+      # D5kSc5), prepared once (quick-prep.sh: the loading that follows has the same N and a
+      # jammed packing), resumed to eps_y = GAVEL_PROTOCOL_STRAIN with each step kernel; the two
+      # end states compared too
       declare -A rate
       for preset in ${GAVEL_RESIDENT_PRESETS:-${GAVEL_RESIDENT_PRESET:-D5kSc5}}; do
         timed "resident-prepare-$preset" "$bin/gavel" run "$preset" --out "$runs/resident-prep-$preset.h5" --overwrite \
-          --set preparation.friction=0 --set preparation.stress_tolerance=1e-2 --set preparation.unbalanced_tolerance=1e-3 \
-          --set run.backend=cuda --set run.step_kernel=$prep_kernel --until-strain 1e-6
+          "${quick_prep[@]}" --set run.backend=cuda --set run.step_kernel=$prep_kernel --until-strain 1e-6
         grep -E "^gavel: (prepared|finished|stopped)" "$out/resident-prepare-$preset.log" | tee -a "$summary"
         for kernel in launches resident; do
           cp "$runs/resident-prep-$preset.h5" "$runs/resident-$preset-$kernel.h5"
