@@ -84,13 +84,15 @@ int runGroup(std::vector<GroupMember>& members) {
     }
   }
   for (auto& t : threads) t.join();
-  // how much the launches were shared: batches per launch, from 1 (none) to the group's size
-  std::fprintf(
-      stderr,
-      "gavel run-group: %zu samples, %lld group launches for %lld batches (%.3g per launch)\n",
-      members.size(), static_cast<long long>(group.launches()),
-      static_cast<long long>(group.batches()),
-      group.launches() > 0 ? static_cast<double>(group.batches()) / group.launches() : 0.0);
+  // how much the launches were shared: batches per launch, from 1 (none) to the group's size;
+  // and how many batches a preparing sample's shorter one cut (host/SampleGroup.hpp)
+  std::fprintf(stderr,
+               "gavel run-group: %zu samples, %lld group launches for %lld batches (%.3g per "
+               "launch), %lld cut at a pacing batch\n",
+               members.size(), static_cast<long long>(group.launches()),
+               static_cast<long long>(group.batches()),
+               group.launches() > 0 ? static_cast<double>(group.batches()) / group.launches() : 0.0,
+               static_cast<long long>(group.cut()));
   for (const int s : status)
     if (s != 0) return s;
   return 0;

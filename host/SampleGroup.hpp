@@ -12,6 +12,17 @@
 ///     one ResidentGroup and fences, else it waits (lock released) until another thread has
 ///   -> back in System::advance with the batch done, as after ResidentStep::launch
 ///
+/// A launch lasts as long as its longest batch, and a sample whose batch has ended waits for
+/// it. The preparation advances in short batches (preparation.growth_interval steps, 10 by
+/// default, in the radius inflation; 100 in the equilibration), the loading in batches of up to
+/// a time-series interval, so a preparing sample beside loading ones would get one short batch
+/// per long one. A preparing sample therefore paces the group (System::setGroupPace): a launch
+/// that holds its batch runs every batch for at most as many steps as the shortest pacing
+/// batch. A cut batch is continued by the next launch (System::advance goes on until its steps
+/// are done), so the bits are those of the sample run alone. The loading does not pace: its
+/// batches end on the same time-series steps in every sample, and a cut at another sample's
+/// gate transition would shorten every launch after it.
+///
 /// A sample that ends (done, stopped, failed) leaves the group; the others go on without it.
 ///
 /// Kokkos 3.x's OpenMP backend keeps its instance in a thread-local pointer
@@ -95,9 +106,12 @@ public:
   }
 
   /// Runs `step` as part of the next group launch: returns once that launch is done (the
-  /// caller holds the host lock; it is released while the thread waits).
+  /// caller holds the host lock; it is released while the thread waits). A pacing step (see
+  /// the file comment) caps every batch of that launch at its own length; the caller's
+  /// controller then shows fewer steps done than `step.batch`.
   template <class ExecSpace, class MemorySpace>
-  void launch(const kernels::ResidentStep<ExecSpace, MemorySpace>& step, const ExecSpace& space) {
+  void launch(const kernels::ResidentStep<ExecSpace, MemorySpace>& step, const ExecSpace& space,
+              bool paces = false) {
     using P = Pending<ExecSpace, MemorySpace>;
     if (!_pending) _pending = std::make_unique<P>(space);
     auto* pending = dynamic_cast<P*>(_pending.get());
@@ -106,6 +120,7 @@ public:
                               "backend; this one runs on ") +
                   ExecSpace::name());
     pending->steps.push_back(step);
+    if (paces && (_pending->cap == 0 || step.batch < _pending->cap)) _pending->cap = step.batch;
     const std::uint64_t generation = _generation;
     if (pending->steps.size() == static_cast<std::size_t>(_live)) {
       fire();
@@ -122,12 +137,19 @@ public:
   std::int64_t batches() const {
     return _batches;
   }
+  /// Batches that a pacing sample's shorter batch cut (counted in batches()).
+  std::int64_t cut() const {
+    return _cut;
+  }
 
 private:
   struct PendingBase {
     virtual ~PendingBase() = default;
     virtual std::size_t size() const = 0;
-    virtual void run() = 0; ///< one launch of every kept batch, fenced; then none is kept
+    /// One launch of every kept batch, each at most `cap` steps when cap > 0, fenced; then
+    /// none is kept. Returns the batches that the cap shortened.
+    virtual std::int64_t run() = 0;
+    std::int64_t cap = 0; ///< the shortest pacing batch of the kept ones (0: none) [steps]
   };
 
   template <class ExecSpace, class MemorySpace>
@@ -136,7 +158,15 @@ private:
     explicit Pending(const ExecSpace& s)
         : space(s) {}
     std::size_t size() const override { return steps.size(); }
-    void run() override {
+    std::int64_t run() override {
+      std::int64_t shortened = 0;
+      if (cap > 0)
+        for (Step& s : steps)
+          if (s.batch > cap) {
+            s.batch = cap;
+            ++shortened;
+          }
+      cap = 0;
       kernels::ResidentGroup<ExecSpace, MemorySpace> group;
       group.samples = static_cast<int>(steps.size());
       if constexpr (Step::host_memory) {
@@ -158,6 +188,7 @@ private:
       }
       space.fence();
       steps.clear();
+      return shortened;
     }
     ExecSpace space;
     std::vector<Step> steps;
@@ -167,7 +198,7 @@ private:
   void fire() {
     const std::size_t samples = _pending->size();
     try {
-      _pending->run();
+      _cut += _pending->run();
     } catch (const std::exception& e) {
       _failure = std::string("gavel run --group: a group launch failed: ") + e.what();
     }
@@ -185,7 +216,7 @@ private:
   std::unique_ptr<PendingBase> _pending;
   std::uint64_t _generation = 0; ///< launches done, for the waiters
   std::string _failure;          ///< a launch's error, thrown in every sample that waited for it
-  std::int64_t _launches = 0, _batches = 0;
+  std::int64_t _launches = 0, _batches = 0, _cut = 0;
   std::thread::id _initialising = std::this_thread::get_id();
 #if defined(KOKKOS_ENABLE_OPENMP) && KOKKOS_VERSION < 40000
   Kokkos::Impl::OpenMPExec* _openmp_instance = nullptr;

@@ -221,6 +221,11 @@ public:
     ++_rebuilds;
   }
 
+  /// In a SampleGroup: whether this sample's batches cap the others' in a shared launch
+  /// (host/SampleGroup.hpp; the preparation's short batches). No effect outside a group, and
+  /// none on the trajectory.
+  void setGroupPace(bool pace) { _group_pace = pace; }
+
   /// Advances up to `steps` steps in batches. Stops early after a gate transition when
   /// control().stop_on_gate is set. Every step's record goes to `sink` (may be empty).
   AdvanceResult advance(std::int64_t steps, const RecordSink& sink = RecordSink()) {
@@ -239,7 +244,7 @@ public:
       if (_parameters.step_path == StepPath::Resident) {
         const kernels::ResidentStep<ExecSpace, memory_space> resident{step, controller, batch};
         if (SampleGroup::member())
-          SampleGroup::active()->launch(resident, _space); // one launch for the group's samples
+          SampleGroup::active()->launch(resident, _space, _group_pace); // one for the group
         else
           resident.launch(_space);
       } else {
@@ -464,6 +469,7 @@ private:
   SystemParameters _parameters;
   DeviceState<ExecSpace> _state;
   std::int64_t _rebuilds = 0;
+  bool _group_pace = false;       ///< see setGroupPace
   double _mean_diameter = 2.0e-3; ///< <d> = 2 <r>, for the rigidity ratio [m]
 };
 

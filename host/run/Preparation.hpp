@@ -167,6 +167,7 @@ public:
     report.porosity_warning = porosityWarning(report);
     if (!report.porosity_warning.empty())
       _progress.warn("gavel: warning: " + report.porosity_warning);
+    system->setGroupPace(false); // the loading's batches do not pace a group
     return system;
   }
 
@@ -302,6 +303,7 @@ private:
     for (auto* v : {&p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque}) v->assign(n, 0.0);
     auto system = std::make_unique<SystemType>(
         _space, parameters(mu_comp, _config.damping.alpha_preparation), p);
+    system->setGroupPace(true); // its batches of `interval` or 100 steps pace a group's launches
     system->setWalls(-0.5 * initial.width, 0.5 * initial.width, -0.5 * initial.height,
                      0.5 * initial.height);
     system->setTimestep(timestepFor(smallest_mass));

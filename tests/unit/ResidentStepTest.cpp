@@ -7,6 +7,7 @@
 #include "host/SampleGroup.hpp"
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <mutex>
 #include <string>
@@ -29,9 +30,11 @@ struct Outcome {
 
 /// The backend consistency protocol on 1252 disks (a 2 x 2 tiling of a prepared packing).
 /// `rate` scales the platens' speed (1: 2e-3 of the height in `steps` steps); `batch` is the
-/// records buffer [steps].
+/// records buffer [steps]. With `pace` > 0 the sample advances `pace` steps per call and paces a
+/// group (System::setGroupPace), as the preparation does.
 template <class Space>
-Outcome run(host::StepPath path, std::int64_t steps, double rate = 1.0, int batch = 700) {
+Outcome run(host::StepPath path, std::int64_t steps, double rate = 1.0, int batch = 700,
+            std::int64_t pace = 0) {
   static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 2, 2);
   host::SystemParameters params;
   params.batch_steps = batch; // batches also end with the records buffer, between rebuilds
@@ -47,14 +50,15 @@ Outcome run(host::StepPath path, std::int64_t steps, double rate = 1.0, int batc
   test::enableGate(c, prep.particles);
   c.stop_on_gate = 1;
   s.pushControl();
+  s.setGroupPace(pace > 0);
   Outcome out;
   const std::int64_t rebuilds_before = s.rebuilds();
   std::int64_t done = 0;
   while (done < steps) {
-    const auto result =
-        s.advance(steps - done, [&](const kernels::StepRecord* rows, std::size_t k) {
-          out.records.insert(out.records.end(), rows, rows + k);
-        });
+    const std::int64_t call = pace > 0 ? std::min(pace, steps - done) : steps - done;
+    const auto result = s.advance(call, [&](const kernels::StepRecord* rows, std::size_t k) {
+      out.records.insert(out.records.end(), rows, rows + k);
+    });
     out.calls.emplace_back(result.steps, result.stop_reason);
     done += result.steps;
   }
@@ -195,6 +199,50 @@ TEMPLATE_LIST_TEST_CASE("Resident group: three samples in one launch per batch k
   // ended at different steps, and a sample that had ended left the others to go on
   CHECK(batches > launches);
   CHECK(batches < 3 * launches);
+  for (int k = 0; k < 3; ++k) {
+    INFO("sample " << k);
+    CHECK(grouped[k].calls == alone[k].calls);
+    CHECK(countDifferences(alone[k], grouped[k]) == 0);
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE(
+    "Resident group: a pacing sample's short batches cap the others', bits kept", "[resident]",
+    gavel::test::Backends) {
+  using Space = TestType;
+  constexpr std::int64_t steps = 6000;
+  // sample 0 advances 100 steps per call and paces the group (as a preparation does); samples
+  // 1 and 2 ask for their whole run, in batches of their records buffers (700 and 500 steps)
+  const int buffers[3] = {700, 700, 500};
+  const std::int64_t paces[3] = {100, 0, 0};
+  Outcome alone[3], grouped[3];
+  for (int k = 0; k < 3; ++k)
+    alone[k] = run<Space>(host::StepPath::Launches, steps, 1.0, buffers[k], paces[k]);
+  std::int64_t launches = 0, batches = 0, cut = 0;
+  {
+    host::SampleGroup group(3);
+    std::vector<std::thread> threads;
+    for (int k = 0; k < 3; ++k)
+      threads.emplace_back([&, k]() {
+        std::unique_lock<std::mutex> held(group.hostLock());
+        host::SampleGroup::enter(held);
+        grouped[k] = run<Space>(host::StepPath::Resident, steps, 1.0, buffers[k], paces[k]);
+        group.leave();
+      });
+    for (auto& t : threads) t.join();
+    launches = group.launches();
+    batches = group.batches();
+    cut = group.cut();
+  }
+  INFO(Space::name() << ": " << launches << " group launches for " << batches << " batches, " << cut
+                     << " cut");
+  // every launch holds sample 0's batch of at most 100 steps, and the others' batches are cut
+  // to it: the three samples advance side by side, nearly three batches per launch (unpaced,
+  // samples 1 and 2 would finish in about 6000 / 500 launches and leave sample 0 alone for
+  // most of its 60 calls: about 1.3 batches per launch)
+  CHECK(launches >= steps / 100);
+  CHECK(batches >= 2.5 * launches);
+  CHECK(cut >= steps / 100);
   for (int k = 0; k < 3; ++k) {
     INFO("sample " << k);
     CHECK(grouped[k].calls == alone[k].calls);
