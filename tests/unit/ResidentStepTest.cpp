@@ -135,6 +135,27 @@ std::string overlapError(host::StepPath path) {
   return "no error";
 }
 
+/// Launches, batches and cut batches of a SampleGroup of three samples.
+struct GroupCounts {
+  std::int64_t launches = 0, batches = 0, cut = 0;
+};
+
+/// Runs `sample(k)` for k = 0, 1, 2 on three threads as the members of one SampleGroup.
+template <class Sample>
+GroupCounts inGroupOfThree(const Sample& sample) {
+  host::SampleGroup group(3);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 3; ++k)
+    threads.emplace_back([&, k]() {
+      std::unique_lock<std::mutex> held(group.hostLock());
+      host::SampleGroup::enter(held);
+      sample(k);
+      group.leave();
+    });
+  for (auto& t : threads) t.join();
+  return {group.launches(), group.batches(), group.cut()};
+}
+
 } // namespace
 
 TEMPLATE_LIST_TEST_CASE("Resident step: 1e4 protocol steps give the launches' bits", "[resident]",
@@ -179,21 +200,10 @@ TEMPLATE_LIST_TEST_CASE("Resident group: three samples in one launch per batch k
   Outcome alone[3], grouped[3];
   for (int k = 0; k < 3; ++k)
     alone[k] = run<Space>(host::StepPath::Launches, steps, rates[k], buffers[k]);
-  std::int64_t launches = 0, batches = 0;
-  {
-    host::SampleGroup group(3);
-    std::vector<std::thread> threads;
-    for (int k = 0; k < 3; ++k)
-      threads.emplace_back([&, k]() {
-        std::unique_lock<std::mutex> held(group.hostLock());
-        host::SampleGroup::enter(held);
-        grouped[k] = run<Space>(host::StepPath::Resident, steps, rates[k], buffers[k]);
-        group.leave();
-      });
-    for (auto& t : threads) t.join();
-    launches = group.launches();
-    batches = group.batches();
-  }
+  const auto [launches, batches, cut] = inGroupOfThree([&](int k) {
+    grouped[k] = run<Space>(host::StepPath::Resident, steps, rates[k], buffers[k]);
+  });
+  CHECK(cut == 0); // no sample paces
   INFO(Space::name() << ": " << launches << " group launches for " << batches << " batches");
   // the launches were shared, and some held fewer than three batches: the samples' batches
   // ended at different steps, and a sample that had ended left the others to go on
@@ -218,22 +228,9 @@ TEMPLATE_LIST_TEST_CASE(
   Outcome alone[3], grouped[3];
   for (int k = 0; k < 3; ++k)
     alone[k] = run<Space>(host::StepPath::Launches, steps, 1.0, buffers[k], paces[k]);
-  std::int64_t launches = 0, batches = 0, cut = 0;
-  {
-    host::SampleGroup group(3);
-    std::vector<std::thread> threads;
-    for (int k = 0; k < 3; ++k)
-      threads.emplace_back([&, k]() {
-        std::unique_lock<std::mutex> held(group.hostLock());
-        host::SampleGroup::enter(held);
-        grouped[k] = run<Space>(host::StepPath::Resident, steps, 1.0, buffers[k], paces[k]);
-        group.leave();
-      });
-    for (auto& t : threads) t.join();
-    launches = group.launches();
-    batches = group.batches();
-    cut = group.cut();
-  }
+  const auto [launches, batches, cut] = inGroupOfThree([&](int k) {
+    grouped[k] = run<Space>(host::StepPath::Resident, steps, 1.0, buffers[k], paces[k]);
+  });
   INFO(Space::name() << ": " << launches << " group launches for " << batches << " batches, " << cut
                      << " cut");
   // every launch holds sample 0's batch of at most 100 steps, and the others' batches are cut
