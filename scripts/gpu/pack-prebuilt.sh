@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # On the CPU machine: copies the CUDA build's binaries (default build-cuda, made as docs/gpu.md
 # says) into the ignored folder .gpu-bin/ for scripts/gpu/run-prebuilt.sh on the GPU machine,
-# stripped, with a MANIFEST (commit, sha256). Carry [".carry", ".gpu-bin"] (64 MiB in all).
+# stripped and gzipped (run-prebuilt.sh unpacks them), with a MANIFEST (commit, sha256 of the
+# .gz files). Carry [".carry", ".gpu-bin"] (64 MiB in all).
 # Usage: scripts/gpu/pack-prebuilt.sh [BUILD_DIR] [RUN_FILE_TO_RESUME ...]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -11,7 +12,9 @@ dest="$root/.gpu-bin"
 rm -rf "$dest"; mkdir -p "$dest/runs"
 for f in app/gavel bench/gavel-bench tests/unit/gavel_unit_tests tests/host/gavel_config_tests \
          tests/analysis/gavel_analysis_tests; do
-  if [ -x "$build/$f" ]; then cp "$build/$f" "$dest/"; strip --strip-unneeded "$dest/$(basename "$f")"
+  if [ -x "$build/$f" ]; then
+    b=$(basename "$f")
+    cp "$build/$f" "$dest/"; strip --strip-unneeded "$dest/$b"; gzip -9 "$dest/$b"
   else echo "pack-prebuilt.sh: $build/$f not built (skipped)" >&2; fi
 done
 for run in "$@"; do cp "$run" "$dest/runs/"; done

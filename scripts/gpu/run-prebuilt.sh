@@ -63,15 +63,28 @@ note "gavel-gpu: $(date -u +%FT%TZ) stages: $*; $(sed -n 1,2p "$bin/MANIFEST" 2>
 nvidia-smi -L | tee -a "$summary"
 nvidia-smi --query-gpu=name,memory.total,clocks.max.sm,clocks.max.mem,driver_version --format=csv,noheader | tee -a "$summary"
 
+# the binaries travel gzipped (pack-prebuilt.sh: a third of the size, inside the carry limit);
+# they are checked against the MANIFEST and unpacked into build-gpu/bin/
+exe="$bin"
+if compgen -G "$bin/*.gz" > /dev/null; then
+  (cd "$bin" && grep -v '^#' MANIFEST | sha256sum --check --quiet) ||
+    { note "gavel-gpu: .gpu-bin/ does not match its MANIFEST"; exit 1; }
+  exe="$root/build-gpu/bin"
+  rm -rf "$exe"; mkdir -p "$exe"
+  for gz in "$bin"/*.gz; do
+    f="$exe/$(basename "$gz" .gz)"
+    gzip -dc "$gz" > "$f" && chmod +x "$f"
+  done
+fi
 # HDF5: the machine's own when the binaries find it, else Debian's carried in .carry/debs
-if ldd "$bin/gavel" | grep -q "not found"; then
+if ldd "$exe/gavel" | grep -q "not found"; then
   deps="$root/build-gpu/deps"
   rm -rf "$deps"; mkdir -p "$deps"
   for deb in .carry/debs/libhdf5*.deb .carry/debs/libsz2*.deb .carry/debs/libaec0*.deb; do dpkg -x "$deb" "$deps"; done
   export LD_LIBRARY_PATH="$deps/usr/lib/x86_64-linux-gnu${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
   note "gavel-gpu: HDF5 from the carried Debian packages"
 fi
-ldd "$bin/gavel" | grep -E "hdf5|not found" | tee -a "$summary"
+ldd "$exe/gavel" | grep -E "hdf5|not found" | tee -a "$summary"
 export OMP_PROC_BIND=false
 python=""
 for p in python3 /usr/bin/python3; do
@@ -99,30 +112,30 @@ done
 for stage in "$@"; do
   case "$stage" in
     tests)
-      timed unit-tests "$bin/gavel_unit_tests" --durations yes
+      timed unit-tests "$exe/gavel_unit_tests" --durations yes
       tail -n 4 "$out/unit-tests.log" | tee -a "$summary"
       grep -E "max relative difference|FAILED|failed" "$out/unit-tests.log" | head -n 20 | tee -a "$summary"
-      timed config-tests "$bin/gavel_config_tests"; tail -n 2 "$out/config-tests.log" | tee -a "$summary"
-      (cd "$root" && timed analysis-tests "$bin/gavel_analysis_tests"); tail -n 2 "$out/analysis-tests.log" | tee -a "$summary"
+      timed config-tests "$exe/gavel_config_tests"; tail -n 2 "$out/config-tests.log" | tee -a "$summary"
+      (cd "$root" && timed analysis-tests "$exe/gavel_analysis_tests"); tail -n 2 "$out/analysis-tests.log" | tee -a "$summary"
       ;;
     ci)
-      timed ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
-      timed ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite
+      timed ci-serial "$exe/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
+      timed ci-cuda "$exe/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite
       wait
       grep -h "^gavel: finished\|steps/s" "$out/ci-serial.log" "$out/ci-cuda.log" | tee -a "$summary"
       if [ -n "$python" ]; then "$python" tests/regression/compare_catalogs.py "$out/ci-serial.h5" "$out/ci-cuda.h5" | tee -a "$summary"; fi
       ;;
     bench)
-      timed bench-small "$bin/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 1000 \
+      timed bench-small "$exe/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 1000 \
         --sizes 1000,2000 --particle-steps 1e9 --max-steps 20000 --json "$out/bench-gpu.jsonl"
-      timed bench-large "$bin/gavel-bench" --cache .carry/bench --tile 5000 \
+      timed bench-large "$exe/gavel-bench" --cache .carry/bench --tile 5000 \
         --sizes ${GAVEL_BENCH_SIZES:-5000,20000,100000,1000000,10000000} \
         --particle-steps 4e9 --max-steps 20000 --json "$out/bench-gpu.jsonl"
       grep -v '^{' "$out/bench-small.log" "$out/bench-large.log" | tee -a "$summary"
       ;;
     protocol)
       for preset in ${GAVEL_PROTOCOL_PRESETS:-D5kSc5 D20kSc5}; do
-        timed "protocol-$preset" "$bin/gavel" run "$preset" --out "$runs/protocol-$preset.h5" --overwrite \
+        timed "protocol-$preset" "$exe/gavel" run "$preset" --out "$runs/protocol-$preset.h5" --overwrite \
           --set preparation.friction=0 --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
         grep -E "^gavel: (prepared|finished|stopped)|steps/s" "$out/protocol-$preset.log" | tee -a "$summary"
       done
@@ -133,11 +146,11 @@ for stage in "$@"; do
       bitwise=0
       prep_kernel=${GAVEL_RESIDENT_PREP_KERNEL:-launches}
       # final states as 17-digit text without the file name (equal text: equal bits)
-      state() { "$bin/gavel" export "$1" --format xyz --out "$1.xyz" --overwrite > /dev/null 2>&1; sed 's/ Comment=.*//' "$1.xyz"; }
+      state() { "$exe/gavel" export "$1" --format xyz --out "$1.xyz" --overwrite > /dev/null 2>&1; sed 's/ Comment=.*//' "$1.xyz"; }
       if [ "${GAVEL_RESIDENT_CI:-1}" = 1 ]; then
-        timed resident-ci-serial "$bin/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
-        timed resident-ci-cuda "$bin/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite &
-        timed resident-ci-cuda-resident "$bin/gavel" run ci --set run.backend=cuda --set run.step_kernel=resident \
+        timed resident-ci-serial "$exe/gavel" run ci --set run.backend=serial --out "$out/ci-serial.h5" --overwrite &
+        timed resident-ci-cuda "$exe/gavel" run ci --set run.backend=cuda --out "$out/ci-cuda.h5" --overwrite &
+        timed resident-ci-cuda-resident "$exe/gavel" run ci --set run.backend=cuda --set run.step_kernel=resident \
           --out "$out/ci-cuda-resident.h5" --overwrite
         wait
         grep -h "^gavel: finished\|steps/s" "$out"/resident-ci-*.log | tee -a "$summary"
@@ -160,12 +173,12 @@ for stage in "$@"; do
       # end states compared too
       declare -A rate
       for preset in ${GAVEL_RESIDENT_PRESETS:-${GAVEL_RESIDENT_PRESET:-D5kSc5}}; do
-        timed "resident-prepare-$preset" "$bin/gavel" run "$preset" --out "$runs/resident-prep-$preset.h5" --overwrite \
+        timed "resident-prepare-$preset" "$exe/gavel" run "$preset" --out "$runs/resident-prep-$preset.h5" --overwrite \
           "${quick_prep[@]}" --set run.backend=cuda --set run.step_kernel=$prep_kernel --until-strain 1e-6
         grep -E "^gavel: (prepared|finished|stopped)" "$out/resident-prepare-$preset.log" | tee -a "$summary"
         for kernel in launches resident; do
           cp "$runs/resident-prep-$preset.h5" "$runs/resident-$preset-$kernel.h5"
-          timed "resident-protocol-$preset-$kernel" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$bin/gavel" run \
+          timed "resident-protocol-$preset-$kernel" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$exe/gavel" run \
             --resume "$runs/resident-$preset-$kernel.h5" --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
           grep -E "^gavel: (finished|stopped)|steps/s" "$out/resident-protocol-$preset-$kernel.log" | tail -n 3 | tee -a "$summary"
           # "gavel: stopped at step S, ... of loading (K steps, R steps/s)": the loading rate
@@ -184,7 +197,7 @@ for stage in "$@"; do
       note "gavel-gpu: reproduce runs take run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
       ;;
     fig1)
-      (bash scripts/experiments/dense-vs-loose.sh "$bin/gavel" "$out/fig1" --set run.backend=serial \
+      (bash scripts/experiments/dense-vs-loose.sh "$exe/gavel" "$out/fig1" --set run.backend=serial \
          > "$out/fig1.log" 2>&1; echo "fig1 exit $?" >> "$out/fig1.log") &
       note "gavel-gpu: fig1 started in the background (Serial backend, CPU cores)"
       ;;
@@ -196,24 +209,24 @@ for stage in "$@"; do
       file="$runs/D2kSc5.h5"
       [ -f "$file" ] || { [ -f "$bin/runs/D2kSc5.h5" ] && cp "$bin/runs/D2kSc5.h5" "$file"; }
       if [ -f "$file" ]; then
-        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run --resume "$file"
+        timed production timeout -s TERM -k 60 "$limit" "$exe/gavel" run --resume "$file"
       else
-        timed production timeout -s TERM -k 60 "$limit" "$bin/gavel" run D2kSc5 --out "$file" --until-strain 0.02
+        timed production timeout -s TERM -k 60 "$limit" "$exe/gavel" run D2kSc5 --out "$file" --until-strain 0.02
       fi
       grep -E "^gavel: " "$out/production.log" | tail -n 8 | tee -a "$summary"
-      "$bin/gavel" info "$file" > "$out/production-info.txt" 2>&1
+      "$exe/gavel" info "$file" > "$out/production-info.txt" 2>&1
       cp "$file" "$out/D2kSc5.h5"
       ;;
     lprep)
-      timed lprep "$bin/gavel" run L5kSc5 --out "$runs/L5kSc5-prep.h5" --overwrite --until-strain 1e-6
+      timed lprep "$exe/gavel" run L5kSc5 --out "$runs/L5kSc5-prep.h5" --overwrite --until-strain 1e-6
       grep -E "^gavel: " "$out/lprep.log" | tee -a "$summary"
       ;;
     consistency)
-      timed consistency timeout -s TERM -k 10 "${GAVEL_CONSISTENCY_SECONDS:-240}" "$bin/gavel_unit_tests" "Backend consistency*,[resident]" --durations yes
+      timed consistency timeout -s TERM -k 10 "${GAVEL_CONSISTENCY_SECONDS:-240}" "$exe/gavel_unit_tests" "Backend consistency*,[resident]" --durations yes
       grep -E "max relative difference|passed|failed" "$out/consistency.log" | head -n 6 | tee -a "$summary"
       ;;
     quickbench)
-      timed quickbench "$bin/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 5000 \
+      timed quickbench "$exe/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 5000 \
         --sizes "${GAVEL_BENCH_SIZES:-1000000,10000000}" --particle-steps 4e9 --max-steps 2000 --repeats 2 \
         --json "$out/bench-gpu.jsonl"
       grep -v '^{' "$out/quickbench.log" | tee -a "$summary"
@@ -232,7 +245,7 @@ for stage in "$@"; do
       [ "$cpu_backend" = auto ] && { [ "${GAVEL_REPRO_STEP_KERNEL:-}" = resident ] && cpu_backend=cuda || cpu_backend=serial; }
       [ $mps -eq 1 ] || cpu_backend=serial
       note "gavel-gpu: the second list (${GAVEL_REPRO_CPU:-D2kFc5,D2kFc6,D2kFc7}, seeds ${GAVEL_REPRO_SEEDS:-2-5}) on $cpu_backend"
-      repro=(python3 scripts/reproduce/reproduce.py run --gavel "$bin/gavel" --runs "$runs" --budget "$limit" --chunk "$limit" --min-chunk 30)
+      repro=(python3 scripts/reproduce/reproduce.py run --gavel "$exe/gavel" --runs "$runs" --budget "$limit" --chunk "$limit" --min-chunk 30)
       note "gavel-gpu: the Cuda runs with run.step_kernel=${GAVEL_REPRO_STEP_KERNEL:-launches}"
       "${repro[@]}" --presets "$gpu_presets" --seeds 1 --backend cuda --jobs 8 \
         --step-kernel "${GAVEL_REPRO_STEP_KERNEL:-launches}" > "$out/repro-gpu.log" 2>&1 &
@@ -250,7 +263,7 @@ for stage in "$@"; do
       tail -n 20 "$out"/repro-*.log | tee -a "$summary"
       for f in "$runs"/*.log; do grep -h "steps/s\|^gavel: \(prepared\|finished\|stopped\)" "$f" | tail -n 3 | sed "s|^|$(basename "$f"): |"; done | tee -a "$summary"
       # pack, not reduce: that machine's Python has no h5py; here: reproduce.py reduce --packed DIR
-      python3 scripts/reproduce/reproduce.py pack --gavel "$bin/gavel" --runs "$runs" --into "$out/reproduction" > "$out/pack.log" 2>&1
+      python3 scripts/reproduce/reproduce.py pack --gavel "$exe/gavel" --runs "$runs" --into "$out/reproduction" > "$out/pack.log" 2>&1
       tail -n 20 "$out/pack.log" | tee -a "$summary"
       # GAVEL_RETURN_RUNS="D5kFc5-seed0001 ...": those full run files come back beside the archive
       # (the device tool returns at most 8 files of 16 MiB each), to be resumed in a later session
@@ -261,7 +274,7 @@ for stage in "$@"; do
       done
       ;;
     ensemble)
-      PREP_KERNEL=${GAVEL_REPRO_STEP_KERNEL:-launches} GROUP_KLIST=${GAVEL_ENSEMBLE_GROUP_K:-1 8 32 132 264} timed ensemble-gpu bash bench/ensemble/ensemble-gpu.sh "$bin/gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" \
+      PREP_KERNEL=${GAVEL_REPRO_STEP_KERNEL:-launches} GROUP_KLIST=${GAVEL_ENSEMBLE_GROUP_K:-1 8 32 132 264} timed ensemble-gpu bash bench/ensemble/ensemble-gpu.sh "$exe/gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" \
         "${GAVEL_ENSEMBLE_STRAIN:-2e-4}" "${GAVEL_ENSEMBLE_K:-1 8 16}" "${GAVEL_ENSEMBLE_KERNELS:-launches resident group}" \
         "$runs/ensemble-gpu" "${GAVEL_ENSEMBLE_SECONDS:-90}"
       tee -a "$summary" < "$out/ensemble-gpu.log"
