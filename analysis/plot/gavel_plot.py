@@ -138,10 +138,26 @@ def with_error(symbol, fit, key="exponent", error_key="error"):
     return r"%s = %.3f $\pm$ %.3f" % (symbol, value, error)
 
 
+MANY_ENTRIES = 10  # more legend entries than this (many runs) go below the axes, in columns
+
+
 def legend(ax, **options):
-    """A legend only when something carries a label (matplotlib warns otherwise)."""
-    if ax.get_legend_handles_labels()[0]:
+    """A legend only when something carries a label (matplotlib warns otherwise). With more
+    than MANY_ENTRIES entries, one per run of many, the legend goes below the axes in up to
+    three columns and the figure grows by its height, so that the axes keep their size (inside
+    them, a legend of 40 entries left the plot no room)."""
+    handles = ax.get_legend_handles_labels()[0]
+    if not handles:
+        return
+    if len(handles) <= MANY_ENTRIES:
         ax.legend(**options)
+        return
+    columns = min(3, math.ceil(len(handles) / MANY_ENTRIES))
+    rows = math.ceil(len(handles) / columns)
+    fig = ax.figure
+    width, height = fig.get_size_inches()
+    fig.set_size_inches(width, height + 0.1 * rows)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=columns, fontsize=5)
 
 
 def run_label(run):

@@ -127,6 +127,28 @@ def main():
             assert label in text, "fig06 legend lacks the pooled %r" % label
         assert "pooled " in text and "D5kSc5-seed4 fit" not in text
         print("plot of two seeds: ok (fig06 shows the pooled fits, kappa %.3f)" % group["kappa"])
+        # A legend of one entry per run of many (40: 20 runs and their fits) must leave the
+        # axes their size: inside them, such a legend squeezed a two-panel figure's axes to a
+        # strip (constrained layout gave the legend the height). gavel_plot.legend puts it
+        # below the axes and grows the figure.
+        fig, axes = gavel_plot.plt.subplots(1, 2, figsize=(10, 4.2))
+        heights = []
+        for ax in axes:
+            for k in range(40):
+                ax.plot([1, 2], [k, k + 1], label="D2kFc5-seed%04d (cat.)" % k)
+        fig.canvas.draw()
+        alone = [ax.get_window_extent().height / fig.dpi for ax in axes]
+        for ax in axes:
+            gavel_plot.legend(ax, fontsize=7)
+        fig.canvas.draw()
+        heights = [ax.get_window_extent().height / fig.dpi for ax in axes]
+        for ax in axes:  # the legend lies below the axes, not on them
+            box = ax.get_legend().get_window_extent()
+            assert box.y1 <= ax.get_window_extent().y0, (box, ax.get_window_extent())
+        gavel_plot.plt.close(fig)
+        assert min(heights) >= 0.8 * min(alone), (heights, alone)
+        print("plot legend of 40 entries: ok (axes %.2f in tall, %.2f in without the legend)"
+              % (min(heights), min(alone)))
         # No usable Python: a clear message and exit 2 before any work.
         result = run(analysis, "plot", runs[0], "--out", figures, "--python", "/nonexistent/python",
                      expect=2)
