@@ -10,6 +10,9 @@
 # the samples of each one's loading steps over its loading seconds, from its "gavel: stopped at
 # step" line; and all loading steps over the wall time, process starts included) and the
 # aggregate particle-steps per second (times N).
+# BACKEND (environment, default cuda) is the backend of the preparation and of the separate
+# processes, GROUP_BACKEND (default BACKEND) that of the group: BACKEND=serial GROUP_BACKEND=openmp
+# measures the same loading on the host (docs/benchmarks.md, "Ensembles on the host").
 # Usage: bench/ensemble/ensemble-gpu.sh GAVEL [PRESET=D2kSc5] [STRAIN=2e-4] [KLIST="1 8 32"]
 #        [KERNELS="launches resident group"] [WORKDIR=/tmp/gavel-ensemble-gpu] [SECONDS_PER_RUN=120]
 set -uo pipefail
@@ -17,16 +20,17 @@ set -uo pipefail
 # process holds many more samples than the card takes processes.
 gavel=$1 preset=${2:-D2kSc5} strain=${3:-2e-4} klist=${4:-1 8 32} kernels=${5:-launches resident group}
 work=${6:-/tmp/gavel-ensemble-gpu} limit=${7:-120}
+backend=${BACKEND:-cuda} group_backend=${GROUP_BACKEND:-${BACKEND:-cuda}}
 rm -rf "$work"; mkdir -p "$work"
 particles=$("$gavel" presets | awk -v p="$preset" '$1 == p { print $2 }')
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 source "$here/rates.sh"
 source "$here/../../scripts/gpu/mps.sh"
 mps_start "$work/mps.log"
-echo "gavel ensemble-gpu bench: $preset (N = $particles) to eps_y $strain; CUDA MPS $([ $mps -eq 1 ] && echo on || echo off); $(nvidia-smi --query-gpu=name --format=csv,noheader 2>/dev/null | head -n 1)"
+echo "gavel ensemble-gpu bench: $preset (N = $particles) to eps_y $strain on $backend (group: $group_backend); CUDA MPS $([ $mps -eq 1 ] && echo on || echo off); $(nvidia-smi --query-gpu=name --format=csv,noheader 2>/dev/null | head -n 1)$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2) ($(nproc) cores)"
 source "$here/../../scripts/gpu/quick-prep.sh"
 # the short preparation (not measured); PREP_KERNEL (environment, default launches) is its step kernel
-"$gavel" run "$preset" "${quick_prep[@]}" --set run.backend=cuda --set run.step_kernel="${PREP_KERNEL:-launches}" \
+"$gavel" run "$preset" "${quick_prep[@]}" --set run.backend="$backend" --set run.step_kernel="${PREP_KERNEL:-launches}" \
   --until-strain 1e-6 \
   --out "$work/prepared.h5" 2> "$work/prepare.log" || { echo "preparation failed: $(tail -n 3 "$work/prepare.log")"; exit 1; }
 grep -E "^gavel: prepared" "$work/prepare.log"
@@ -42,14 +46,14 @@ for kernel in $kernels; do
       for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-seed$(printf %04d "$s").h5"; done
       t0=$(date +%s.%N)
       timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir" --group "$k" --jobs 1 \
-        --until-strain "$strain" 2> "$dir/ensemble.log"
+        --set run.backend="$group_backend" --until-strain "$strain" 2> "$dir/ensemble.log"
       t1=$(date +%s.%N)
       grep -h "^gavel run-group:" "$dir"/*.log
     else
       for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-$s.h5"; done
       t0=$(date +%s.%N)
       for s in $(seq 1 "$k"); do
-        timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir/sample-$s.h5" --set run.step_kernel="$kernel" \
+        timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir/sample-$s.h5" --set run.backend="$backend" --set run.step_kernel="$kernel" \
           --until-strain "$strain" 2> "$dir/sample-$s.log" &
       done
       wait
