@@ -132,7 +132,6 @@ def main():
         # strip (constrained layout gave the legend the height). gavel_plot.legend puts it
         # below the axes and grows the figure.
         fig, axes = gavel_plot.plt.subplots(1, 2, figsize=(10, 4.2))
-        heights = []
         for ax in axes:
             for k in range(40):
                 ax.plot([1, 2], [k, k + 1], label="D2kFc5-seed%04d (cat.)" % k)
