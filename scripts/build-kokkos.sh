@@ -66,6 +66,11 @@ fi
 
 mkdir -p "$GAVEL_CACHE"
 src="$GAVEL_CACHE/src/kokkos-${GAVEL_KOKKOS_VERSION}"
+# Two builds at once (openmp and cuda side by side) share the source and the cache: the source
+# is fetched under one lock, and a prefix is built under its own, so neither removes a tree the
+# other is reading. A build that waited for the lock finds the other's result complete.
+exec 8>"$GAVEL_CACHE/.src-kokkos-${GAVEL_KOKKOS_VERSION}.lock"
+flock 8
 if [ ! -f "$src/.complete" ]; then
   work=$(mktemp -d "$GAVEL_CACHE/download.XXXXXX")
   trap 'rm -rf "$work"' EXIT
@@ -85,6 +90,13 @@ if [ ! -f "$src/.complete" ]; then
   mv "$kokkos_dir" "$src"
   touch "$src/.complete"
   rm -rf "$work"; trap - EXIT
+fi
+flock -u 8
+exec 9>"$prefix.lock"
+flock 9
+if [ -f "$prefix/.complete" ]; then
+  echo "gavel: using cached Kokkos in $prefix (built by another process meanwhile)" >&2
+  echo "$prefix"; exit 0
 fi
 
 build=$(mktemp -d "$GAVEL_CACHE/build.XXXXXX")
