@@ -60,7 +60,8 @@ struct DeviceState {
   using RecordView = Kokkos::View<kernels::StepRecord*, MemorySpace>;
 
   kernels::ParticleState<MemorySpace> particles;
-  kernels::ParticleState<MemorySpace> scratch; ///< the reorder's target, swapped in
+  /// the reorder's target, swapped in; its x, v, w are the row step's second buffers
+  kernels::ParticleState<MemorySpace> scratch;
   kernels::CellList<MemorySpace> cells;
   kernels::NeighborList<MemorySpace> list;
   kernels::NeighborList<MemorySpace> old_list;   ///< the rows before a rebuild (history)

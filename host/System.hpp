@@ -54,6 +54,12 @@ StepPath chooseStepPath(StepPath requested, [[maybe_unused]] std::int64_t partic
   return StepPath::Launches;
 }
 
+/// How the contacts of a step are evaluated; all give the same bits.
+enum class StepLayout {
+  Pairs, ///< each pair once, results through memory (two passes, or fused on the host)
+  Rows   ///< each particle its own full row, every contact twice (kernels/RowPass.hpp)
+};
+
 struct SystemParameters {
   kernels::LinearContactParameters contact; ///< k_n, k_t, mu, k_n^bw
   kernels::DampingParameters damping;       ///< local damping alpha
@@ -69,6 +75,10 @@ struct SystemParameters {
   /// path on a host backend is one thread walking the fused step as one segment
   /// (wavefront_segments is then ignored).
   StepPath step_path = StepPath::Launches;
+  /// The layout of the launches path (the resident path evaluates pairs). Rows: one pass per
+  /// step, no fused step on the host (wavefront_segments is then ignored). Not yet a
+  /// configuration key: the benchmark (bench/step) sets it, to measure one against the other.
+  StepLayout layout = StepLayout::Pairs;
 };
 
 struct AdvanceResult {
@@ -89,7 +99,14 @@ public:
       : _space(space)
       , _parameters(parameters) {
     const int n = static_cast<int>(init.size());
-    _parameters.step_path = chooseStepPath<ExecSpace>(parameters.step_path, n);
+    if (parameters.layout == StepLayout::Rows) {
+      if (parameters.step_path == StepPath::Resident)
+        throw Error("gavel::System: the row layout (StepLayout::Rows) runs on the launches path "
+                    "only, got the resident step path");
+      _parameters.step_path = StepPath::Launches;
+    } else {
+      _parameters.step_path = chooseStepPath<ExecSpace>(parameters.step_path, n);
+    }
     if (n < 1) throw Error("gavel::System: at least one particle is needed, got 0");
     _state = DeviceState<ExecSpace>(n, parameters.batch_steps);
     _state.list.skin = _state.old_list.skin = parameters.skin;
@@ -252,7 +269,7 @@ public:
         constexpr bool host_controller =
             Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
         for (std::int64_t s = 0; s < batch; ++s) {
-          step.launch(_space);
+          step.launch(_space, static_cast<int>(s & 1));
           if constexpr (host_controller) {
             _space.fence();
             controller.runOnHost();
@@ -264,7 +281,17 @@ public:
       Kokkos::deep_copy(_space, st.control_host, st.control);
       _space.fence();
       const std::int64_t done = c.step - c.batch_base;
-      if (done > 0) kernels::syncSlotHistory(_space, st.list); // the rows' F_t, for everything else
+      if (step.by_rows) {
+        // the row step wrote the other buffers at odd steps: after an odd number they are current
+        if (done % 2 == 1) {
+          std::swap(st.particles.position, st.scratch.position);
+          std::swap(st.particles.velocity, st.scratch.velocity);
+          std::swap(st.particles.angular_velocity, st.scratch.angular_velocity);
+        }
+        if (done > 0) kernels::loadPairHistory(_space, st.list); // F_t was kept in the rows
+      } else if (done > 0) {
+        kernels::syncSlotHistory(_space, st.list); // the rows' F_t, for everything else
+      }
       if (sink && done > 0) {
         auto rows = Kokkos::subview(st.records, std::pair<std::int64_t, std::int64_t>(0, done));
         auto rows_host =
@@ -417,6 +444,29 @@ public:
     f.damping = _parameters.damping;
     f.n = size();
     f.block_size = Launch::block_size;
+    f.position_out = f.position;
+    f.velocity_out = f.velocity;
+    f.angular_velocity_out = f.angular_velocity;
+    if (_parameters.layout == StepLayout::Rows) {
+      k.by_rows = 1;
+      for (int parity = 0; parity < 2; ++parity) {
+        kernels::RowStep<ExecSpace, memory_space>& r = k.rows[parity];
+        const auto& in = parity == 0 ? st.particles : st.scratch;
+        const auto& out = parity == 0 ? st.scratch : st.particles;
+        r.base = f;
+        r.base.position = in.position;
+        r.base.velocity = in.velocity;
+        r.base.angular_velocity = in.angular_velocity;
+        r.base.position_out = out.position;
+        r.base.velocity_out = out.velocity;
+        r.base.angular_velocity_out = out.angular_velocity;
+        r.count = st.list.count;
+        r.split = st.list.split;
+        r.partner = st.list.partner;
+        r.tangential_force = st.list.tangential_force;
+        r.law = p.law;
+      }
+    }
     k.setControl(st.control, st.block_tally, st.errors);
     return k;
   }
@@ -432,6 +482,8 @@ private:
                   "must list every pair on both sides)");
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible)
       kernels::planWavefront(_space, st.list, Launch::block_size, wavefrontSegments(), st.plan);
+    if (_parameters.layout == StepLayout::Rows)
+      return; // no pair results go through memory
     if (st.plan.segments > 0)
       st.pair_result.allocate(st.plan.energies, st.plan.slots);
     else
@@ -442,6 +494,7 @@ private:
   /// Segments of the fused step for this backend and size (0: two passes).
   int wavefrontSegments() const {
     if (_parameters.step_path == StepPath::Resident) return 1; // the one thread of the team
+    if (_parameters.layout == StepLayout::Rows) return 0;      // one pass, no plan
     const int requested = _parameters.wavefront_segments;
     if (requested != 0) return requested < 0 ? 0 : requested;
     const int threads = static_cast<int>(_space.concurrency());

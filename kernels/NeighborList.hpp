@@ -11,7 +11,8 @@
 ///   so both copies of a contact hold bitwise the same value. At a rebuild the new row of a
 ///   particle looks each partner up by ID in its old row (docs/method.md section 10.3). Between
 ///   rebuilds the step keeps the history in the half list and writes it back to the slots after
-///   each batch (syncSlotHistory).
+///   each batch (syncSlotHistory); the row step (RowPass.hpp) keeps it in the slots, and the
+///   half list's copy is reloaded after each batch (loadPairHistory).
 /// - Half list: each pair once (lower ID first) with the slot of each row that holds it, so the
 ///   step evaluates a contact once and both particles read the result (StepKernel.hpp).
 /// - Capacity: rows have a fixed number of slots; a row that needs more sets the returned count
@@ -418,7 +419,8 @@ void reorderParticles(const ExecSpace& space, const CellList<MemorySpace>& cells
         dst.id(i) = src.id(o);
         dst.reference_radius(i) = src.reference_radius(o);
       });
-  // The *_next buffers carry no state between steps; only the current ones were copied.
+  // The scratch state's arrays carry nothing between rebuilds (the row step writes its x, v, w
+  // before it reads them); only the current ones were copied.
   std::swap(particles.position, scratch.position);
   std::swap(particles.velocity, scratch.velocity);
   std::swap(particles.angular_velocity, scratch.angular_velocity);

@@ -29,11 +29,16 @@ struct StepFunctor {
   using member_type = typename Kokkos::TeamPolicy<ExecSpace>::member_type;
   static constexpr int chunk = StepLaunch<ExecSpace>::particle_chunk;
 
-  // x^n, v^{n-1/2}, w^{n-1/2}, updated in place to x^{n+1}, v^{n+1/2}, w^{n+1/2} (the pair pass
-  // that read them has finished; each particle writes only its own)
+  // x^n, v^{n-1/2}, w^{n-1/2}, read; x^{n+1}, v^{n+1/2}, w^{n+1/2} go to the *_out Views. The
+  // two passes update in place (the *_out Views are the same as the inputs: the pair pass that
+  // read them has finished, and each particle writes only its own); the row step (RowPass.hpp)
+  // writes to the other buffer of a pair, since its neighbours still read the inputs.
   Vector position;
   Vector velocity;
   Scalar angular_velocity;
+  Vector position_out;
+  Vector velocity_out;
+  Scalar angular_velocity_out;
   Scalar radius, mass, inertia, reference_radius;
   Vector force, reference_position;
   Scalar torque;
@@ -98,14 +103,9 @@ struct StepFunctor {
                                                         const StepKinematics& kin,
                                                         StepTally& block_sum, int slot_shift,
                                                         int energy_shift) const {
-    const double dt = kin.dt;
     // locals, so that the compiler keeps them in registers (the sums keep their order)
     StepTally tally = block_sum;
-    const double wall_left = kin.wall_position[kLeft], wall_right = kin.wall_position[kRight];
-    const double wall_bottom = kin.wall_position[kBottom], wall_top = kin.wall_position[kTop];
     const Vector& x = position;
-    const Vector& v = velocity;
-    const Scalar& w = angular_velocity;
     double fx[chunk], fy[chunk], tau[chunk];
     double network[chunk]; // 1 if the disk has a ball-ball or ball-wall contact, else 0
     // Each pair's energies are booked once, by its lower-ID particle, after the energies of the
@@ -129,36 +129,11 @@ struct StepFunctor {
         touching += pair_result.slot_force(k, 3);
       }
 
-      // frictionless walls, inward normals +x, -x, +y, -y. Most disks touch none: one test on
-      // the nearest wall skips the loop (exact: r - d > 0 iff r > d in IEEE arithmetic).
-      const double xi = x(i, 0), yi = x(i, 1), ri = radius(i);
-      const double distance[kWallCount] = {xi - wall_left, wall_right - xi, yi - wall_bottom,
-                                           wall_top - yi};
-      const double nearest_x =
-          distance[kLeft] < distance[kRight] ? distance[kLeft] : distance[kRight];
-      const double nearest_y =
-          distance[kBottom] < distance[kTop] ? distance[kBottom] : distance[kTop];
-      if ((nearest_x < nearest_y ? nearest_x : nearest_y) < ri) {
+      const WallDistances walls(x(i, 0), x(i, 1), kin);
+      if (walls.nearest() < radius(i)) {
         addPairEnergies(next_pair, pair_start(i + 1) - energy_shift,
                         tally); // i's, before its walls
-        for (int k = 0; k < kWallCount; ++k) {
-          const double fn = wallNormalForce(distance[k], ri, wall_stiffness);
-          if (fn > 0.0) {
-            if (k == kLeft)
-              fxi += fn;
-            else if (k == kRight)
-              fxi -= fn;
-            else if (k == kBottom)
-              fyi += fn;
-            else
-              fyi -= fn;
-            tally.addWallForce(k, fn);
-            tally.wall_contacts[k] += 1;
-            touching += 1.0;
-            tally.elastic_energy += 0.5 * fn * fn / wall_stiffness;
-            if (distance[k] < 0.0) flag(kErrorEscaped, id(i));
-          }
-        }
+        addWalls(i, walls, fxi, fyi, touching, tally);
       }
       fx[l] = fxi;
       fy[l] = fyi;
@@ -166,14 +141,67 @@ struct StepFunctor {
       network[l] = touching > 0.0 ? 1.0 : 0.0;
     }
     addPairEnergies(next_pair, pair_start(first + width) - energy_shift, tally);
+    finishChunk(first, width, kin, fx, fy, tau, network, tally);
+    block_sum = tally;
+  }
 
+  /// The distances of a disk's centre to the four walls (inward normals +x, -x, +y, -y) [m].
+  struct WallDistances {
+    double d[kWallCount];
+    KOKKOS_INLINE_FUNCTION WallDistances(double xi, double yi, const StepKinematics& kin)
+        : d{xi - kin.wall_position[kLeft], kin.wall_position[kRight] - xi,
+            yi - kin.wall_position[kBottom], kin.wall_position[kTop] - yi} {}
+    /// The distance to the nearest wall [m]: a disk of radius r touches a wall only if this is
+    /// below r (exact: r - d > 0 iff r > d in IEEE arithmetic), so one test skips the wall loop
+    /// for most disks.
+    KOKKOS_INLINE_FUNCTION double nearest() const {
+      const double nx = d[kLeft] < d[kRight] ? d[kLeft] : d[kRight];
+      const double ny = d[kBottom] < d[kTop] ? d[kBottom] : d[kTop];
+      return nx < ny ? nx : ny;
+    }
+  };
+
+  /// Frictionless walls on disk i (docs/method.md section 2.2): their forces to fxi, fyi, their
+  /// contacts to `touching`, their forces and energies to the tally, in wall order.
+  KOKKOS_INLINE_FUNCTION void addWalls(int i, const WallDistances& walls, double& fxi,
+                                       double& fyi, double& touching, StepTally& tally) const {
+    const double ri = radius(i);
+    for (int k = 0; k < kWallCount; ++k) {
+      const double fn = wallNormalForce(walls.d[k], ri, wall_stiffness);
+      if (fn > 0.0) {
+        if (k == kLeft)
+          fxi += fn;
+        else if (k == kRight)
+          fxi -= fn;
+        else if (k == kBottom)
+          fyi += fn;
+        else
+          fyi -= fn;
+        tally.addWallForce(k, fn);
+        tally.wall_contacts[k] += 1;
+        touching += 1.0;
+        tally.elastic_energy += 0.5 * fn * fn / wall_stiffness;
+        if (walls.d[k] < 0.0) flag(kErrorEscaped, id(i));
+      }
+    }
+  }
+
+  /// Particles [first, first + width) once their contact and wall forces are known (fx, fy,
+  /// tau, network per lane): damping and integration in one SIMD loop, then the tallies, added
+  /// in particle order to `tally`. With forces_only, the forces only.
+  KOKKOS_INLINE_FUNCTION void finishChunk(int first, int width, const StepKinematics& kin,
+                                          const double* fx, const double* fy, const double* tau,
+                                          const double* network, StepTally& tally) const {
+    const double dt = kin.dt;
+    const Vector& x = position;
+    const Vector& v = velocity;
+    const Scalar& w = angular_velocity;
     if (forces_only) {
       for (int l = 0; l < width; ++l) {
         force(first + l, 0) = fx[l];
         force(first + l, 1) = fy[l];
         torque(first + l) = tau[l];
       }
-      block_sum = tally;
       return;
     }
 
@@ -211,11 +239,11 @@ struct StepFunctor {
               ? 1.0
               : 0.0;
 
-      position(i, 0) = x_new;
-      position(i, 1) = y_new;
-      velocity(i, 0) = vx_new;
-      velocity(i, 1) = vy_new;
-      angular_velocity(i) = w_new;
+      position_out(i, 0) = x_new;
+      position_out(i, 1) = y_new;
+      velocity_out(i, 0) = vx_new;
+      velocity_out(i, 1) = vy_new;
+      angular_velocity_out(i) = w_new;
       force(i, 0) = fxi;
       force(i, 1) = fyi;
       torque(i) = taui;
@@ -234,7 +262,6 @@ struct StepFunctor {
       if (finite[l] == 0.0) flag(kErrorNotFinite, id(first + l));
       if (moved[l] > tally.max_displacement) tally.max_displacement = moved[l];
     }
-    block_sum = tally;
   }
 };
 

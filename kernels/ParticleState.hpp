@@ -1,7 +1,9 @@
 #pragma once
 /// \file ParticleState.hpp
 /// Per-particle state in Kokkos Views, templated on the memory space.
-/// A step updates positions, velocities and angular velocities in place: its pair pass reads
+/// A step updates positions, velocities and angular velocities in place (the two passes; the
+/// row step of RowPass.hpp writes them into a second state and the host swaps the Views): its
+/// pair pass reads
 /// x^n, v^{n-1/2}, w^{n-1/2} of every particle, and only after it has finished does the particle
 /// pass write each particle's own x^{n+1}, v^{n+1/2}, w^{n+1/2} (kernels/StepKernel.hpp).
 #include <Kokkos_Core.hpp>

@@ -25,9 +25,15 @@
 /// segment of blocks, evaluates the pairs of a block and integrates every block whose last
 /// pair is done, so the pair results are read back from cache; blocks shared by two segments
 /// are integrated by a second launch. The arithmetic and its order are the same either way.
+///
+/// The row step (RowPass.hpp) is the third layout, one pass per step: each particle evaluates
+/// its own full row, every contact twice, with the same bits as the two passes. It reads one
+/// buffer of positions and velocities and writes the other, so StepKernels holds it twice, one
+/// for each direction, and the caller gives the parity of the step.
 #include "kernels/Control.hpp"
 #include "kernels/PairPass.hpp"
 #include "kernels/ParticlePass.hpp"
+#include "kernels/RowPass.hpp"
 #include "kernels/StepLaunch.hpp"
 #include "kernels/StepTally.hpp"
 #include "kernels/Wavefront.hpp"
@@ -36,30 +42,51 @@
 
 namespace gavel::kernels {
 
-/// The passes of a step, launched in order on one execution space instance: the fused step
-/// when a plan is set (host backends), else the pair pass and then the particle pass.
+/// The passes of a step, launched in order on one execution space instance: the row step when
+/// `by_rows` is set, else the fused step when a plan is set (host backends), else the pair pass
+/// and then the particle pass.
 template <class ExecSpace, class MemorySpace>
 struct StepKernels {
   using Launch = StepLaunch<ExecSpace>;
   PairFunctor<ExecSpace, MemorySpace> pairs;
   StepFunctor<ExecSpace, MemorySpace> particles;
   WavefrontPlan<MemorySpace> plan; ///< segments == 0: two passes
+  /// The row step, rows[0] reading the state's buffers and writing the other ones, rows[1] the
+  /// other way (launch's `parity`); used when by_rows is non-zero.
+  RowStep<ExecSpace, MemorySpace> rows[2];
+  int by_rows = 0;
 
   int pairBlocks() const {
     return (pairs.pairs + Launch::pair_block_size - 1) / Launch::pair_block_size;
   }
   int particleBlocks() const { return (particles.n + Launch::block_size - 1) / Launch::block_size; }
   /// Contacts and walls only, no change of state (the benchmark's split of a step).
-  void setForcesOnly(bool on) { pairs.forces_only = particles.forces_only = on ? 1 : 0; }
+  void setForcesOnly(bool on) {
+    pairs.forces_only = particles.forces_only = on ? 1 : 0;
+    rows[0].base.forces_only = rows[1].base.forces_only = on ? 1 : 0;
+  }
   void setControl(const Kokkos::View<ControlState, MemorySpace>& control,
                   const Kokkos::View<StepTally*, MemorySpace>& block_tally,
                   const Kokkos::View<int*, MemorySpace>& errors) {
     pairs.control = particles.control = control;
     pairs.errors = particles.errors = errors;
     particles.block_tally = block_tally;
+    for (auto& r : rows) {
+      r.base.control = control;
+      r.base.errors = errors;
+      r.base.block_tally = block_tally;
+    }
   }
 
-  void launch(const ExecSpace& space) const {
+  /// One step. `parity` (0 or 1) matters for the row step only: the number of steps since the
+  /// state's buffers were last swapped, modulo 2 (System::advance).
+  void launch(const ExecSpace& space, int parity = 0) const {
+    if (by_rows) {
+      Kokkos::parallel_for("gavel::RowStep",
+                           Kokkos::TeamPolicy<ExecSpace>(space, particleBlocks(), Launch::team_size),
+                           rows[parity & 1]);
+      return;
+    }
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemorySpace>::accessible) {
       if (plan.segments > 0) {
         using Fused = WavefrontStep<ExecSpace, MemorySpace>;

@@ -1,4 +1,5 @@
-// gavel-bench: throughput of the fused DEM step on dense confined polydisperse packings.
+// gavel-bench: throughput of the DEM step on dense confined polydisperse packings (the layout of
+// the host or CUDA build's default, or the row step with --layout rows).
 //
 // For each N: tiles a cached jammed packing (Packing.hpp) to N disks, checks it (contacts per
 // disk, overlaps, a quiet warm-up), then times
@@ -78,6 +79,7 @@ struct Options {
   int warmup = 200;
   int rebuild_repeats = 5;
   int segments = 0; ///< SystemParameters::wavefront_segments (0: automatic, -1: two passes)
+  std::string layout = "pairs"; ///< SystemParameters::layout: "pairs" or "rows"
   std::string cache;
   std::string lammps_dir;
   std::string json_path;
@@ -134,6 +136,7 @@ CaseResult runCase(const Options& opt, const bench::Packing& tile, int n) {
   params.contact.friction = opt.friction;
   params.batch_steps = static_cast<int>(std::min<long>(r.steps, 1000));
   params.wavefront_segments = opt.segments;
+  params.layout = opt.layout == "rows" ? host::StepLayout::Rows : host::StepLayout::Pairs;
   const Space space;
   System system(space, params, packing.particles);
   system.setWalls(packing.walls[0], packing.walls[1], packing.walls[2], packing.walls[3]);
@@ -328,7 +331,7 @@ std::string caseJson(const CaseResult& r, int threads, const Options& opt) {
   o.precision(6);
   o << "{\"bench\":\"gavel-step\",\"n\":" << r.n << ",\"threads\":" << threads
     << ",\"omp_proc_bind\":\"" << env("OMP_PROC_BIND") << "\",\"omp_places\":\""
-    << env("OMP_PLACES") << "\",\"steps\":" << r.steps << ",\"repeats\":" << opt.repeats
+    << env("OMP_PLACES") << "\",\"layout\":\"" << opt.layout << "\",\"steps\":" << r.steps << ",\"repeats\":" << opt.repeats
     << ",\"seconds\":" << r.best_full << ",\"seconds_all\":[";
   for (int k = 0; k < std::min(opt.repeats, 16); ++k) o << (k ? "," : "") << r.full_all[k];
   o << "],\"particle_steps_per_second\":" << r.n * r.steps / r.best_full
@@ -391,6 +394,11 @@ int main(int argc, char** argv) {
                  "write packing-<N>.data (+ .vars) for LAMMPS into this directory");
   app.add_option("--segments", opt.segments,
                  "segments of the fused step on host backends (0: one per thread, -1: two passes)")
+      ->capture_default_str();
+  app.add_option("--layout", opt.layout,
+                 "contacts per pair (\"pairs\": two passes, or fused on host backends) or per "
+                 "row (\"rows\": one pass, kernels/RowPass.hpp)")
+      ->check(CLI::IsMember({"pairs", "rows"}))
       ->capture_default_str();
   app.add_option("--json", opt.json_path, "append the JSON lines to this file");
   app.add_flag("--stream", opt.stream, "measure copy and triad bandwidth first");

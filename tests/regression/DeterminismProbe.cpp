@@ -2,7 +2,8 @@
 // every enabled host backend. determinism.cmake runs it with OMP_NUM_THREADS = 1 and 2 and
 // requires the same output: the fixed-order block reductions make the trajectory independent of
 // the thread count (and Serial equals OpenMP). With --resident every batch is one resident launch
-// (kernels/ResidentStep.hpp) instead of launches per step; the hash must not change.
+// (kernels/ResidentStep.hpp) instead of launches per step, with --rows every step is the row step
+// (kernels/RowPass.hpp) instead of the two passes or the fused step; the hash must not change.
 #include "tests/unit/Fixtures.hpp"
 #include <cstdint>
 #include <cstdio>
@@ -18,12 +19,13 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t bytes) {
 }
 
 template <class Space>
-std::uint64_t trajectoryHash(gavel::host::StepPath path) {
+std::uint64_t trajectoryHash(gavel::host::StepPath path, gavel::host::StepLayout layout) {
   using namespace gavel;
   const auto& prep = test::preparedPacking(400, 2024);
   host::SystemParameters params;
   params.batch_steps = 700; // batches end mid-way through rebuild intervals
   params.step_path = path;
+  params.layout = layout;
   host::System<Space> s(Space(), params, prep.particles);
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
@@ -53,22 +55,27 @@ std::uint64_t trajectoryHash(gavel::host::StepPath path) {
 int main(int argc, char* argv[]) {
   Kokkos::ScopeGuard guard(argc, argv);
   auto path = gavel::host::StepPath::Launches;
+  auto layout = gavel::host::StepLayout::Pairs;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--resident") {
       path = gavel::host::StepPath::Resident;
+    } else if (std::string(argv[i]) == "--rows") {
+      layout = gavel::host::StepLayout::Rows;
     } else {
-      std::fprintf(stderr, "gavel_determinism_probe: unknown argument '%s' (expected --resident)\n",
+      std::fprintf(stderr,
+                   "gavel_determinism_probe: unknown argument '%s' (expected --resident or "
+                   "--rows)\n",
                    argv[i]);
       return 2;
     }
   }
 #ifdef KOKKOS_ENABLE_SERIAL
   std::printf("Serial %016llx\n",
-              static_cast<unsigned long long>(trajectoryHash<Kokkos::Serial>(path)));
+              static_cast<unsigned long long>(trajectoryHash<Kokkos::Serial>(path, layout)));
 #endif
 #ifdef KOKKOS_ENABLE_OPENMP
   std::printf("OpenMP %016llx\n",
-              static_cast<unsigned long long>(trajectoryHash<Kokkos::OpenMP>(path)));
+              static_cast<unsigned long long>(trajectoryHash<Kokkos::OpenMP>(path, layout)));
 #endif
   return 0;
 }

@@ -1,6 +1,7 @@
 # Runs the determinism probe with 1 and 2 OpenMP threads, and with 2 threads on the resident
-# step (one launch per batch, kernels/ResidentStep.hpp); the hashes must agree between the
-# runs and between the backends (Serial, OpenMP).
+# step (one launch per batch, kernels/ResidentStep.hpp) and on the row step (one pass per step,
+# kernels/RowPass.hpp); the hashes must agree between the runs and between the backends
+# (Serial, OpenMP).
 foreach(threads 1 2)
   execute_process(COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=${threads} OMP_PROC_BIND=false ${PROBE}
                   OUTPUT_VARIABLE out_${threads} RESULT_VARIABLE rc ERROR_VARIABLE err)
@@ -20,6 +21,15 @@ endif()
 message(STATUS "resident step, OMP_NUM_THREADS=2:\n${out_resident}")
 if(NOT out_1 STREQUAL out_resident)
   message(FATAL_ERROR "the resident step's trajectory differs from the launches'")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=2 OMP_PROC_BIND=false ${PROBE} --rows
+                OUTPUT_VARIABLE out_rows RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "determinism probe --rows failed: ${err}")
+endif()
+message(STATUS "row step, OMP_NUM_THREADS=2:\n${out_rows}")
+if(NOT out_1 STREQUAL out_rows)
+  message(FATAL_ERROR "the row step's trajectory differs from the two passes'")
 endif()
 string(REGEX MATCHALL "[0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f]" hashes "${out_1}")
 list(REMOVE_DUPLICATES hashes)

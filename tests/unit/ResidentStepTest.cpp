@@ -4,6 +4,8 @@
 // energy bookkeeping every step) give bitwise the same particles, StepRecords and controller
 // state, and the batches end at the same steps for the same reasons (rebuild, gate, records
 // buffer full). A kernel error stops both paths at the same step with the same report.
+// The row step (kernels/RowPass.hpp: one pass, each particle its own full row) is held to the
+// same protocol against the two passes (or the fused step of the host backends).
 #include "host/SampleGroup.hpp"
 #include "tests/Backends.hpp"
 #include "tests/unit/Fixtures.hpp"
@@ -34,11 +36,12 @@ struct Outcome {
 /// group (System::setGroupPace), as the preparation does.
 template <class Space>
 Outcome run(host::StepPath path, std::int64_t steps, double rate = 1.0, int batch = 700,
-            std::int64_t pace = 0) {
+            std::int64_t pace = 0, host::StepLayout layout = host::StepLayout::Pairs) {
   static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 2, 2);
   host::SystemParameters params;
   params.batch_steps = batch; // batches also end with the records buffer, between rebuilds
   params.step_path = path;
+  params.layout = layout;
   host::System<Space> s(Space(), params, prep.particles);
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
@@ -111,7 +114,8 @@ constexpr double kStiffness = 1.0e6; ///< k_n = k_t = k_n^bw [N/m]
 /// The error report of 16 steps of a chain of 40 disks along x in the box [-1, 1]^2 m, each
 /// pressed on the next by 1e-3 r, where disks 25 and 26 overlap by 1.5 r (beyond a radius).
 template <class Space>
-std::string overlapError(host::StepPath path) {
+std::string overlapError(host::StepPath path,
+                         host::StepLayout layout = host::StepLayout::Pairs) {
   host::HostParticles p;
   double x = -40.0 * kRadius;
   for (int i = 0; i < 40; ++i) {
@@ -124,6 +128,7 @@ std::string overlapError(host::StepPath path) {
   params.skin = 0.2 * kRadius;
   params.batch_steps = 8;
   params.step_path = path;
+  params.layout = layout;
   host::System<Space> system(Space(), params, p);
   system.setWalls(-1.0, 1.0, -1.0, 1.0);
   system.setTimestep(1.0e-6);
@@ -269,4 +274,57 @@ TEMPLATE_LIST_TEST_CASE("Step path: auto takes the resident step on Serial only,
   params.step_path = host::StepPath::Auto;
   host::System<Space> s(Space(), params, prep.particles);
   CHECK(s.parameters().step_path == (serial ? host::StepPath::Resident : host::StepPath::Launches));
+}
+
+TEMPLATE_LIST_TEST_CASE("Row step: 1e4 protocol steps give the two passes' bits", "[rows]",
+                        gavel::test::Backends) {
+  using Space = TestType;
+  constexpr std::int64_t steps = 10000;
+  constexpr int batch = 699; // odd: batches that end with the buffer swap the buffers
+  const auto launches = host::StepPath::Launches;
+  const Outcome pairs = run<Space>(launches, steps, 1.0, batch);
+  const Outcome rows = run<Space>(launches, steps, 1.0, batch, 0, host::StepLayout::Rows);
+  INFO(Space::name() << ": " << rows.calls.size() << " advance() calls, " << rows.rebuilds
+                     << " rebuilds");
+  CHECK(pairs.rebuilds >= 2);
+  // a batch ends at a rebuild, at the end of an advance() call (a gate stop) or with the full
+  // buffer: with fewer of the first two than steps / batch, some batches are full, of an odd
+  // number of steps, after which the state's buffers are swapped
+  CHECK(pairs.rebuilds + static_cast<std::int64_t>(pairs.calls.size()) < steps / batch);
+  REQUIRE(pairs.records.size() == static_cast<std::size_t>(steps));
+  CHECK(rows.calls == pairs.calls);
+  CHECK(rows.rebuilds == pairs.rebuilds);
+  CHECK(countDifferences(pairs, rows) == 0);
+}
+
+TEMPLATE_LIST_TEST_CASE("Row step: a kernel error stops it at the two passes' step", "[rows]",
+                        gavel::test::Backends) {
+  using Catch::Contains;
+  using Space = TestType;
+  const auto launches = host::StepPath::Launches;
+  const std::string pairs = overlapError<Space>(launches);
+  const std::string rows = overlapError<Space>(launches, host::StepLayout::Rows);
+  INFO(pairs);
+  CHECK_THAT(pairs, Contains("particle 25 overlaps a neighbour by more than its radius"));
+  CHECK(rows == pairs);
+}
+
+TEMPLATE_LIST_TEST_CASE("Row step: the resident path refuses it, auto takes the launches",
+                        "[rows]", gavel::test::Backends) {
+  using Space = TestType;
+  const auto prep = test::preparedPacking(313, 77);
+  host::SystemParameters params;
+  params.layout = host::StepLayout::Rows;
+  params.step_path = host::StepPath::Resident;
+  try {
+    host::System<Space> s(Space(), params, prep.particles);
+    FAIL("the resident path took the row layout");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) ==
+          "gavel::System: the row layout (StepLayout::Rows) runs on the launches path only, got "
+          "the resident step path");
+  }
+  params.step_path = host::StepPath::Auto;
+  const host::System<Space> s(Space(), params, prep.particles);
+  CHECK(s.parameters().step_path == host::StepPath::Launches);
 }
