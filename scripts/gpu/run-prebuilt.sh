@@ -7,6 +7,9 @@
 #               configuration and analysis tests
 #   ci          `gavel run ci` on Serial and on Cuda (run files to $OUT for compare_catalogs.py)
 #   bench       gavel-bench: copy bandwidth, N = 1e3 ... 1e7 on Cuda
+#   layouts     gavel-bench with each contact layout (--layout pairs: the two passes; rows: the
+#               row step, kernels/RowPass.hpp), N in GAVEL_LAYOUT_SIZES (default 1e5, 1e6, 1e7),
+#               GAVEL_LAYOUT_ROUNDS rounds (default 1) of the two in turn, copy bandwidth first
 #   protocol    `gavel run` D5kSc5, D20kSc5 (compaction friction 0, eps_y to 2e-4):
 #               loading steps per second under the full protocol
 #   resident    the resident step (run.step_kernel=resident, kernels/ResidentStep.hpp) on Cuda:
@@ -221,8 +224,19 @@ for stage in "$@"; do
       timed lprep "$exe/gavel" run L5kSc5 --out "$runs/L5kSc5-prep.h5" --overwrite --until-strain 1e-6
       grep -E "^gavel: " "$out/lprep.log" | tee -a "$summary"
       ;;
+    layouts)
+      for round in $(seq 1 "${GAVEL_LAYOUT_ROUNDS:-1}"); do
+        for layout in pairs rows; do
+          stream=(); [ "$round" = 1 ] && [ "$layout" = pairs ] && stream=(--stream --stream-elements 268435456)
+          timed "layout-$layout-$round" "$exe/gavel-bench" "${stream[@]}" --cache .carry/bench --tile 5000 \
+            --layout "$layout" --sizes "${GAVEL_LAYOUT_SIZES:-100000,1000000,10000000}" --particle-steps 4e9 \
+            --max-steps 1000 --repeats 2 --json "$out/bench-gpu.jsonl"
+          grep -v '^{' "$out/layout-$layout-$round.log" | tee -a "$summary"
+        done
+      done
+      ;;
     consistency)
-      timed consistency timeout -s TERM -k 10 "${GAVEL_CONSISTENCY_SECONDS:-240}" "$exe/gavel_unit_tests" "Backend consistency*,[resident]" --durations yes
+      timed consistency timeout -s TERM -k 10 "${GAVEL_CONSISTENCY_SECONDS:-240}" "$exe/gavel_unit_tests" "Backend consistency*,[resident],[rows]" --durations yes
       grep -E "max relative difference|passed|failed" "$out/consistency.log" | head -n 6 | tee -a "$summary"
       ;;
     quickbench)
