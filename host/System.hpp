@@ -482,8 +482,7 @@ private:
                   "must list every pair on both sides)");
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible)
       kernels::planWavefront(_space, st.list, Launch::block_size, wavefrontSegments(), st.plan);
-    if (_parameters.layout == StepLayout::Rows)
-      return; // no pair results go through memory
+    if (_parameters.layout == StepLayout::Rows) return; // no pair results go through memory
     if (st.plan.segments > 0)
       st.pair_result.allocate(st.plan.energies, st.plan.slots);
     else

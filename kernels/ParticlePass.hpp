@@ -163,8 +163,8 @@ struct StepFunctor {
 
   /// Frictionless walls on disk i (docs/method.md section 2.2): their forces to fxi, fyi, their
   /// contacts to `touching`, their forces and energies to the tally, in wall order.
-  KOKKOS_INLINE_FUNCTION void addWalls(int i, const WallDistances& walls, double& fxi,
-                                       double& fyi, double& touching, StepTally& tally) const {
+  KOKKOS_INLINE_FUNCTION void addWalls(int i, const WallDistances& walls, double& fxi, double& fyi,
+                                       double& touching, StepTally& tally) const {
     const double ri = radius(i);
     for (int k = 0; k < kWallCount; ++k) {
       const double fn = wallNormalForce(walls.d[k], ri, wall_stiffness);

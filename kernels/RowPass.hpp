@@ -91,9 +91,8 @@ struct RowStep {
         const bool i_is_a = s >= own_from; // rows are sorted by partner ID
         const int a = i_is_a ? i : j, b = i_is_a ? j : i;
         const double ft = tangential_force(i, s);
-        const PairContact c = law.evaluate(x(a, 0), x(a, 1), x(b, 0), x(b, 1), r(a), r(b),
-                                           v(a, 0), v(a, 1), v(b, 0), v(b, 1), w(a), w(b), ft,
-                                           kin.dt);
+        const PairContact c = law.evaluate(x(a, 0), x(a, 1), x(b, 0), x(b, 1), r(a), r(b), v(a, 0),
+                                           v(a, 1), v(b, 0), v(b, 1), w(a), w(b), ft, kin.dt);
         tangential_force(i, s) = base.forces_only ? ft : c.tangential_force;
         // f_b = -f_a exactly; adding +-0 for a pair that does not touch leaves the bits
         fxi += i_is_a ? c.force_x : -c.force_x;

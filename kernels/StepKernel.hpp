@@ -82,9 +82,10 @@ struct StepKernels {
   /// state's buffers were last swapped, modulo 2 (System::advance).
   void launch(const ExecSpace& space, int parity = 0) const {
     if (by_rows) {
-      Kokkos::parallel_for("gavel::RowStep",
-                           Kokkos::TeamPolicy<ExecSpace>(space, particleBlocks(), Launch::team_size),
-                           rows[parity & 1]);
+      Kokkos::parallel_for(
+          "gavel::RowStep",
+          Kokkos::TeamPolicy<ExecSpace>(space, particleBlocks(), Launch::team_size),
+          rows[parity & 1]);
       return;
     }
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemorySpace>::accessible) {

@@ -331,8 +331,8 @@ std::string caseJson(const CaseResult& r, int threads, const Options& opt) {
   o.precision(6);
   o << "{\"bench\":\"gavel-step\",\"n\":" << r.n << ",\"threads\":" << threads
     << ",\"omp_proc_bind\":\"" << env("OMP_PROC_BIND") << "\",\"omp_places\":\""
-    << env("OMP_PLACES") << "\",\"layout\":\"" << opt.layout << "\",\"steps\":" << r.steps << ",\"repeats\":" << opt.repeats
-    << ",\"seconds\":" << r.best_full << ",\"seconds_all\":[";
+    << env("OMP_PLACES") << "\",\"layout\":\"" << opt.layout << "\",\"steps\":" << r.steps
+    << ",\"repeats\":" << opt.repeats << ",\"seconds\":" << r.best_full << ",\"seconds_all\":[";
   for (int k = 0; k < std::min(opt.repeats, 16); ++k) o << (k ? "," : "") << r.full_all[k];
   o << "],\"particle_steps_per_second\":" << r.n * r.steps / r.best_full
     << ",\"rebuilds\":" << r.rebuilds_in_run << ",\"split_seconds_per_step\":{\"step\":" << step

@@ -114,8 +114,7 @@ constexpr double kStiffness = 1.0e6; ///< k_n = k_t = k_n^bw [N/m]
 /// The error report of 16 steps of a chain of 40 disks along x in the box [-1, 1]^2 m, each
 /// pressed on the next by 1e-3 r, where disks 25 and 26 overlap by 1.5 r (beyond a radius).
 template <class Space>
-std::string overlapError(host::StepPath path,
-                         host::StepLayout layout = host::StepLayout::Pairs) {
+std::string overlapError(host::StepPath path, host::StepLayout layout = host::StepLayout::Pairs) {
   host::HostParticles p;
   double x = -40.0 * kRadius;
   for (int i = 0; i < 40; ++i) {
@@ -309,8 +308,8 @@ TEMPLATE_LIST_TEST_CASE("Row step: a kernel error stops it at the two passes' st
   CHECK(rows == pairs);
 }
 
-TEMPLATE_LIST_TEST_CASE("Row step: the resident path refuses it, auto takes the launches",
-                        "[rows]", gavel::test::Backends) {
+TEMPLATE_LIST_TEST_CASE("Row step: the resident path refuses it, auto takes the launches", "[rows]",
+                        gavel::test::Backends) {
   using Space = TestType;
   const auto prep = test::preparedPacking(313, 77);
   host::SystemParameters params;
