@@ -163,8 +163,8 @@ struct StepFunctor {
 
   /// Frictionless walls on disk i (docs/method.md section 2.2): their forces to fxi, fyi, their
   /// contacts to `touching`, their forces and energies to the tally, in wall order.
-  KOKKOS_INLINE_FUNCTION void addWalls(int i, const WallDistances& walls, double& fxi, double& fyi,
-                                       double& touching, StepTally& tally) const {
+  KOKKOS_FORCEINLINE_FUNCTION void addWalls(int i, const WallDistances& walls, double& fxi,
+                                            double& fyi, double& touching, StepTally& tally) const {
     const double ri = radius(i);
     for (int k = 0; k < kWallCount; ++k) {
       const double fn = wallNormalForce(walls.d[k], ri, wall_stiffness);
@@ -188,10 +188,13 @@ struct StepFunctor {
 
   /// Particles [first, first + width) once their contact and wall forces are known (fx, fy,
   /// tau, network per lane): damping and integration in one SIMD loop, then the tallies, added
-  /// in particle order to `tally`. With forces_only, the forces only.
-  KOKKOS_INLINE_FUNCTION void finishChunk(int first, int width, const StepKinematics& kin,
-                                          const double* fx, const double* fy, const double* tau,
-                                          const double* network, StepTally& tally) const {
+  /// in particle order to `tally`. With forces_only, the forces only. Forced inline (as is
+  /// addWalls): the SIMD clones of advance (GAVEL_SIMD_CLONES) must compile this loop for their
+  /// own target; called out of line, GCC 12 runs it at the x86-64 baseline width.
+  KOKKOS_FORCEINLINE_FUNCTION void finishChunk(int first, int width, const StepKinematics& kin,
+                                               const double* fx, const double* fy,
+                                               const double* tau, const double* network,
+                                               StepTally& tally) const {
     const double dt = kin.dt;
     const Vector& x = position;
     const Vector& v = velocity;
