@@ -448,34 +448,41 @@ def fig_conditional(report, runs, out, made):
 
 
 def fig_exponents(report, runs, out, made):
+    """kappa (blue) and epsilon (red) of every run against sigma_x, one marker shape per N (the
+    runs of one N and sigma_x side by side, in the order of the report)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     drawn = False
     seen = {}
-    for run in runs:
+    sizes = sorted({int(r["particles"]) for r in runs if r.get("particles") and r.get("confining_stress")})
+    shapes = dict(zip(sizes, "osDv^P*X"))
+    for run in sorted(runs, key=lambda r: int(r.get("particles") or 0)):
         sigma = run.get("confining_stress")
         if not sigma:
             continue
+        shape = shapes.get(int(run.get("particles") or 0), "o")
         jitter = 1.0 + 0.04 * seen.get(round(math.log10(sigma), 2), 0)
         seen[round(math.log10(sigma), 2)] = seen.get(round(math.log10(sigma), 2), 0) + 1
         if run.get("kappa") is not None:
-            ax.errorbar(sigma * jitter, run["kappa"], yerr=run["kappa_error"], fmt="b^", ms=6, capsize=2)
+            ax.errorbar(sigma * jitter, run["kappa"], yerr=run["kappa_error"], fmt="b" + shape, ms=6, capsize=2)
             drawn = True
         if run.get("epsilon") is not None:
-            ax.errorbar(sigma * jitter, run["epsilon"], yerr=run["epsilon_error"], fmt="ro", ms=6, capsize=2)
+            ax.errorbar(sigma * jitter, run["epsilon"], yerr=run["epsilon_error"], fmt="r" + shape, ms=6, capsize=2)
             drawn = True
         scaling = run.get("scaling_relation")
         if scaling:
             ax.errorbar(sigma * jitter * 1.015, scaling["kappa_from_scaling"],
-                        yerr=scaling["kappa_from_scaling_error"], fmt="b^", ms=3, alpha=0.5, capsize=0)
+                        yerr=scaling["kappa_from_scaling_error"], fmt="b" + shape, ms=3, alpha=0.5, capsize=0)
             ax.errorbar(sigma * jitter * 1.015, scaling["epsilon_from_scaling"],
-                        yerr=scaling["epsilon_from_scaling_error"], fmt="ro", ms=3, alpha=0.5, capsize=0)
+                        yerr=scaling["epsilon_from_scaling_error"], fmt="r" + shape, ms=3, alpha=0.5, capsize=0)
     if not drawn:
         plt.close(fig)
         raise Skip("no exponents")
     ax.axhline(1.5, color="b", ls="--", lw=0.8)
     ax.axhline(4.0 / 3.0, color="r", ls="--", lw=0.8)
-    ax.plot([], [], "b^", label=r"$\kappa$")
-    ax.plot([], [], "ro", label=r"$\varepsilon$")
+    ax.plot([], [], "bs", ms=8, label=r"$\kappa$")
+    ax.plot([], [], "rs", ms=8, label=r"$\varepsilon$")
+    for n in sizes:
+        ax.plot([], [], "k" + shapes[n], mfc="none", ls="none", label="N = %d" % n)
     ax.plot([], [], "ko", ms=3, alpha=0.5, label="from the scaling relation and $\\hat\\gamma$")
     ax.set_xscale("log")
     ax.set_ylim(0.6, 2.4)

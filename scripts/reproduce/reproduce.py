@@ -458,9 +458,11 @@ def _target_porosity(path):
 
 
 def analyse(gavel, reduced, out, options):
-    """gavel analyze on a reduced file (JSON); exit 1 (some statistic not computed) is expected."""
+    """gavel analyze on a reduced file or a list of them (JSON); exit 1 (some statistic not
+    computed) is expected."""
     tmp = out.with_name(out.name + ".partial")
-    rc = subprocess.run([gavel, "analyze", str(reduced), "--format", "json", "--out", str(tmp),
+    files = [str(r) for r in reduced] if isinstance(reduced, list) else [str(reduced)]
+    rc = subprocess.run([gavel, "analyze", *files, "--format", "json", "--out", str(tmp),
                          "--overwrite", "--store", "none", *options], capture_output=True,
                         text=True)
     if rc.returncode not in (0, 1):
@@ -548,19 +550,159 @@ def command_report(args):
                  f"[{windows[1][0]:.2f}, {windows[1][1]:.2f}]", str(_window_events(run, "kappa"))]
         cells += [fmt(*_exponent(run, key)) for key in ("kappa", "epsilon", "gamma")]
         lines.append("| " + " | ".join(cells) + " |")
+    files = [str(into / m["reduced_file"]) for _, m, _, _ in rows2]
+    groups, runs = pooled_groups(args.gavel, files, into / "pooled.json")
+    lines += pooled_table(groups)
     write_atomically(into / "tables.md", "\n".join(lines) + "\n")
     write_atomically(into / "exponents.txt", "\n".join(exponents) + "\n")
-    log(f"wrote {into / 'tables.md'} and {into / 'exponents.txt'}")
+    log(f"wrote {into / 'tables.md'}, {into / 'exponents.txt'} and {into / 'pooled.json'}")
     if args.figures:
         # gavel plot on every reduced file together: the paper's figures for the whole set
-        files = [str(into / m["reduced_file"]) for _, m, _, _ in rows2]
         figures = into / "figures"
         done = subprocess.run([args.gavel, "plot", *files, "--out", str(figures)],
                               capture_output=True, text=True)
         write_atomically(into / "figures.log", done.stdout + done.stderr)
         log(f"gavel plot exited {done.returncode}; figures in {figures} (messages in "
             f"{into / 'figures.log'})")
+        made = exponents_figure(groups, runs, figures / "exponents_vs_paper")
+        log(f"wrote {made} and its numbers, {made.with_suffix('.txt')}")
     return 0
+
+
+def paper_peer(preset, sigma_x, rate):
+    """The paper's sample that a run is compared with: its own preset if the paper has it, else
+    the paper's sample at the same sigma_x [N/m] and strain rate [1/s] (None if there is none)."""
+    if preset in PAPER:
+        return preset
+    for name, (table1, _) in PAPER.items():
+        if math.isclose(table1[1], sigma_x, rel_tol=1e-6) and \
+                math.isclose(table1[2] * 1e-9, rate, rel_tol=1e-6):
+            return name
+    return None
+
+
+def pooled_groups(gavel, files, out):
+    """`gavel analyze` on all the reduced files together: its pooled groups (the runs of one
+    preset, N, sigma_x and strain rate as one catalog, with the spread of the per-run fits),
+    and its per-run entries; the report also kept as `out`."""
+    report = analyse(gavel, files, out, [])
+    return report.get("pooled", {}).get("groups", []), report.get("runs", [])
+
+
+def pooled_table(groups):
+    """Table II pooled over seeds: each group of two or more runs, its pooled fits, the mean and
+    standard error of its per-run fits, and the paper's sample at the same sigma_x and rate."""
+    lines = ["", "## Table II pooled over seeds (each preset's runs as one catalog)", "",
+             "gavel analyze on all the reduced files together (`pooled.json`). pooled: the fit to "
+             "the runs' events together (paper's windows and rescaling); seeds: the mean(standard "
+             "error) of the runs' own fits. diff: (pooled - paper) / sqrt(e_pooled^2 + "
+             "e_paper^2). Presets with one run are in Table II above.", "",
+             "| preset | runs | events | compared with | kappa pooled | seeds | paper | diff "
+             "| epsilon pooled | seeds | paper | diff | gamma pooled | seeds | paper | diff |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for g in sorted(groups, key=lambda g: _order(g["preset"], g["label"])):
+        if len(g["runs"]) < 2:
+            continue
+        peer = paper_peer(g["preset"], g["confining_stress"], g["strain_rate"])
+        cells = [g["preset"], str(len(g["runs"])), str(g["events"]),
+                 "—" if peer is None else (peer if peer == g["preset"] else
+                                           f"{peer} (N {PAPER[peer][0][0]})")]
+        for i, key in enumerate(("kappa", "epsilon", "gamma")):
+            value = g.get(key)
+            error = g.get(key + "_error")
+            value = math.nan if value is None else float(value)
+            error = math.nan if error is None else float(error)
+            spread = (g.get("spread") or {}).get(key)
+            cells.append(fmt(value, error))
+            cells.append(fmt(spread["mean"], spread["standard_error"]) if spread else "—")
+            if peer is None:
+                cells += ["—", "—"]
+            else:
+                pv, pe = PAPER[peer][1][1 + i]
+                cells += [fmt(pv, pe), _diff(value, error, pv, pe)]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def exponents_figure(groups, runs, out):
+    """kappa, epsilon and gamma against sigma_x: the paper's Table II (its fast series joined by
+    a line, its slow samples open), gavel's pooled groups (filled, one colour per N) and single
+    runs (open, small); the plotted numbers in `<out>.txt` beside `<out>.png`."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    keys = ("kappa", "epsilon", "gamma")
+    sizes = sorted({int(r["particles"]) for r in runs if r.get("particles")})
+    palette = dict(zip(sizes, ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")))
+    text = ["# what exponents_vs_paper.png shows; value, error per exponent (nan: none)",
+            "# source label N sigma_x[N/m] rate[1/s] kappa kappa_err epsilon epsilon_err "
+            "gamma gamma_err"]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), sharex=True)
+
+    def put(source, label, n, sigma, rate, values):
+        text.append(" ".join([source, label.replace(" ", "_"), str(n), f"{sigma:.6g}",
+                              f"{rate:.6g}"] + [f"{x:.6g}" for v in values for x in v]))
+
+    fast = sorted((t1[1], t2) for name, (t1, t2) in PAPER.items() if t1[2] == 7.0)
+    for name, (t1, t2) in PAPER.items():
+        put("paper", name, t1[0], t1[1], t1[2] * 1e-9, t2[1:])
+        if t1[2] != 7.0:
+            for ax, (v, e) in zip(axes, t2[1:]):
+                ax.errorbar(t1[1] * 0.93, v, yerr=e, fmt="s", mfc="none", color="0.45", ms=5,
+                            capsize=2)
+    for ax, i in zip(axes, range(3)):
+        ax.errorbar([s for s, _ in fast], [t[1 + i][0] for _, t in fast],
+                    yerr=[t[1 + i][1] for _, t in fast], fmt="ks-", ms=6, capsize=2, lw=1)
+    pooled_files, shown = set(), set()
+    for g in groups:
+        if len(g["runs"]) < 2 or not g.get("fitted"):
+            continue
+        pooled_files.update(g["files"])
+        values = [(float(g[k]) if g.get(k) is not None else math.nan,
+                   float(g[k + "_error"]) if g.get(k + "_error") is not None else math.nan)
+                  for k in keys]
+        put("gavel_pooled", g["preset"], g["particles"], g["confining_stress"], g["strain_rate"],
+            values)
+        shift = 1.07 if g["preset"].startswith("L") else 1.0
+        shown.add((int(g["particles"]), "pooled"))
+        for ax, (v, e) in zip(axes, values):
+            if math.isfinite(v):
+                ax.errorbar(g["confining_stress"] * 1.08 * shift, v, yerr=e, fmt="o", ms=7,
+                            color=palette.get(int(g["particles"]), "k"), capsize=2,
+                            mfc="white" if g["preset"].startswith("L") else None)
+    for r in runs:
+        if r["file"] in pooled_files or not r.get("confining_stress"):
+            continue
+        values = [_exponent(r, k) for k in keys]
+        put("gavel_run", r["name"], r.get("particles", 0), r["confining_stress"], math.nan, values)
+        shown.add((int(r.get("particles", 0)), "run"))
+        for ax, (v, e) in zip(axes, values):
+            if math.isfinite(v):
+                ax.errorbar(r["confining_stress"] * 1.16, v, yerr=e, fmt="D", ms=5,
+                            color=palette.get(int(r.get("particles", 0)), "k"), capsize=2)
+    handles = [plt.Line2D([], [], color="k", marker="s", label="paper, fast rate (N 6374)"),
+               plt.Line2D([], [], color="0.45", marker="s", mfc="none", ls="none",
+                          label="paper, slow rate (N 1593 to 19520)")]
+    for n in sizes:
+        if (n, "pooled") in shown:
+            handles.append(plt.Line2D([], [], color=palette[n], marker="o", ls="none",
+                                      label=f"gavel N {n}, seeds pooled (open: loose)"))
+        if (n, "run") in shown:
+            handles.append(plt.Line2D([], [], color=palette[n], marker="D", ls="none", ms=5,
+                                      label=f"gavel N {n}, one run"))
+    for ax, name in zip(axes, (r"$\kappa$", r"$\varepsilon$", r"$\gamma$")):
+        ax.set_xscale("log")
+        ax.set_xlabel(r"$\sigma_x$ (N/m)")
+        ax.set_ylabel(name)
+    axes[0].legend(handles=handles, fontsize=7)
+    axes[1].set_title("paper's windows and rescaling; bars: fit errors", fontsize=9)
+    fig.tight_layout()
+    tmp = out.with_name(out.name + ".partial.png")
+    fig.savefig(tmp, dpi=130)
+    plt.close(fig)
+    os.replace(tmp, out.with_suffix(".png"))
+    write_atomically(out.with_suffix(".txt"), "\n".join(text) + "\n")
+    return out.with_suffix(".png")
 
 
 def run_sigma(path):

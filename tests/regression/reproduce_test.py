@@ -10,7 +10,9 @@
 2. `reduce` writes the reduced files (`gavel export --format catalog`): `gavel analyze` gives
    the same exponents, event counts and interevent statistics on a reduced file as on its run
    file, and the manifest's checksums are those of the files.
-3. `report` writes Table I and II with one row per run.
+3. `report` writes Table I and II with one row per run,
+4. and Table II pooled over seeds, whose cells are the runs' pooled fit and the mean of the
+   runs' own fits; the comparison figure's numbers hold the paper's samples and the pooled group.
 
 Usage: reproduce_test.py GAVEL WORKDIR
 """
@@ -27,6 +29,9 @@ from pathlib import Path
 import h5py
 
 from resume_test import compare
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts/reproduce"))
+import reproduce as repro  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts/reproduce/reproduce.py"
@@ -169,6 +174,45 @@ def main():
         if counts[:2] != [1, 1]:
             failures.append(f"tables.md does not have {name} once in Table I and once in Table II "
                             f"(counts per section: {counts})")
+
+    # 4. the pooled Table II: one row per preset with two or more runs, its event count the
+    # runs' sum, its "seeds" cells the mean(standard error) of the runs' own fits
+    pooled = sections[3] if len(sections) > 3 else ""
+    rows = [line.split(" | ") for line in pooled.splitlines() if line.startswith("| ci |")]
+    per_run = [json.loads((into / f"{name}.json").read_text())["runs"][0] for name in manifest]
+    if len(rows) != 1:
+        failures.append(f"the pooled Table II has {len(rows)} rows for ci, expected 1")
+    else:
+        row = rows[0]
+        if row[1] != "2" or row[2] != str(sum(m["events"] for m in manifest.values())):
+            failures.append(f"pooled ci row: runs {row[1]}, events {row[2]}; expected 2 and "
+                            "the runs' sum")
+        for key, cell in (("kappa", row[5]), ("epsilon", row[9]), ("gamma", row[13])):
+            values = [r[key] for r in per_run if r.get(key) is not None]
+            if len(values) < 2:
+                expected = "—"
+            else:
+                mean = sum(values) / len(values)
+                sd = (sum((v - mean) ** 2 for v in values) / (len(values) - 1)) ** 0.5
+                expected = repro.fmt(mean, sd / len(values) ** 0.5)
+            print(f"pooled ci {key}: seeds {cell} (from the per-run reports: {expected})")
+            if cell != expected:
+                failures.append(f"pooled ci {key}: seeds cell {cell}, expected {expected}")
+    # the sample a run is compared with: its own, else the paper's at its sigma_x and rate
+    peers = {("D5kFc6", 1e6, 7e-9): "D5kFc6", ("D2kFc6", 1e6, 7e-9): "D5kFc6",
+             ("D2kFc7", 1e7, 7e-9): "D5kFc7", ("X", 1e5, 2.4e-9): "D5kSc5", ("ci", 1e5, 8e-9): None}
+    for (preset, sigma, rate), expected in peers.items():
+        if repro.paper_peer(preset, sigma, rate) != expected:
+            failures.append(f"paper_peer({preset}, {sigma}, {rate}) = "
+                            f"{repro.paper_peer(preset, sigma, rate)}, expected {expected}")
+    # the comparison figure's numbers: the paper's nine samples and the pooled ci group
+    report = json.loads((into / "pooled.json").read_text())
+    made = repro.exponents_figure(report["pooled"]["groups"], report["runs"], work / "versus")
+    numbers = [line.split() for line in made.with_suffix(".txt").read_text().splitlines()
+               if not line.startswith("#")]
+    if sorted(n[1] for n in numbers if n[0] == "paper") != sorted(repro.PAPER) or \
+            [n[1] for n in numbers if n[0] == "gavel_pooled"] != ["ci"] or not made.exists():
+        failures.append(f"exponents_vs_paper numbers: {[n[:2] for n in numbers]}")
 
     for f in failures:
         print("FAIL:", f)
