@@ -265,7 +265,7 @@ public:
         else
           resident.launch(_space);
       } else {
-        const Kokkos::TeamPolicy<ExecSpace> control_policy(_space, 1, Launch::team_size);
+        const auto control_policy = kernels::stepPolicy<decltype(controller)>(_space, 1);
         constexpr bool host_controller =
             Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
         for (std::int64_t s = 0; s < batch; ++s) {

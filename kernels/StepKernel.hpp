@@ -82,10 +82,9 @@ struct StepKernels {
   /// state's buffers were last swapped, modulo 2 (System::advance).
   void launch(const ExecSpace& space, int parity = 0) const {
     if (by_rows) {
-      Kokkos::parallel_for(
-          "gavel::RowStep",
-          Kokkos::TeamPolicy<ExecSpace>(space, particleBlocks(), Launch::team_size),
-          rows[parity & 1]);
+      using Rows = RowStep<ExecSpace, MemorySpace>;
+      Kokkos::parallel_for("gavel::RowStep", stepPolicy<Rows>(space, particleBlocks()),
+                           rows[parity & 1]);
       return;
     }
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemorySpace>::accessible) {
@@ -107,10 +106,10 @@ struct StepKernels {
     const int pair_blocks = pairBlocks();
     if (pair_blocks > 0)
       Kokkos::parallel_for("gavel::PairKernel",
-                           Kokkos::TeamPolicy<ExecSpace>(space, pair_blocks, Launch::team_size),
+                           stepPolicy<PairFunctor<ExecSpace, MemorySpace>>(space, pair_blocks),
                            pairs);
     Kokkos::parallel_for("gavel::StepKernel",
-                         Kokkos::TeamPolicy<ExecSpace>(space, particleBlocks(), Launch::team_size),
+                         stepPolicy<StepFunctor<ExecSpace, MemorySpace>>(space, particleBlocks()),
                          particles);
   }
 };

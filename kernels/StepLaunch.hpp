@@ -40,4 +40,25 @@ struct StepLaunch<Kokkos::Cuda> {
 };
 #endif
 
+/// The team policy of a kernel launched at every step: `league` teams of StepLaunch::team_size,
+/// with Kokkos' light-weight hint. On Cuda the hint makes Kokkos pass the functor as the
+/// kernel's parameters (up to 4 KiB). Without it, Kokkos 3.4 copies a functor of 512 bytes or
+/// more to constant memory and, before the copy, blocks the host until the previous kernel that
+/// used constant memory has finished (Kokkos 5 compiled by nvcc for Volta or newer passes
+/// functors up to 32 KiB as parameters by default, so there the hint changes nothing): one
+/// host-device synchronisation per launch, so the host could not queue a batch's steps ahead of
+/// the card. The particle pass (about 600 bytes of Views) and the row step (about 770) are over
+/// the 512. The host backends ignore the hint; the bits do not depend on it.
+template <class Functor, class ExecSpace>
+auto stepPolicy(const ExecSpace& space, int league) {
+  // Kokkos adds its policy and bookkeeping (a few hundred bytes) to the functor's parameters;
+  // over 4 KiB in all, Kokkos would copy it through global memory instead (a copy from pageable
+  // memory, which may hold the host up again).
+  static_assert(sizeof(Functor) <= 3072, "a per-step functor must stay well inside the 4 KiB of "
+                                         "kernel parameters (see stepPolicy)");
+  return Kokkos::Experimental::require(
+      Kokkos::TeamPolicy<ExecSpace>(space, league, StepLaunch<ExecSpace>::team_size),
+      Kokkos::Experimental::WorkItemProperty::HintLightWeight);
+}
+
 } // namespace gavel::kernels

@@ -268,7 +268,7 @@ CaseResult runCase(const Options& opt, const bench::Packing& tile, int n) {
                                                           blocks};
   constexpr bool host_controller =
       Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
-  const Kokkos::TeamPolicy<Space> control_policy(space, 1, Launch::team_size);
+  const auto control_policy = kernels::stepPolicy<decltype(controller)>(space, 1);
   r.best_control = 1e300;
   for (int k = 0; k < opt.repeats; ++k) {
     control_host().step = control_host().batch_base;
@@ -428,6 +428,16 @@ int main(int argc, char** argv) {
       "# gavel-bench: %s, Kokkos %d (%s), %d threads, OMP_PROC_BIND=%s OMP_PLACES=%s, load %s\n",
       cpuModel().c_str(), KOKKOS_VERSION, Space::name(), threads, env("OMP_PROC_BIND").c_str(),
       env("OMP_PLACES").c_str(), loadAverage().c_str());
+  {
+    // what a launch of each kernel passes (kernels/StepLaunch.hpp stepPolicy: Kokkos 3.4 sends a
+    // functor of 512 bytes or more through constant memory unless it is told otherwise)
+    using M = Space::memory_space;
+    std::printf("# functor bytes: pair pass %zu, particle pass %zu, row step %zu, controller %zu, "
+                "resident step %zu\n",
+                sizeof(kernels::PairFunctor<Space, M>), sizeof(kernels::StepFunctor<Space, M>),
+                sizeof(kernels::RowStep<Space, M>), sizeof(kernels::ControlFunctor<Space, M>),
+                sizeof(kernels::ResidentStep<Space, M>));
+  }
   try {
     if (opt.stream) {
       const auto s = bench::measureStream(Space(), opt.stream_elements, 10);

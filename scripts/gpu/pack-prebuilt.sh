@@ -3,13 +3,21 @@
 # says) into the ignored folder .gpu-bin/ for scripts/gpu/run-prebuilt.sh on the GPU machine,
 # stripped and gzipped (run-prebuilt.sh unpacks them), with a MANIFEST (commit, sha256 of the
 # .gz files). Carry [".carry", ".gpu-bin"] (64 MiB in all).
+# GAVEL_BASELINE_BENCH=FILE.gz (with GAVEL_BASELINE_COMMIT) also carries an earlier build's
+# gzipped gavel-bench as .gpu-bin/baseline/gavel-bench.gz, for run-prebuilt.sh's `launches`
+# stage (the same benchmark on the same card with both builds).
 # Usage: scripts/gpu/pack-prebuilt.sh [BUILD_DIR] [RUN_FILE_TO_RESUME ...]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$root/build-cuda}
 shift || true
 dest="$root/.gpu-bin"
+baseline=""
+if [ -n "${GAVEL_BASELINE_BENCH:-}" ]; then
+  baseline=$(mktemp); cp "$GAVEL_BASELINE_BENCH" "$baseline"
+fi
 rm -rf "$dest"; mkdir -p "$dest/runs"
+if [ -n "$baseline" ]; then mkdir -p "$dest/baseline"; mv "$baseline" "$dest/baseline/gavel-bench.gz"; fi
 for f in app/gavel bench/gavel-bench tests/unit/gavel_unit_tests tests/host/gavel_config_tests \
          tests/analysis/gavel_analysis_tests; do
   if [ -x "$build/$f" ]; then
@@ -21,6 +29,9 @@ for run in "$@"; do cp "$run" "$dest/runs/"; done
 {
   echo "# .gpu-bin from $build, gavel commit $(git -C "$root" rev-parse --short=12 HEAD)$(git -C "$root" diff --quiet || echo '+dirty'), $(date -u +%FT%TZ)"
   echo "# $(grep -E '^CMAKE_CXX_FLAGS:' "$build/CMakeCache.txt" 2>/dev/null) $(grep -E '^Kokkos_DIR:' "$build/CMakeCache.txt" 2>/dev/null)"
+  if [ -f "$dest/baseline/gavel-bench.gz" ]; then
+    echo "# baseline/gavel-bench.gz: gavel commit ${GAVEL_BASELINE_COMMIT:-unknown}"
+  fi
   (cd "$dest" && find . -type f ! -name MANIFEST | sort | xargs sha256sum)
 } > "$dest/MANIFEST"
 du -sh "$dest"/* >&2

@@ -28,6 +28,10 @@
 #   lprep       L5kSc5 preparation only (calibrated, eps_y to 1e-6), for its porosity
 #   consistency the backend consistency test and the resident step tests ([resident])
 #   quickbench  copy bandwidth and gavel-bench at N = 1e6 and 1e7 only
+#   launches    gavel-bench at N in GAVEL_LAUNCH_SIZES (default 5000, 20000, 100000), where a
+#               step is bound by its launches, with this build and, when .gpu-bin/baseline/
+#               gavel-bench.gz is there (pack-prebuilt.sh GAVEL_BASELINE_BENCH), with that earlier
+#               build, in turn, GAVEL_LAUNCH_ROUNDS rounds (default 2)
 #   reproduce   scripts/reproduce/reproduce.py on this machine until the call's time is nearly up
 #               (GAVEL_CALL_SECONDS, default 570): the presets of GAVEL_REPRO_GPU (default
 #               D5kFc5,D5kFc6,D5kFc7) on Cuda side by side (through CUDA MPS when its daemon starts),
@@ -238,6 +242,23 @@ for stage in "$@"; do
     consistency)
       timed consistency timeout -s TERM -k 10 "${GAVEL_CONSISTENCY_SECONDS:-240}" "$exe/gavel_unit_tests" "Backend consistency*,[resident],[rows]" --durations yes
       grep -E "max relative difference|passed|failed" "$out/consistency.log" | head -n 6 | tee -a "$summary"
+      ;;
+    launches)
+      builds=(this)
+      if [ -f "$bin/baseline/gavel-bench.gz" ]; then
+        gzip -dc "$bin/baseline/gavel-bench.gz" > "$root/build-gpu/baseline-gavel-bench" &&
+          chmod +x "$root/build-gpu/baseline-gavel-bench" && builds+=(baseline)
+        note "gavel-gpu: baseline gavel-bench: $(grep '^# baseline' "$bin/MANIFEST" | cut -c3-)"
+      fi
+      for round in $(seq 1 "${GAVEL_LAUNCH_ROUNDS:-2}"); do
+        for build in "${builds[@]}"; do
+          b="$exe/gavel-bench"; [ "$build" = baseline ] && b="$root/build-gpu/baseline-gavel-bench"
+          timed "launches-$build-$round" "$b" --cache .carry/bench --tile 5000 \
+            --sizes "${GAVEL_LAUNCH_SIZES:-5000,20000,100000}" --particle-steps 1e9 --max-steps 20000 \
+            --repeats 2 --json "$out/bench-gpu-$build.jsonl"
+          grep -v '^{' "$out/launches-$build-$round.log" | tee -a "$summary"
+        done
+      done
       ;;
     quickbench)
       timed quickbench "$exe/gavel-bench" --stream --stream-elements 268435456 --cache .carry/bench --tile 5000 \
