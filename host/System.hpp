@@ -43,8 +43,9 @@ enum class StepPath {
 ///   fused step) without their per-step launch and host controller call: as fast at N = 1593,
 ///   5 to 37 % faster at N = 200 on the CPU machine.
 /// - OpenMP: the launches, which spread a step over every thread (the resident step is one).
-/// - Cuda (any device memory space): the launches. The resident step's rate on a GPU has not
-///   been measured, so no crossover in N is known.
+/// - Cuda (any device memory space): the launches. On an H100 the resident step (one team) is
+///   4.9 times faster at N = 200, about as fast at N = 1593 and 13 times slower at N = 6374;
+///   every sample of the paper has N >= 1593.
 template <class ExecSpace>
 StepPath chooseStepPath(StepPath requested, [[maybe_unused]] std::int64_t particles) {
   if (requested != StepPath::Auto) return requested;
