@@ -48,7 +48,7 @@ struct StepLaunch<Kokkos::Cuda> {
 /// functors up to 32 KiB as parameters by default, so there the hint changes nothing): one
 /// host-device synchronisation per launch, so the host could not queue a batch's steps ahead of
 /// the card. The particle pass (about 600 bytes of Views) and the row step (about 770) are over
-/// the 512. On an H100 the hint shortens a step by 4 to 5 us of 30 to 45 at N = 5000 to 2e4
+/// the 512. On an H100 the hint shortens a step at N = 5000 and 2e4 from 43 and 29 us to 39 and 25
 /// (docs/benchmarks.md). The host backends ignore the hint; the bits do not depend on it.
 template <class Functor, class ExecSpace>
 auto stepPolicy(const ExecSpace& space, int league) {
