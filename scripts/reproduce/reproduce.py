@@ -608,10 +608,7 @@ def pooled_table(groups):
                  "—" if peer is None else (peer if peer == g["preset"] else
                                            f"{peer} (N {PAPER[peer][0][0]})")]
         for i, key in enumerate(("kappa", "epsilon", "gamma")):
-            value = g.get(key)
-            error = g.get(key + "_error")
-            value = math.nan if value is None else float(value)
-            error = math.nan if error is None else float(error)
+            value, error = _exponent(g, key)
             spread = (g.get("spread") or {}).get(key)
             cells.append(fmt(value, error))
             cells.append(fmt(spread["mean"], spread["standard_error"]) if spread else "—")
@@ -626,8 +623,8 @@ def pooled_table(groups):
 
 def exponents_figure(groups, runs, out):
     """kappa, epsilon and gamma against sigma_x: the paper's Table II (its fast series joined by
-    a line, its slow samples open), gavel's pooled groups (filled, one colour per N) and single
-    runs (open, small); the plotted numbers in `<out>.txt` beside `<out>.png`."""
+    a line, its slow samples open), gavel's pooled groups (circles, one colour per N; open for
+    loose samples) and single runs (diamonds); the plotted numbers in `<out>.txt` beside `<out>.png`."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -658,9 +655,7 @@ def exponents_figure(groups, runs, out):
         if len(g["runs"]) < 2 or not g.get("fitted"):
             continue
         pooled_files.update(g["files"])
-        values = [(float(g[k]) if g.get(k) is not None else math.nan,
-                   float(g[k + "_error"]) if g.get(k + "_error") is not None else math.nan)
-                  for k in keys]
+        values = [_exponent(g, k) for k in keys]
         put("gavel_pooled", g["preset"], g["particles"], g["confining_stress"], g["strain_rate"],
             values)
         shift = 1.07 if g["preset"].startswith("L") else 1.0
