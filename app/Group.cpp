@@ -85,14 +85,17 @@ int runGroup(std::vector<GroupMember>& members) {
   }
   for (auto& t : threads) t.join();
   // how much the launches were shared: batches per launch, from 1 (none) to the group's size;
-  // and how many batches a preparing sample's shorter one cut (host/SampleGroup.hpp)
+  // how many batches a preparing sample's shorter one cut (host/SampleGroup.hpp); and how much
+  // of the wall time the launches took (the rest: host work, which runs one sample at a time)
   std::fprintf(stderr,
                "gavel run-group: %zu samples, %lld group launches for %lld batches (%.3g per "
-               "launch), %lld cut at a pacing batch\n",
+               "launch), %lld cut at a pacing batch; %.4g s of %.4g s in the launches, %.3g ms "
+               "each\n",
                members.size(), static_cast<long long>(group.launches()),
                static_cast<long long>(group.batches()),
                group.launches() > 0 ? static_cast<double>(group.batches()) / group.launches() : 0.0,
-               static_cast<long long>(group.cut()));
+               static_cast<long long>(group.cut()), group.launchSeconds(), group.seconds(),
+               group.launches() > 0 ? 1e3 * group.launchSeconds() / group.launches() : 0.0);
   for (const int s : status)
     if (s != 0) return s;
   return 0;

@@ -36,6 +36,7 @@
 #include "core/Error.hpp"
 #include "kernels/ResidentStep.hpp"
 #include <Kokkos_Core.hpp>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <cstring>
@@ -141,6 +142,15 @@ public:
   std::int64_t cut() const {
     return _cut;
   }
+  /// Wall time inside the group launches (copy of the functors, kernel, fence), and since the
+  /// group was made [s]: the rest is the samples' host work, one sample at a time, and the
+  /// waits for the last sample of a launch.
+  double launchSeconds() const {
+    return _launch_seconds;
+  }
+  double seconds() const {
+    return std::chrono::duration<double>(Clock::now() - _made).count();
+  }
 
 private:
   struct PendingBase {
@@ -197,17 +207,20 @@ private:
 
   void fire() {
     const std::size_t samples = _pending->size();
+    const auto begin = Clock::now();
     try {
       _cut += _pending->run();
     } catch (const std::exception& e) {
       _failure = std::string("gavel run --group: a group launch failed: ") + e.what();
     }
+    _launch_seconds += std::chrono::duration<double>(Clock::now() - begin).count();
     ++_launches;
     _batches += static_cast<std::int64_t>(samples);
     ++_generation;
     _wake.notify_all();
   }
 
+  using Clock = std::chrono::steady_clock;
   inline static SampleGroup* s_active = nullptr;
   inline static thread_local std::unique_lock<std::mutex>* t_held = nullptr;
   std::mutex _lock;
@@ -217,6 +230,8 @@ private:
   std::uint64_t _generation = 0; ///< launches done, for the waiters
   std::string _failure;          ///< a launch's error, thrown in every sample that waited for it
   std::int64_t _launches = 0, _batches = 0, _cut = 0;
+  double _launch_seconds = 0.0; ///< in fire()'s launches [s]
+  Clock::time_point _made = Clock::now();
   std::thread::id _initialising = std::this_thread::get_id();
 #if defined(KOKKOS_ENABLE_OPENMP) && KOKKOS_VERSION < 40000
   Kokkos::Impl::OpenMPExec* _openmp_instance = nullptr;

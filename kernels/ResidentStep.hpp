@@ -127,7 +127,14 @@ struct ResidentGroup {
   }
 
   KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
-    steps[team.league_rank()](team);
+    // A copy of the sample's functor, made once per launch: its Views' pointers and extents
+    // then live in registers for the whole batch. Through `steps` itself the compiler must
+    // assume that every store of the batch might change them (they are in global memory like
+    // the state), and it reloads them from memory at every pair and every disk; nvcc's PTX for
+    // sm_90 of the two forms shows it (the functor of a ResidentStep launched alone is in
+    // constant memory, which no store can change, and its loads are hoisted too).
+    const Step step = steps[team.league_rank()];
+    step(team);
   }
 };
 
