@@ -52,6 +52,22 @@ add_test(NAME run.step_kernel.same
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/same_catalog.py ${_work}/ci-launches.h5
                  ${_work}/ci-resident.h5)
 set_tests_properties(run.step_kernel.same PROPERTIES FIXTURES_REQUIRED step_kernel_runs)
+# tests/regression/same_trajectory.py, which checks a run continued on another card or backend
+# against a run of the same seed over the steps they share: the run to eps_y = 1e-3 is the start
+# of the full ci run (bitwise, --rtol 0); a run of another seed is told apart by its sample
+add_test(NAME run.same_trajectory.prefix
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/same_trajectory.py ${_work}/ci.h5
+                 ${_work}/ci-resident.h5 --rtol 0)
+set_tests_properties(run.same_trajectory.prefix PROPERTIES FIXTURES_REQUIRED "ci_run;step_kernel_runs")
+add_test(NAME run.same_trajectory.seed2
+         COMMAND gavel run ci --until-strain 0.0005 --set run.seed=2 --out ${_work}/ci-seed2.h5
+                 --overwrite --quiet)
+set_tests_properties(run.same_trajectory.seed2 PROPERTIES FIXTURES_SETUP ci_seed2 TIMEOUT 300)
+add_test(NAME run.same_trajectory.other_seed
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/same_trajectory.py ${_work}/ci.h5
+                 ${_work}/ci-seed2.h5)
+set_tests_properties(run.same_trajectory.other_seed PROPERTIES FIXTURES_REQUIRED "ci_run;ci_seed2"
+                     PASS_REGULAR_EXPRESSION "/sample/position0 is not bitwise the same")
 # a run file of format_version 1 committed as written (tests/data/): a later gavel still describes,
 # analyses, exports and resumes it
 add_test(NAME run.old_format
