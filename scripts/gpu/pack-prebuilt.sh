@@ -5,19 +5,21 @@
 # .gz files). Carry [".carry", ".gpu-bin"] (64 MiB in all).
 # GAVEL_BASELINE_BENCH=FILE.gz (with GAVEL_BASELINE_COMMIT) also carries an earlier build's
 # gzipped gavel-bench as .gpu-bin/baseline/gavel-bench.gz, for run-prebuilt.sh's `launches`
-# stage (the same benchmark on the same card with both builds).
+# stage (the same benchmark on the same card with both builds); GAVEL_BASELINE_GAVEL=FILE.gz an
+# earlier build's gzipped gavel as .gpu-bin/baseline/gavel.gz (with GAVEL_BASELINE_GAVEL_COMMIT),
+# for the `ensemble` stage.
 # Usage: scripts/gpu/pack-prebuilt.sh [BUILD_DIR] [RUN_FILE_TO_RESUME ...]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$root/build-cuda}
 shift || true
 dest="$root/.gpu-bin"
-baseline=""
-if [ -n "${GAVEL_BASELINE_BENCH:-}" ]; then
-  baseline=$(mktemp); cp "$GAVEL_BASELINE_BENCH" "$baseline"
-fi
+keep=$(mktemp -d)
+[ -n "${GAVEL_BASELINE_BENCH:-}" ] && cp "$GAVEL_BASELINE_BENCH" "$keep/gavel-bench.gz"
+[ -n "${GAVEL_BASELINE_GAVEL:-}" ] && cp "$GAVEL_BASELINE_GAVEL" "$keep/gavel.gz"
 rm -rf "$dest"; mkdir -p "$dest/runs"
-if [ -n "$baseline" ]; then mkdir -p "$dest/baseline"; mv "$baseline" "$dest/baseline/gavel-bench.gz"; fi
+if compgen -G "$keep/*.gz" > /dev/null; then mkdir -p "$dest/baseline"; mv "$keep"/*.gz "$dest/baseline/"; fi
+rmdir "$keep"
 for f in app/gavel bench/gavel-bench tests/unit/gavel_unit_tests tests/host/gavel_config_tests \
          tests/analysis/gavel_analysis_tests; do
   if [ -x "$build/$f" ]; then
@@ -31,6 +33,9 @@ for run in "$@"; do cp "$run" "$dest/runs/"; done
   echo "# $(grep -E '^CMAKE_CXX_FLAGS:' "$build/CMakeCache.txt" 2>/dev/null) $(grep -E '^Kokkos_DIR:' "$build/CMakeCache.txt" 2>/dev/null)"
   if [ -f "$dest/baseline/gavel-bench.gz" ]; then
     echo "# baseline/gavel-bench.gz: gavel commit ${GAVEL_BASELINE_COMMIT:-unknown}"
+  fi
+  if [ -f "$dest/baseline/gavel.gz" ]; then
+    echo "# baseline/gavel.gz: gavel commit ${GAVEL_BASELINE_GAVEL_COMMIT:-${GAVEL_BASELINE_COMMIT:-unknown}}"
   fi
   (cd "$dest" && find . -type f ! -name MANIFEST | sort | xargs sha256sum)
 } > "$dest/MANIFEST"

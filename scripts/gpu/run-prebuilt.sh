@@ -50,7 +50,17 @@
 #               GAVEL_ENSEMBLE_STRAIN (2e-4), K in GAVEL_ENSEMBLE_K ("1 8 16"), each step kernel of
 #               GAVEL_ENSEMBLE_KERNELS ("launches resident group"; group: one process of K
 #               samples, one launch per batch, K in GAVEL_ENSEMBLE_GROUP_K, "1 8 32 132 264"):
-#               aggregate loading steps/s
+#               aggregate loading steps/s; then, when .gpu-bin/baseline/gavel.gz is there
+#               (pack-prebuilt.sh GAVEL_BASELINE_GAVEL), the same with that earlier build for K
+#               in GAVEL_ENSEMBLE_BASELINE_K (default "8 32")
+#   groupbits   GAVEL_GROUPBITS_K (default 4) copies of the ensemble stage's prepared sample (or
+#               of a new one) resumed as one group on Cuda to eps_y GAVEL_GROUPBITS_STRAIN
+#               (default 3e-5), and one copy alone with each step kernel: every final state
+#               compared as 17-digit text (a grouped sample keeps the bits of a single run)
+#   crosscard   `gavel run GAVEL_CROSSCARD_PRESET (D5kFc5) --set run.seed=GAVEL_CROSSCARD_SEED (2)`
+#               on Cuda with --max-wall-time GAVEL_CROSSCARD_SECONDS (default 200), as the
+#               reproduce driver starts a run: the run file comes back, to be resumed on another
+#               backend and compared with a run of the same seed (tests/regression/same_trajectory.py)
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -313,11 +323,55 @@ for stage in "$@"; do
         "${GAVEL_ENSEMBLE_STRAIN:-2e-4}" "${GAVEL_ENSEMBLE_K:-1 8 16}" "${GAVEL_ENSEMBLE_KERNELS:-launches resident group}" \
         "$runs/ensemble-gpu" "${GAVEL_ENSEMBLE_SECONDS:-90}"
       tee -a "$summary" < "$out/ensemble-gpu.log"
+      if [ -f "$bin/baseline/gavel.gz" ]; then
+        gzip -dc "$bin/baseline/gavel.gz" > "$root/build-gpu/baseline-gavel" && chmod +x "$root/build-gpu/baseline-gavel"
+        note "gavel-gpu: baseline gavel: $(grep '^# baseline/gavel.gz' "$bin/MANIFEST" | cut -c3-)"
+        PREP_KERNEL=launches GROUP_KLIST=${GAVEL_ENSEMBLE_BASELINE_K:-8 32} timed ensemble-gpu-baseline bash bench/ensemble/ensemble-gpu.sh \
+          "$root/build-gpu/baseline-gavel" "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" "${GAVEL_ENSEMBLE_STRAIN:-2e-4}" \
+          "${GAVEL_ENSEMBLE_K:-1 8 16}" group "$runs/ensemble-gpu-baseline" "${GAVEL_ENSEMBLE_SECONDS:-90}"
+        sed 's/^/baseline: /' "$out/ensemble-gpu-baseline.log" | tee -a "$summary"
+      fi
+      ;;
+    groupbits)
+      gb="$runs/groupbits"; rm -rf "$gb"; mkdir -p "$gb/group"
+      prep="$runs/ensemble-gpu/prepared.h5"
+      if [ ! -f "$prep" ]; then
+        prep="$gb/prepared.h5"
+        timed groupbits-prepare "$exe/gavel" run "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" "${quick_prep[@]}" --set run.backend=cuda \
+          --until-strain 1e-6 --out "$prep"
+      fi
+      k=${GAVEL_GROUPBITS_K:-4} strain=${GAVEL_GROUPBITS_STRAIN:-3e-5}
+      state() { "$exe/gavel" export "$1" --format xyz --out "$1.xyz" --overwrite > /dev/null 2>&1; sed 's/ Comment=.*//' "$1.xyz"; }
+      printf 'format = "gavel-ensemble"\nformat_version = 1\ntarget = "%s"\nstem = "sample"\nseeds = [%s]\nsets = []\n' \
+        "${GAVEL_ENSEMBLE_PRESET:-D2kSc5}" "$(seq -s, 1 "$k")" > "$gb/group/ensemble.toml"
+      for s in $(seq 1 "$k"); do cp "$prep" "$gb/group/sample-seed$(printf %04d "$s").h5"; done
+      timed groupbits-group "$exe/gavel" run --resume "$gb/group" --group "$k" --jobs 1 --set run.backend=cuda --until-strain "$strain"
+      grep -h "^gavel run-group:" "$gb/group"/*.log | tee -a "$summary"
+      for kernel in resident launches; do
+        cp "$prep" "$gb/alone-$kernel.h5"
+        timed "groupbits-$kernel" "$exe/gavel" run --resume "$gb/alone-$kernel.h5" --set run.backend=cuda \
+          --set run.step_kernel=$kernel --until-strain "$strain"
+      done
+      reference=$(state "$gb/alone-resident.h5" | sha256sum | cut -c1-16)
+      note "gavel-gpu: groupbits alone, resident: final state sha256 $reference; launches: $(state "$gb/alone-launches.h5" | sha256sum | cut -c1-16)"
+      same=0
+      for s in $(seq 1 "$k"); do
+        [ "$(state "$gb/group/sample-seed$(printf %04d "$s").h5" | sha256sum | cut -c1-16)" = "$reference" ] && same=$((same + 1))
+      done
+      note "gavel-gpu: groupbits: $same of $k grouped samples end in the state of the sample alone"
+      ;;
+    crosscard)
+      preset=${GAVEL_CROSSCARD_PRESET:-D5kFc5} seed=${GAVEL_CROSSCARD_SEED:-2}
+      name="$preset-seed$(printf %04d "$seed")-cuda"
+      timed crosscard "$exe/gavel" run "$preset" --out "$out/$name.h5" --overwrite --set run.seed="$seed" \
+        --set run.backend=cuda --max-wall-time "${GAVEL_CROSSCARD_SECONDS:-200}"
+      grep -E "^gavel: " "$out/crosscard.log" | tail -n 6 | tee -a "$summary"
+      [ -f "$out/$name.h5" ] && echo "$name.h5" >> "$out/.returned"
       ;;
     wait)
       wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"
       ;;
-    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci resident bench protocol fig1 production lprep consistency quickbench reproduce ensemble wait)" ;;
+    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci resident bench protocol fig1 production lprep consistency quickbench launches layouts reproduce ensemble groupbits crosscard wait)" ;;
   esac
 done
 wait
