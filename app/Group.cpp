@@ -90,12 +90,13 @@ int runGroup(std::vector<GroupMember>& members) {
   std::fprintf(stderr,
                "gavel run-group: %zu samples, %lld group launches for %lld batches (%.3g per "
                "launch), %lld cut at a pacing batch; %.4g s of %.4g s in the launches, %.3g ms "
-               "each\n",
+               "each, %.4g s from the first launch to the end of the last\n",
                members.size(), static_cast<long long>(group.launches()),
                static_cast<long long>(group.batches()),
                group.launches() > 0 ? static_cast<double>(group.batches()) / group.launches() : 0.0,
                static_cast<long long>(group.cut()), group.launchSeconds(), group.seconds(),
-               group.launches() > 0 ? 1e3 * group.launchSeconds() / group.launches() : 0.0);
+               group.launches() > 0 ? 1e3 * group.launchSeconds() / group.launches() : 0.0,
+               group.launchSpanSeconds());
   for (const int s : status)
     if (s != 0) return s;
   return 0;

@@ -151,6 +151,12 @@ public:
   double seconds() const {
     return std::chrono::duration<double>(Clock::now() - _made).count();
   }
+  /// From the start of the first group launch to the end of the last [s] (0 before one): the
+  /// steady part of a run, without the samples' start (resume, preparation) before the first
+  /// and their end (final checkpoints) after the last, which take turns under the host lock.
+  double launchSpanSeconds() const {
+    return _launches > 0 ? std::chrono::duration<double>(_last_end - _first_begin).count() : 0.0;
+  }
 
 private:
   struct PendingBase {
@@ -213,7 +219,10 @@ private:
     } catch (const std::exception& e) {
       _failure = std::string("gavel run --group: a group launch failed: ") + e.what();
     }
-    _launch_seconds += std::chrono::duration<double>(Clock::now() - begin).count();
+    const auto end = Clock::now();
+    _launch_seconds += std::chrono::duration<double>(end - begin).count();
+    if (_launches == 0) _first_begin = begin;
+    _last_end = end;
     ++_launches;
     _batches += static_cast<std::int64_t>(samples);
     ++_generation;
@@ -232,6 +241,7 @@ private:
   std::int64_t _launches = 0, _batches = 0, _cut = 0;
   double _launch_seconds = 0.0; ///< in fire()'s launches [s]
   Clock::time_point _made = Clock::now();
+  Clock::time_point _first_begin, _last_end; ///< of the first and of the last launch
   std::thread::id _initialising = std::this_thread::get_id();
 #if defined(KOKKOS_ENABLE_OPENMP) && KOKKOS_VERSION < 40000
   Kokkos::Impl::OpenMPExec* _openmp_instance = nullptr;
