@@ -9,7 +9,9 @@
 # Per K it prints the wall time, the aggregate loading steps per second two ways (the sum over
 # the samples of each one's loading steps over its loading seconds, from its "gavel: stopped at
 # step" line; and all loading steps over the wall time, process starts included) and the
-# aggregate particle-steps per second (times N).
+# aggregate particle-steps per second (times N); for the group, also the steady rate: all
+# loading steps over the span from the group's first launch to the end of its last (the samples'
+# resumes before it and their final checkpoints after it take turns under the host lock).
 # BACKEND (environment, default cuda) is the backend of the preparation and of the separate
 # processes, GROUP_BACKEND (default BACKEND) that of the group: BACKEND=serial GROUP_BACKEND=openmp
 # measures the same loading on the host (docs/benchmarks.md, "Ensembles on the host").
@@ -39,6 +41,7 @@ for kernel in $kernels; do
   for k in $ks; do
     dir="$work/$kernel-$k"; mkdir -p "$dir"
     t0=$(date +%s.%N)
+    span=0
     if [ "$kernel" = group ]; then
       # an ensemble folder of K copies (its list names them as seeds 1..K), resumed as one group
       printf 'format = "gavel-ensemble"\nformat_version = 1\ntarget = "%s"\nstem = "sample"\nseeds = [%s]\nsets = []\n' \
@@ -49,6 +52,8 @@ for kernel in $kernels; do
         --set run.backend="$group_backend" --until-strain "$strain" 2> "$dir/ensemble.log"
       t1=$(date +%s.%N)
       grep -h "^gavel run-group:" "$dir"/*.log
+      # the group's steady span: from its first launch to the end of its last (app/Group.cpp)
+      span=$(grep -h "^gavel run-group:" "$dir"/*.log | sed -nE 's/.* ([0-9.e+]+) s from the first launch.*/\1/p' | head -n 1)
     else
       for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-$s.h5"; done
       t0=$(date +%s.%N)
@@ -61,9 +66,14 @@ for kernel in $kernels; do
     fi
     loading_rates "$dir"/sample-*.log |
       awk -v n="$particles" -v k="$k" -v kernel="$kernel" -v wall="$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" \
+        -v span="${span:-0}" \
         '{ r += $2; steps += $1; c += 1 }
          END { printf "%-8s K = %3d: %d of %d samples ended, %.1f s wall, %.4g loading steps/s (sum of rates), %.4g (steps / wall), %.4g particle-steps/s\n",
-               kernel, k, c, k, wall, r, steps / wall, r * n }'
+               kernel, k, c, k, wall, r, steps / wall, r * n
+               # a group: every loading step ran inside its launches, so steps / span is the
+               # rate without the samples taking turns to start and to stop
+               if (span > 0) printf "%-8s K = %3d: steady %.4g loading steps/s (steps / %.1f s from the first launch to the last), %.4g particle-steps/s\n",
+                                    kernel, k, steps / span, span, steps / span * n }'
   done
 done
 mps_stop

@@ -15,8 +15,9 @@
 #   resident    the resident step (run.step_kernel=resident, kernels/ResidentStep.hpp) on Cuda:
 #               `gavel run ci` on Serial, Cuda launches and Cuda resident, final states compared
 #               as 17-digit text (equal text: equal bits; the files come back for same_catalog.py);
-#               then each preset of GAVEL_RESIDENT_PRESETS (default D5kSc5; compaction friction
-#               0, looser preparation tolerances) prepared once and resumed to eps_y
+#               then each preset of GAVEL_RESIDENT_PRESETS (default D5kSc5; PRESET:N for the
+#               preset with N disks; compaction friction 0, looser preparation tolerances)
+#               prepared once and resumed to eps_y
 #               GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel (at most
 #               GAVEL_RESIDENT_SECONDS, default 90, each): loading steps per second and the two
 #               end states compared. GAVEL_RESIDENT_CI=0 skips the ci part. A later reproduce
@@ -189,8 +190,11 @@ for stage in "$@"; do
       # jammed packing), resumed to eps_y = GAVEL_PROTOCOL_STRAIN with each step kernel; the two
       # end states compared too
       declare -A rate
-      for preset in ${GAVEL_RESIDENT_PRESETS:-${GAVEL_RESIDENT_PRESET:-D5kSc5}}; do
-        timed "resident-prepare-$preset" "$exe/gavel" run "$preset" --out "$runs/resident-prep-$preset.h5" --overwrite \
+      for entry in ${GAVEL_RESIDENT_PRESETS:-${GAVEL_RESIDENT_PRESET:-D5kSc5}}; do
+        # PRESET or PRESET:N (the preset with sample.particles = N)
+        preset=$entry; sets=()
+        if [[ $entry == *:* ]]; then preset=${entry/:/-N}; sets=(--set "sample.particles=${entry#*:}"); fi
+        timed "resident-prepare-$preset" "$exe/gavel" run "${entry%%:*}" "${sets[@]}" --out "$runs/resident-prep-$preset.h5" --overwrite \
           "${quick_prep[@]}" --set run.backend=cuda --set run.step_kernel=$prep_kernel --until-strain 1e-6
         grep -E "^gavel: (prepared|finished|stopped)" "$out/resident-prepare-$preset.log" | tee -a "$summary"
         for kernel in launches resident; do
