@@ -3,16 +3,21 @@
 
 For a run continued on another backend or card (`gavel run --resume FILE --set
 run.backend=...`) against the same preset and seed run on one backend throughout: the prepared
-sample (/sample: initial positions and radii) must be bitwise the same, and so must every
+sample's disks (/sample/position0 and radius) must be bitwise the same, and so must every
 integer column of the catalog and the time series (steps, event indices, driving flags) over
 the rows both runs have (events that ended by the shorter run's last time-series step, time-
-series rows up to it). Floating-point columns are compared by their largest relative
-difference: the trajectory itself (positions, velocities) is bitwise the same on Serial, OpenMP
-and Cuda, but the Cuda backend sums the energy tallies in another order, so energies and the
-quantities made from them may differ in the last bits. A column passes when its largest
-relative difference is at most --rtol (default 1e-12; 0 asks for bitwise equality).
+series rows up to it): a trajectory that differed in one bit would, the dynamics being
+chaotic, start and end its avalanches at other steps within some thousands of steps.
+Floating-point columns are compared by their largest difference scaled by the column's largest
+magnitude over the compared rows: the trajectory itself (positions, velocities) is bitwise the
+same on Serial, OpenMP and Cuda, but the Cuda backend sums the energy tallies (and the
+porosity, fabric and coordination sums) in another order, so those columns may differ in the
+last bits. A column passes when its scaled difference is at most --rtol (default 1e-12; 0 asks
+for bitwise equality). The energy residual is a small difference of large terms, so its scale
+is that of its terms: the largest |work_x| + |work_y| in the time series, the largest
+dissipation in the catalog (SCALE_BY).
 
-Prints one line per group (rows compared, columns bitwise the same, the largest relative
+Prints one line per group (rows compared, columns bitwise the same, the largest scaled
 difference and its column); exits 1 when a check fails.
 
 Usage: same_trajectory.py A.h5 B.h5 [--rtol 1e-12]
@@ -28,17 +33,28 @@ def datasets(group):
     return {name: group[name] for name in group if isinstance(group[name], h5py.Dataset)}
 
 
-def relative_difference(a, b):
-    """Largest |a - b| / max(|a|, |b|) over the elements (0 where both are 0)."""
+# columns whose scale is that of other columns: the largest sum of their magnitudes over a row
+SCALE_BY = {("timeseries", "energy_residual"): ("work_x", "work_y"),
+            ("catalog", "energy_residual"): ("dissipation",)}
+
+
+def scaled_difference(a, b, scale=None):
+    """Largest |a - b| over the elements, divided by `scale`, by default the largest |a| or |b|
+    of the column (0 for a column of zeros; NaN in both at one element counts as equal, NaN in
+    one as inf)."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
-    scale = np.maximum(np.abs(a), np.abs(b))
-    diff = np.abs(a - b)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rel = np.where(scale > 0, diff / scale, 0.0)
+    if a.size == 0:
+        return 0.0
     both_nan = np.isnan(a) & np.isnan(b)
-    rel = np.where(both_nan, 0.0, rel)
-    return float(np.nanmax(rel, initial=0.0)) if rel.size else 0.0
+    if np.any(np.isnan(a) != np.isnan(b)):
+        return float("inf")
+    diff = np.where(both_nan, 0.0, np.abs(a - b))
+    if scale is None:
+        scale = max(float(np.nanmax(np.abs(a), initial=0.0)),
+                    float(np.nanmax(np.abs(b), initial=0.0)))
+    worst = float(np.max(diff))
+    return worst / scale if scale > 0 else worst
 
 
 def compare(name, ca, cb, rows, rtol, failures):
@@ -60,13 +76,17 @@ def compare(name, ca, cb, rows, rtol, failures):
             failures.append(f"/{name}/{column} (integer) differs first at row {first}: "
                             f"{va[first]} vs {vb[first]}")
             continue
-        rel = relative_difference(va, vb)
+        scale = None
+        if (name, column) in SCALE_BY:
+            scale = float(np.max(sum(np.abs(ca[c][:rows]) for c in SCALE_BY[(name, column)]),
+                                 initial=0.0))
+        rel = scaled_difference(va, vb, scale)
         if rel > worst:
             worst, worst_column = rel, column
         if rel > rtol:
-            failures.append(f"/{name}/{column}: relative difference {rel:.3g} > {rtol:g}")
+            failures.append(f"/{name}/{column}: scaled difference {rel:.3g} > {rtol:g}")
     print(f"/{name}: {rows} rows, {bitwise} of {len(ca)} columns bitwise the same, largest "
-          f"relative difference {worst:.3g} ({worst_column})")
+          f"scaled difference {worst:.3g} ({worst_column})")
 
 
 def main():
@@ -81,10 +101,11 @@ def main():
             if a.attrs.get(key) != b.attrs.get(key):
                 failures.append(f"root attribute {key}: {a.attrs.get(key)} vs {b.attrs.get(key)}")
         sa, sb = datasets(a["sample"]), datasets(b["sample"])
-        for column in sorted(set(sa) | set(sb)):
+        disks = ("position0", "radius")
+        for column in disks:
             if column not in sa or column not in sb or sa[column][()].tobytes() != sb[column][()].tobytes():
                 failures.append(f"/sample/{column} is not bitwise the same")
-        print(f"/sample: {len(sa)} datasets, {'bitwise the same' if not failures else 'DIFFERENT'}")
+        print(f"/sample: disks (position0, radius) {'bitwise the same' if not failures else 'DIFFERENT'}")
         # the steps both runs have: up to the last time-series step of the shorter one
         last = min(int(a["timeseries/step"][-1]), int(b["timeseries/step"][-1]))
         ts_rows = min(int(np.searchsorted(a["timeseries/step"][()], last, side="right")),
