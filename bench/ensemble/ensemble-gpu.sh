@@ -5,7 +5,8 @@
 # KLIST and each step kernel of KERNELS. Copies of one sample follow one trajectory, so every K
 # does the same work per sample; the samples of an ensemble differ only in their seeds.
 # The kernel "group" runs the K copies in one process instead (`gavel run --resume DIR --group K`,
-# app/Group.hpp: one launch per batch, a team per sample, the resident step).
+# app/Group.hpp: one launch per batch, a team per sample, the resident step); its K = 1 is the
+# resident step of one sample alone (a group of one is not started).
 # Per K it prints the wall time, the aggregate loading steps per second two ways (the sum over
 # the samples of each one's loading steps over its loading seconds, from its "gavel: stopped at
 # step" line; and all loading steps over the wall time, process starts included) and the
@@ -48,8 +49,11 @@ for kernel in $kernels; do
         "$preset" "$(seq -s, 1 "$k")" > "$dir/ensemble.toml"
       for s in $(seq 1 "$k"); do cp "$work/prepared.h5" "$dir/sample-seed$(printf %04d "$s").h5"; done
       t0=$(date +%s.%N)
+      # --group 1 starts no group (a plain `gavel run` per sample, app/Ensemble.cpp), so K = 1
+      # asks for the resident step itself: the one-team kernel alone, to set beside the group's
+      one=(); [ "$k" = 1 ] && one=(--set run.step_kernel=resident)
       timeout -s TERM -k 20 "$limit" "$gavel" run --resume "$dir" --group "$k" --jobs 1 \
-        --set run.backend="$group_backend" --until-strain "$strain" 2> "$dir/ensemble.log"
+        --set run.backend="$group_backend" "${one[@]}" --until-strain "$strain" 2> "$dir/ensemble.log"
       t1=$(date +%s.%N)
       grep -h "^gavel run-group:" "$dir"/*.log
       # the group's steady span: from its first launch to the end of its last (app/Group.cpp)
