@@ -44,7 +44,7 @@ enum class StepPath {
 ///   5 to 37 % faster at N = 200 on the CPU machine.
 /// - OpenMP: the launches, which spread a step over every thread (the resident step is one).
 /// - Cuda (any device memory space): the launches. On an H100 the resident step (one team) is
-///   4.9 times faster at N = 200, about as fast at N = 1593 and 13 times slower at N = 6374;
+///   4.9 times faster at N = 200, 3.7 times slower at N = 1593 and 13 times slower at N = 6374;
 ///   every sample of the paper has N >= 1593.
 template <class ExecSpace>
 StepPath chooseStepPath(StepPath requested, [[maybe_unused]] std::int64_t particles) {
