@@ -4,11 +4,8 @@
 /// (kernels::ResidentGroup, one team per sample). Each sample runs on its own host thread, and
 /// the threads take turns: a thread holds the group's host lock whenever it runs host code
 /// (Kokkos calls, HDF5 calls, the driver), so that the process behaves as one thread to Kokkos
-/// and HDF5, neither of which is thread-safe in this stack. A thread gives the lock up while it
-/// waits for a group launch, and while it processes its batch's step records (SampleGroup::
-/// Unlocked, host/run/BiaxialRun.hpp: plain C++ on the sample's own data, done side by side;
-/// on an H100 the host work between launches, one sample at a time, was 21 to 31 % of a group's
-/// steady time at 132 and 264 samples, docs/benchmarks.md):
+/// and HDF5, neither of which is thread-safe in this stack. A thread gives the lock up only
+/// while it waits for a group launch:
 ///
 ///   System::advance of sample k -> SampleGroup::launch(its ResidentStep)
 ///     the batch is kept; if every live sample has one kept, this thread launches them all in
@@ -108,47 +105,6 @@ public:
   static bool member() {
     return s_active != nullptr && t_held != nullptr;
   }
-
-  /// Gives the host lock up for a scope of host work that calls neither Kokkos nor HDF5 (a
-  /// sample's processing of its batch's step records), so that the samples do such work side by
-  /// side instead of in turn; takes it back at the end. No effect outside a group. Inside it,
-  /// code that must call HDF5 after all holds a Relocked.
-  class Unlocked {
-  public:
-    Unlocked() {
-      if (member() && t_held->owns_lock()) {
-        t_held->unlock();
-        _released = true;
-      }
-    }
-    ~Unlocked() {
-      if (_released) t_held->lock();
-    }
-    Unlocked(const Unlocked&) = delete;
-    Unlocked& operator=(const Unlocked&) = delete;
-
-  private:
-    bool _released = false;
-  };
-
-  /// Holds the host lock for a scope inside an Unlocked one (no effect where it is held).
-  class Relocked {
-  public:
-    Relocked() {
-      if (member() && !t_held->owns_lock()) {
-        t_held->lock();
-        _taken = true;
-      }
-    }
-    ~Relocked() {
-      if (_taken) t_held->unlock();
-    }
-    Relocked(const Relocked&) = delete;
-    Relocked& operator=(const Relocked&) = delete;
-
-  private:
-    bool _taken = false;
-  };
 
   /// Runs `step` as part of the next group launch: returns once that launch is done (the
   /// caller holds the host lock; it is released while the thread waits). A pacing step (see

@@ -127,9 +127,6 @@ public:
     RunOutcome out;
     const std::int64_t ts = _config.output.timeseries_interval;
     auto sink = [this](const kernels::StepRecord* rows, std::size_t count) {
-      // plain C++ on this sample's records and state: in a group, done without the host lock,
-      // beside the other samples (consume takes it back for the HDF5 calls of the traces)
-      const SampleGroup::Unlocked unlocked;
       for (std::size_t i = 0; i < count; ++i) consume(rows[i]);
     };
     // the longest chunk and checkpoint so far: what must still fit before the deadline
@@ -292,16 +289,12 @@ private:
       t.driving = s.driving;
       if (onset && traced(_recorder.state().row.index)) {
         _trace_buffer.push_back(t);
-        const SampleGroup::Relocked hdf5; // beginTrace makes the trace's group in the file
         _file.beginTrace(_recorder.state().row.index,
                          std::vector<TraceRow>(_trace_buffer.begin(), _trace_buffer.end()));
         _trace_buffer.clear();
       } else if (_file.traceOpen()) {
         _file.appendTrace(t);
-        if (s.transition > 0) {
-          const SampleGroup::Relocked hdf5; // endTrace writes the trace's rows
-          _file.endTrace();
-        }
+        if (s.transition > 0) _file.endTrace();
       } else {
         _trace_buffer.push_back(t);
         const auto keep =
