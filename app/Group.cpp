@@ -8,6 +8,7 @@
 #include <cstring>
 #include <exception>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <unistd.h>
 
@@ -97,6 +98,17 @@ int runGroup(std::vector<GroupMember>& members) {
                static_cast<long long>(group.cut()), group.launchSeconds(), group.seconds(),
                group.launches() > 0 ? 1e3 * group.launchSeconds() / group.launches() : 0.0,
                group.launchSpanSeconds());
+  // the host work between batches that System::advance and the driver time, summed over the
+  // samples (it runs one sample at a time; the rest of the span outside the launches is the
+  // driver's other work, the lock's hand-overs and the samples' start and end)
+  std::string phases;
+  for (int p = 0; p < host::SampleGroup::kPhases; ++p) {
+    char part[64];
+    std::snprintf(part, sizeof part, "%s%s %.4g", p ? ", " : "", host::SampleGroup::phaseName(p),
+                  group.hostSeconds(p));
+    phases += part;
+  }
+  std::fprintf(stderr, "gavel run-group: host work between batches [s]: %s\n", phases.c_str());
   for (const int s : status)
     if (s != 0) return s;
   return 0;

@@ -106,6 +106,33 @@ public:
     return s_active != nullptr && t_held != nullptr;
   }
 
+  /// The parts of a grouped sample's host work between two of its batches that System::advance
+  /// and the loading driver time (all of them run under the host lock, one sample at a time).
+  enum Phase : int {
+    kControlUp,         ///< the controller state to the device, the batch's functors made
+    kControlDown,       ///< the controller state back, fenced
+    kHistorySync,       ///< the rows' tangential forces to the pair slots (a kernel)
+    kRecordsCopy,       ///< the batch's step records to the host
+    kRecordsProcessing, ///< the records through the driver's sink (catalog, time series, traces)
+    kObservables,       ///< the observables of a time-series row or a gate transition (a reduction)
+    kRebuild,           ///< a neighbour rebuild, after a batch that stopped for one
+    kPhases
+  };
+  static constexpr const char* phaseName(int phase) {
+    constexpr const char* names[kPhases] = {
+        "control up",         "control down", "history sync",     "records copy",
+        "records processing", "observables",  "neighbour rebuild"};
+    return names[phase];
+  }
+  /// Adds `seconds` of `phase` (the caller holds the host lock); no effect outside a group.
+  static void addHostSeconds(Phase phase, double seconds) {
+    if (member()) s_active->_phase_seconds[phase] += seconds;
+  }
+  /// The seconds of `phase`, summed over the samples [s].
+  double hostSeconds(int phase) const {
+    return _phase_seconds[phase];
+  }
+
   /// Runs `step` as part of the next group launch: returns once that launch is done (the
   /// caller holds the host lock; it is released while the thread waits). A pacing step (see
   /// the file comment) caps every batch of that launch at its own length; the caller's
@@ -239,7 +266,8 @@ private:
   std::uint64_t _generation = 0; ///< launches done, for the waiters
   std::string _failure;          ///< a launch's error, thrown in every sample that waited for it
   std::int64_t _launches = 0, _batches = 0, _cut = 0;
-  double _launch_seconds = 0.0; ///< in fire()'s launches [s]
+  double _launch_seconds = 0.0;        ///< in fire()'s launches [s]
+  double _phase_seconds[kPhases] = {}; ///< host work between batches, by phase [s]
   Clock::time_point _made = Clock::now();
   Clock::time_point _first_begin, _last_end; ///< of the first and of the last launch
   std::thread::id _initialising = std::this_thread::get_id();

@@ -19,6 +19,7 @@
 #include "kernels/StepKernel.hpp"
 #include <Kokkos_Core.hpp>
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -249,6 +250,16 @@ public:
   AdvanceResult advance(std::int64_t steps, const RecordSink& sink = RecordSink()) {
     AdvanceResult result;
     auto& st = _state;
+    // in a group, the host work between batches by phase (SampleGroup::addHostSeconds)
+    using Clock = std::chrono::steady_clock;
+    const bool timed = SampleGroup::member();
+    auto mark = timed ? Clock::now() : Clock::time_point();
+    const auto phase = [&](SampleGroup::Phase p) {
+      if (!timed) return;
+      const auto now = Clock::now();
+      SampleGroup::addHostSeconds(p, std::chrono::duration<double>(now - mark).count());
+      mark = now;
+    };
     while (result.steps < steps) {
       const std::int64_t batch = std::min<std::int64_t>(steps - result.steps, st.records.extent(0));
       auto& c = control();
@@ -261,10 +272,13 @@ public:
                                                                   st.records, st.errors, st.blocks};
       if (_parameters.step_path == StepPath::Resident) {
         const kernels::ResidentStep<ExecSpace, memory_space> resident{step, controller, batch};
-        if (SampleGroup::member())
+        if (SampleGroup::member()) {
+          phase(SampleGroup::kControlUp);
           SampleGroup::active()->launch(resident, _space, _group_pace); // one for the group
-        else
+          if (timed) mark = Clock::now();                               // the wait is not host work
+        } else {
           resident.launch(_space);
+        }
       } else {
         const auto control_policy = kernels::stepPolicy<decltype(controller)>(_space, 1);
         constexpr bool host_controller =
@@ -281,6 +295,7 @@ public:
       }
       Kokkos::deep_copy(_space, st.control_host, st.control);
       _space.fence();
+      phase(SampleGroup::kControlDown);
       const std::int64_t done = c.step - c.batch_base;
       if (step.by_rows) {
         // the row step wrote the other buffers at odd steps: after an odd number they are current
@@ -293,17 +308,23 @@ public:
       } else if (done > 0) {
         kernels::syncSlotHistory(_space, st.list); // the rows' F_t, for everything else
       }
+      phase(SampleGroup::kHistorySync);
       if (sink && done > 0) {
         auto rows = Kokkos::subview(st.records, std::pair<std::int64_t, std::int64_t>(0, done));
         auto rows_host =
             Kokkos::subview(st.records_host, std::pair<std::int64_t, std::int64_t>(0, done));
         Kokkos::deep_copy(rows_host, rows);
+        phase(SampleGroup::kRecordsCopy);
         sink(st.records_host.data(), static_cast<std::size_t>(done));
+        phase(SampleGroup::kRecordsProcessing);
       }
       result.steps += done;
       const int reason = c.stop_reason;
       if (reason & kernels::kStopError) throwKernelError();
-      if (reason & kernels::kStopRebuild) rebuildNeighbors();
+      if (reason & kernels::kStopRebuild) {
+        rebuildNeighbors();
+        phase(SampleGroup::kRebuild);
+      }
       if (reason & kernels::kStopGate) {
         result.stop_reason = reason;
         break;

@@ -325,7 +325,11 @@ private:
     const bool row_observed =
         !_pending_rows.empty() && _pending_rows.back().state.step == _d.last.step;
     if (gate || row_observed) {
+      const auto begin = std::chrono::steady_clock::now();
       const Observables o = _system.observe();
+      SampleGroup::addHostSeconds(
+          SampleGroup::kObservables,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
       if (row_observed) {
         auto& row = _pending_rows.back();
         row.coordination = o.coordination;
