@@ -27,6 +27,7 @@ Usage: ensemble_test.py GAVEL WORKDIR [--quick]
 """
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -288,6 +289,7 @@ def grouped(gavel, work, seeds, first, failures, quick):
         failures.append(f"the group's launches held {shared} batches each: expected more than 1.5")
     else:
         print(f"grouped: {shared[-1]} batches per launch")
+    failures.extend(group_times_differences(f"{gens}/ci-seed0001.log"))
     if quick:
         return
     # SIGTERM reaches every sample of the group, which checkpoint
@@ -331,6 +333,43 @@ def launches_shared(log):
         for line in f:
             if line.startswith("gavel run-group:") and "per launch)" in line:
                 out.append(float(line.rsplit("(", 1)[1].split()[0]))
+    return out
+
+
+def group_times_differences(log):
+    """The group process's timing lines (app/Group.cpp) are there and consistent: the seconds
+    inside the launches within the span from the first launch to the end of the last, that
+    within the group's wall time, and the host work between batches (seven named phases, all
+    run under the host lock, as the launches are, so never at the same time) adding up, with
+    the launches, to at most the wall time. bench/ensemble/ensemble-gpu.sh reads the span with
+    the same pattern."""
+    times = phases = None
+    with open(log) as f:
+        for line in f:
+            m = re.search(r"; ([0-9.e+-]+) s of ([0-9.e+-]+) s in the launches, [0-9.e+-]+ ms each, "
+                          r"([0-9.e+-]+) s from the first launch to the end of the last$", line.strip())
+            if line.startswith("gavel run-group:") and m:
+                times = [float(x) for x in m.groups()]
+            if line.startswith("gavel run-group: host work between batches [s]: "):
+                parts = line.strip().split(": ", 2)[2].split(", ")
+                phases = {p.rsplit(" ", 1)[0]: float(p.rsplit(" ", 1)[1]) for p in parts}
+    if times is None or phases is None:
+        return [f"{log}: no timing lines of the group process (launches {times}, phases {phases})"]
+    launches, wall, span = times
+    names = ["control up", "control down", "history sync", "records copy", "records processing",
+             "observables", "neighbour rebuild"]
+    out = []
+    if sorted(phases) != sorted(names) or min(phases.values()) < 0:
+        out.append(f"{log}: host work phases {phases}, expected the seven of {names}")
+    if not (0 < launches <= span <= wall):
+        out.append(f"{log}: launches {launches} s, span {span} s, wall {wall} s: expected "
+                   "0 < launches <= span <= wall")
+    if launches + sum(phases.values()) > wall:
+        out.append(f"{log}: launches {launches} s + host phases {sum(phases.values())} s exceed the "
+                   f"wall time {wall} s (they run one at a time)")
+    if not out:
+        print(f"grouped: {launches:.3g} s in the launches of a {span:.3g} s span ({wall:.3g} s wall); "
+              f"host work {sum(phases.values()):.3g} s")
     return out
 
 
