@@ -361,10 +361,11 @@ def group_times_differences(log):
     out = []
     if sorted(phases) != sorted(names) or min(phases.values()) < 0:
         out.append(f"{log}: host work phases {phases}, expected the seven of {names}")
-    if not (0 < launches <= span <= wall):
+    if not (0 < launches <= span * 1.001 and span <= wall * 1.001):
         out.append(f"{log}: launches {launches} s, span {span} s, wall {wall} s: expected "
                    "0 < launches <= span <= wall")
-    if launches + sum(phases.values()) > wall:
+    # (the lines print 4 significant digits: a margin of their rounding)
+    if launches + sum(phases.values()) > wall * 1.002 + 1e-3:
         out.append(f"{log}: launches {launches} s + host phases {sum(phases.values())} s exceed the "
                    f"wall time {wall} s (they run one at a time)")
     if not out:
