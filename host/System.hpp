@@ -18,6 +18,9 @@
 #include "kernels/ResidentStep.hpp"
 #include "kernels/StepKernel.hpp"
 #include <Kokkos_Core.hpp>
+#ifdef KOKKOS_ENABLE_CUDA
+#include <cuda_runtime_api.h>
+#endif
 #include <algorithm>
 #include <chrono>
 #include <climits>
@@ -77,6 +80,10 @@ struct SystemParameters {
   /// path on a host backend is one thread walking the fused step as one segment
   /// (wavefront_segments is then ignored).
   StepPath step_path = StepPath::Launches;
+  /// Teams per sample on the resident path (kernels/ResidentStep.hpp), run.resident_teams: 0
+  /// chooses (System::residentTeams), 1 or more is taken as given. On Cuda at most one per SM
+  /// (they must all run at once); on the host backends and in a SampleGroup only 1.
+  int resident_teams = 0;
   /// The layout of the launches path (the resident path evaluates pairs). Rows: one pass per
   /// step, no fused step on the host (wavefront_segments is then ignored). Not yet a
   /// configuration key: the benchmark (bench/step) sets it, to measure one against the other.
@@ -110,7 +117,11 @@ public:
       _parameters.step_path = chooseStepPath<ExecSpace>(parameters.step_path, n);
     }
     if (n < 1) throw Error("gavel::System: at least one particle is needed, got 0");
+    checkResidentTeams(parameters.resident_teams);
     _state = DeviceState<ExecSpace>(n, parameters.batch_steps);
+    _arrivals = Kokkos::View<unsigned long long*, memory_space>(
+        Kokkos::view_alloc(std::string("gavel::System::arrivals"), _space), 2);
+    _arrivals_host = Kokkos::create_mirror_view(_arrivals);
     _state.list.skin = _state.old_list.skin = parameters.skin;
     setParticles(init);
   }
@@ -270,8 +281,11 @@ public:
       const kernels::StepKernels<ExecSpace, memory_space> step = makeStepKernels();
       kernels::ControlFunctor<ExecSpace, memory_space> controller{st.control, st.block_tally,
                                                                   st.records, st.errors, st.blocks};
+      int teams = 1;
       if (_parameters.step_path == StepPath::Resident) {
-        const kernels::ResidentStep<ExecSpace, memory_space> resident{step, controller, batch};
+        teams = residentTeams(step);
+        const kernels::ResidentStep<ExecSpace, memory_space> resident{step, controller, batch,
+                                                                      teams, _arrivals};
         if (SampleGroup::member()) {
           phase(SampleGroup::kControlUp);
           SampleGroup::active()->launch(resident, _space, _group_pace); // one for the group
@@ -294,7 +308,13 @@ public:
         }
       }
       Kokkos::deep_copy(_space, st.control_host, st.control);
+      if (teams > 1) Kokkos::deep_copy(_space, _arrivals_host, _arrivals);
       _space.fence();
+      if (teams > 1 && _arrivals_host(1) != 0)
+        throw Error("gavel::System: the resident step's " + std::to_string(teams) +
+                    " teams (run.resident_teams) did not all run on the card at once: a team "
+                    "waited seconds at a barrier for the others (does another process use the "
+                    "card?); run with run.resident_teams = 1 or run.step_kernel = \"launches\"");
       phase(SampleGroup::kControlDown);
       const std::int64_t done = c.step - c.batch_base;
       if (step.by_rows) {
@@ -524,6 +544,48 @@ private:
     return segments >= 2 ? segments : 0;
   }
 
+  /// The teams of a resident batch (kernels/ResidentStep.hpp) of `step`: the requested number,
+  /// or for 0 on Cuda one per pair block, at most one per SM; 1 on the host backends and in a
+  /// group.
+  int residentTeams(const kernels::StepKernels<ExecSpace, memory_space>& step) const {
+    const int requested = _parameters.resident_teams;
+    if (SampleGroup::member()) {
+      if (requested > 1)
+        throw Error("gavel::System: run.resident_teams = " + std::to_string(requested) +
+                    ", but a group (gavel run --group) runs one team per sample; expected 0 "
+                    "(choose) or 1");
+      return 1;
+    }
+    if (requested > 0) return requested;
+    if (multiprocessors() <= 1) return 1;
+    return std::max(1, std::min(step.pairBlocks(), multiprocessors()));
+  }
+
+  /// The card's SMs on Cuda (the most teams that surely run at once), 1 on the host backends.
+  int multiprocessors() const {
+#ifdef KOKKOS_ENABLE_CUDA
+    if constexpr (std::is_same_v<ExecSpace, Kokkos::Cuda>) {
+      int sms = 0;
+      if (cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, _space.cuda_device()) !=
+              cudaSuccess ||
+          sms < 1)
+        throw Error("gavel::System: cannot read the card's number of SMs");
+      return sms;
+    }
+#endif
+    return 1;
+  }
+
+  /// run.resident_teams must be >= 0, 1 on the host backends, at most the SMs on Cuda.
+  void checkResidentTeams(int requested) const {
+    const int most = multiprocessors();
+    if (requested < 0 || requested > most)
+      throw Error("gavel::System: run.resident_teams = " + std::to_string(requested) + " on " +
+                  ExecSpace::name() + ": expected 0 (choose) to " + std::to_string(most) +
+                  (most == 1 ? " (a host backend runs the resident step of a sample on one thread)"
+                             : " (one team per SM of the card: the teams must all run at once)"));
+  }
+
   void throwKernelError() const {
     auto e = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _state.errors);
     std::ostringstream msg;
@@ -542,6 +604,9 @@ private:
   ExecSpace _space;
   SystemParameters _parameters;
   DeviceState<ExecSpace> _state;
+  /// The resident step's barrier across teams (kernels/ResidentStep.hpp ResidentStep::arrivals)
+  Kokkos::View<unsigned long long*, memory_space> _arrivals;
+  typename Kokkos::View<unsigned long long*, memory_space>::host_mirror_type _arrivals_host;
   std::int64_t _rebuilds = 0;
   bool _group_pace = false;       ///< see setGroupPace
   double _mean_diameter = 2.0e-3; ///< <d> = 2 <r>, for the rigidity ratio [m]

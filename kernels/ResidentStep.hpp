@@ -16,13 +16,27 @@
 /// records buffer). A stopped batch leaves the same state as the launches, which skip every
 /// step after the stop.
 ///
-/// One team per sample (league size 1). The team size and the block sizes are those of
-/// StepLaunch, so every team reduction (a block's tally, the controller's sum of the block
-/// tallies) has the same operands in the same order and the trajectory has the same bits as
-/// the launches: on CUDA a team of StepLaunch<Cuda>::team_size threads, one pair or particle
-/// per thread as in the separate kernels; on the host backends one thread, which walks the
-/// fused plan of Wavefront.hpp (one segment when the host chose this path) and then sums the
-/// tallies as ControlFunctor::runOnHost does.
+/// One team per sample (league size 1), or on CUDA several (`teams`, a league of them): team t
+/// takes the pair blocks and the particle blocks t, t + teams, t + 2 teams, ..., team 0 runs
+/// the controller, and a barrier across the teams (sync) stands where one team has its
+/// team_barrier. The team size and the block sizes are those of StepLaunch, and each block is
+/// evaluated by one team as in the separate kernels, so every team reduction (a block's tally,
+/// the controller's sum of the block tallies) has the same operands in the same order and the
+/// trajectory has the same bits as the launches, for any number of teams: on CUDA a team of
+/// StepLaunch<Cuda>::team_size threads, one pair or particle per thread as in the separate
+/// kernels; on the host backends one thread (teams = 1), which walks the fused plan of
+/// Wavefront.hpp (one segment when the host chose this path) and then sums the tallies as
+/// ControlFunctor::runOnHost does.
+///
+/// The barrier across teams is the one of CUDA's cooperative groups (grid sync), written with
+/// Kokkos atomics: each team's first thread fences (its team's writes of the phase are visible
+/// on the device), adds one to a counter of arrivals and waits until every team has arrived at
+/// this barrier (the counter reaches teams times the barriers passed), then fences again, so
+/// that the team's loads after the barrier see every team's writes before it; a team barrier
+/// on each side gives the same to the other threads of the team. It needs all the teams on
+/// the card at once: System launches at most one team per SM, and a team that waits a few
+/// seconds (the teams were not all resident, e.g. another process held SMs) sets a flag that
+/// ends the batch in every team; System then throws.
 ///
 /// Memory visibility: every phase reads what another thread of the team wrote in the phase
 /// before (pair results, block tallies, the controller's state), and on CUDA team_barrier is
@@ -49,49 +63,88 @@ struct ResidentStep {
   StepKernels<ExecSpace, MemorySpace> step; ///< the passes, wired to the system's state
   ControlFunctor<ExecSpace, MemorySpace> controller;
   std::int64_t batch = 0; ///< most steps of this launch (the records buffer) [steps]
+  /// Teams of the launch (league size) [1]: 1, or on CUDA up to one per SM (file comment).
+  int teams = 1;
+  /// The barrier across teams (teams > 1): [0] arrivals since the launch, [1] non-zero once a
+  /// team gave up waiting. Zeroed by launch().
+  Kokkos::View<unsigned long long*, MemorySpace> arrivals;
 
-  /// One team of Launch::team_size threads for one sample.
+  /// A league of `teams` teams of Launch::team_size threads for one sample.
   Kokkos::TeamPolicy<ExecSpace> policy(const ExecSpace& space) const {
-    return Kokkos::TeamPolicy<ExecSpace>(space, 1, Launch::team_size);
+    return Kokkos::TeamPolicy<ExecSpace>(space, teams, Launch::team_size);
   }
 
   void launch(const ExecSpace& space) const {
+    if (teams > 1) Kokkos::deep_copy(space, arrivals, 0ull);
     Kokkos::parallel_for("gavel::ResidentStep", policy(space), *this);
   }
 
   KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
+    // the team's rank among the sample's teams (in a ResidentGroup the league's rank is the
+    // sample's, and each sample has one team)
+    const int rank = teams > 1 ? team.league_rank() : 0;
+    unsigned long long barriers = 0; // passed in this launch
     for (std::int64_t s = 0; s < batch; ++s) {
       // written by the controller of the step before, read after the barrier that followed it
       const StepKinematics kin = step.particles.control().kinematics;
       if (kin.stop) return;
-      passes(team, kin);
-      team.team_barrier(); // the block tallies are complete
-      control(team);
-      team.team_barrier(); // the controller's state (walls, stop) is visible to every thread
+      if (!passes(team, rank, kin, barriers)) return;
+      if (!sync(team, barriers)) return; // the block tallies are complete
+      if (rank == 0) control(team);
+      if (!sync(team, barriers)) return; // the controller's state (walls, stop) is visible
     }
   }
 
-  /// The pair pass and the particle pass of one step.
-  KOKKOS_INLINE_FUNCTION void passes(const member_type& team, const StepKinematics& kin) const {
+  /// The pair pass and the particle pass of one step; false if a barrier gave up.
+  KOKKOS_INLINE_FUNCTION bool passes(const member_type& team, int rank, const StepKinematics& kin,
+                                     unsigned long long& barriers) const {
     if constexpr (host_memory) {
       if (step.plan.segments > 0) { // the fused walk of WavefrontStep, segment after segment
         const WavefrontStep<ExecSpace, MemorySpace> fused{step.pairs, step.particles, step.plan};
         for (int t = 0; t < step.plan.segments; ++t) fused.walkSegment(team, t, kin);
         for (int q = 0; q < step.plan.deferred_blocks; ++q) fused.integrateDeferred(team, q, kin);
-        return;
+        return true;
       }
     }
     // the blocks of StepKernels::launch: pair blocks of Launch::pair_block_size pairs, particle
-    // blocks of Launch::block_size particles
+    // blocks of Launch::block_size particles, every teams-th one from the team's rank
     const int pairs = step.pairs.pairs;
-    for (int begin = 0; begin < pairs; begin += Launch::pair_block_size) {
+    for (int begin = rank * Launch::pair_block_size; begin < pairs;
+         begin += teams * Launch::pair_block_size) {
       const int end =
           begin + Launch::pair_block_size < pairs ? begin + Launch::pair_block_size : pairs;
       step.pairs.evaluate(team, begin, end, kin.dt, 0);
     }
-    team.team_barrier(); // every pair's results are in its slots
+    if (!sync(team, barriers)) return false; // every pair's results are in its slots
     const int blocks = (step.particles.n + Launch::block_size - 1) / Launch::block_size;
-    for (int m = 0; m < blocks; ++m) step.particles.integrate(team, m, kin, 0, 0);
+    for (int m = rank; m < blocks; m += teams) step.particles.integrate(team, m, kin, 0, 0);
+    return true;
+  }
+
+  /// A barrier of the team, and with teams > 1 across the teams (file comment); false if the
+  /// wait was given up, in this team or another.
+  KOKKOS_INLINE_FUNCTION bool sync(const member_type& team, unsigned long long& barriers) const {
+    team.team_barrier();
+    if (teams == 1) return true;
+    barriers += 1;
+    int passed = 1;
+    if (team.team_rank() == 0) {
+      Kokkos::memory_fence();
+      Kokkos::atomic_fetch_add(&arrivals(0), 1ull);
+      const unsigned long long target = barriers * static_cast<unsigned long long>(teams);
+      volatile unsigned long long* count = arrivals.data();
+      // a few seconds of waiting (2^23 volatile loads, each a round trip to the L2)
+      for (long long spin = 0; count[0] < target; ++spin) {
+        if ((spin & 1023) == 1023 && (count[1] != 0 || spin > (1ll << 23))) {
+          count[1] = 1;
+          passed = 0;
+          break;
+        }
+      }
+      Kokkos::memory_fence();
+    }
+    team.team_broadcast(passed, 0); // a team barrier too
+    return passed != 0;
   }
 
   /// ControlFunctor's work: the block tallies summed in block order, then controlStep.

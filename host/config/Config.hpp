@@ -34,6 +34,7 @@ struct RunSection {
   std::int64_t seed = 1;            ///< random seed of the sample generator [-], >= 0
   std::string backend = "default";  ///< Kokkos backend: "default" | "serial" | "openmp" | "cuda"
   std::string step_kernel = "auto"; ///< "auto" | "launches" | "resident" (host/System.hpp StepPath)
+  int resident_teams = 0; ///< teams per sample of the resident step [1], 0: chosen (System)
 };
 
 /// [sample]: the disks and the box (docs/method.md sections 0, 5.1 and 4.3).

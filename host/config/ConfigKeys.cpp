@@ -143,6 +143,13 @@ std::vector<KeyEntry> buildEntries() {
                         "batch, one team per sample: kernels/ResidentStep.hpp) or \"auto\" "
                         "(\"resident\" on Serial, \"launches\" on OpenMP and Cuda: "
                         "host/System.hpp chooseStepPath). The same bits either way."));
+  e.push_back(integer(
+      "run.resident_teams", &Config::run, &RunSection::resident_teams, "1", ge(0),
+      "Teams of the resident step per sample (kernels/ResidentStep.hpp): 0 chooses (Cuda: one "
+      "per block of 128 pairs, at most one per SM; host backends and groups: 1), a number is "
+      "taken as given: 1 on the host backends and in a group (gavel run --group), at most the "
+      "card's SMs on Cuda, where the teams must all run at once. The same bits for every "
+      "number."));
   // [sample]
   e.push_back(integer("sample.particles", &Config::sample, &SampleSection::particles, "1", ge(2),
                       "N, number of disks (Table I)."));

@@ -271,8 +271,7 @@ void checkAgainstConfig(const Checkpoint& c, const Config& config) {
       throw Error(
           "/config/toml no longer matches the physics it was written with (changed: " +
           (keys.empty() ? std::string("the key set") : keys) +
-          "); only loading.until_strain, loading.max_avalanches, run.backend, run.step_kernel and "
-          "output.* may change on resume");
+          "); only " + changeableOnResumeKeys() + " may change on resume");
     }
   }
 }
@@ -288,7 +287,13 @@ hdf5::Group currentSlot(const hdf5::File& f, const std::string& path) {
 
 bool changeableOnResume(const std::string& key) {
   return key == "loading.until_strain" || key == "loading.max_avalanches" ||
-         key.rfind("output.", 0) == 0 || key == "run.backend" || key == "run.step_kernel";
+         key.rfind("output.", 0) == 0 || key == "run.backend" || key == "run.step_kernel" ||
+         key == "run.resident_teams";
+}
+
+std::string changeableOnResumeKeys() {
+  return "loading.until_strain, loading.max_avalanches, run.backend, run.step_kernel, "
+         "run.resident_teams and output.*";
 }
 
 std::string physicsToml(const Config& config) {

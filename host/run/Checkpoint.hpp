@@ -49,6 +49,8 @@ struct Checkpoint {
 
 /// The keys that may change when a run is resumed (they do not change its physics).
 bool changeableOnResume(const std::string& key);
+/// Those keys, in words, for the messages that refuse another key.
+std::string changeableOnResumeKeys();
 /// The configuration's keys that change the physics (all but changeableOnResume), as TOML
 /// lines "key = value"; stored with every checkpoint.
 std::string physicsToml(const Config& config);

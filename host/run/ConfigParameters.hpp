@@ -24,6 +24,7 @@ inline SystemParameters systemParameters(const Config& config, double friction, 
   p.step_path = config.run.step_kernel == "resident"   ? StepPath::Resident
                 : config.run.step_kernel == "launches" ? StepPath::Launches
                                                        : StepPath::Auto;
+  p.resident_teams = config.run.resident_teams;
   return p;
 }
 

@@ -308,9 +308,7 @@ int runCommand(const RunOptions& options) {
         if (!changeableOnResume(key))
           throw Error("gavel run --resume: key '" + key +
                       "' would change the physics of the run in " + path +
-                      "; only loading.until_strain, loading.max_avalanches, run.backend, "
-                      "run.step_kernel and "
-                      "output.* may change on resume");
+                      "; only " + changeableOnResumeKeys() + " may change on resume");
       }
       // the whole checkpoint is read and checked before anything is written
       std::vector<std::string> skipped;

@@ -18,9 +18,10 @@
 #               then each preset of GAVEL_RESIDENT_PRESETS (default D5kSc5; PRESET:N for the
 #               preset with N disks; compaction friction 0, looser preparation tolerances)
 #               prepared once and resumed to eps_y
-#               GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel (at most
-#               GAVEL_RESIDENT_SECONDS, default 90, each): loading steps per second and the two
-#               end states compared. GAVEL_RESIDENT_CI=0 skips the ci part. A later reproduce
+#               GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel of
+#               GAVEL_RESIDENT_KERNELS (default "launches resident"; resident:T sets
+#               run.resident_teams=T) (at most GAVEL_RESIDENT_SECONDS, default 90, each):
+#               loading steps per second, each end state compared with the launches'. GAVEL_RESIDENT_CI=0 skips the ci part. A later reproduce
 #               stage takes the resident step when it kept the bits and was faster
 #   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
 #   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
@@ -197,13 +198,23 @@ for stage in "$@"; do
         timed "resident-prepare-$preset" "$exe/gavel" run "${entry%%:*}" "${sets[@]}" --out "$runs/resident-prep-$preset.h5" --overwrite \
           "${quick_prep[@]}" --set run.backend=cuda --set run.step_kernel=$prep_kernel --until-strain 1e-6
         grep -E "^gavel: (prepared|finished|stopped)" "$out/resident-prepare-$preset.log" | tee -a "$summary"
-        for kernel in launches resident; do
-          cp "$runs/resident-prep-$preset.h5" "$runs/resident-$preset-$kernel.h5"
-          timed "resident-protocol-$preset-$kernel" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$exe/gavel" run \
-            --resume "$runs/resident-$preset-$kernel.h5" --set run.step_kernel=$kernel --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
-          grep -E "^gavel: (finished|stopped)|steps/s" "$out/resident-protocol-$preset-$kernel.log" | tail -n 3 | tee -a "$summary"
+        # GAVEL_RESIDENT_KERNELS: launches, resident (run.resident_teams chosen) and
+        # resident:T (T teams per sample); each one's end state is compared with the launches'
+        for kernel in ${GAVEL_RESIDENT_KERNELS:-launches resident}; do
+          teams=(); name=$kernel
+          if [[ $kernel == *:* ]]; then teams=(--set "run.resident_teams=${kernel#*:}"); name=${kernel/:/-T}; fi
+          cp "$runs/resident-prep-$preset.h5" "$runs/resident-$preset-$name.h5"
+          timed "resident-protocol-$preset-$name" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$exe/gavel" run \
+            --resume "$runs/resident-$preset-$name.h5" --set run.step_kernel=${kernel%%:*} "${teams[@]}" \
+            --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
+          grep -E "^gavel: (finished|stopped)|steps/s" "$out/resident-protocol-$preset-$name.log" | tail -n 3 | tee -a "$summary"
           # "gavel: stopped at step S, ... of loading (K steps, R steps/s)": the loading rate
-          rate[$preset-$kernel]=$(grep -E "^gavel: (finished|stopped)" "$out/resident-protocol-$preset-$kernel.log" | grep -oE "[0-9.e+]+ steps/s\)" | tail -n 1 | cut -d' ' -f1)
+          rate[$preset-$name]=$(grep -E "^gavel: (finished|stopped)" "$out/resident-protocol-$preset-$name.log" | grep -oE "[0-9.e+]+ steps/s\)" | tail -n 1 | cut -d' ' -f1)
+          note "gavel-gpu: $preset loading steps/s, $name: ${rate[$preset-$name]:-?}"
+          if [ "$name" != launches ]; then
+            cmp -s <(state "$runs/resident-$preset-launches.h5") <(state "$runs/resident-$preset-$name.h5") && s=yes || s=NO
+            note "gavel-gpu: $preset resumed to eps_y ${GAVEL_PROTOCOL_STRAIN:-0.0002}, launches = $name final state: $s"
+          fi
         done
         same=0
         cmp -s <(state "$runs/resident-$preset-launches.h5") <(state "$runs/resident-$preset-resident.h5") && same=1

@@ -33,15 +33,17 @@ struct Outcome {
 /// The backend consistency protocol on 1252 disks (a 2 x 2 tiling of a prepared packing).
 /// `rate` scales the platens' speed (1: 2e-3 of the height in `steps` steps); `batch` is the
 /// records buffer [steps]. With `pace` > 0 the sample advances `pace` steps per call and paces a
-/// group (System::setGroupPace), as the preparation does.
+/// group (System::setGroupPace), as the preparation does. `teams`: run.resident_teams.
 template <class Space>
 Outcome run(host::StepPath path, std::int64_t steps, double rate = 1.0, int batch = 700,
-            std::int64_t pace = 0, host::StepLayout layout = host::StepLayout::Pairs) {
+            std::int64_t pace = 0, host::StepLayout layout = host::StepLayout::Pairs,
+            int teams = 0) {
   static const auto prep = test::tiledPacking(test::preparedPacking(313, 77), 2, 2);
   host::SystemParameters params;
   params.batch_steps = batch; // batches also end with the records buffer, between rebuilds
   params.step_path = path;
   params.layout = layout;
+  params.resident_teams = teams;
   host::System<Space> s(Space(), params, prep.particles);
   s.setWalls(prep.walls[0], prep.walls[1], prep.walls[2], prep.walls[3]);
   s.setTimestep(prep.dt);
@@ -114,7 +116,8 @@ constexpr double kStiffness = 1.0e6; ///< k_n = k_t = k_n^bw [N/m]
 /// The error report of 16 steps of a chain of 40 disks along x in the box [-1, 1]^2 m, each
 /// pressed on the next by 1e-3 r, where disks 25 and 26 overlap by 1.5 r (beyond a radius).
 template <class Space>
-std::string overlapError(host::StepPath path, host::StepLayout layout = host::StepLayout::Pairs) {
+std::string overlapError(host::StepPath path, host::StepLayout layout = host::StepLayout::Pairs,
+                         int teams = 0) {
   host::HostParticles p;
   double x = -40.0 * kRadius;
   for (int i = 0; i < 40; ++i) {
@@ -128,6 +131,7 @@ std::string overlapError(host::StepPath path, host::StepLayout layout = host::St
   params.batch_steps = 8;
   params.step_path = path;
   params.layout = layout;
+  params.resident_teams = teams;
   host::System<Space> system(Space(), params, p);
   system.setWalls(-1.0, 1.0, -1.0, 1.0);
   system.setTimestep(1.0e-6);
@@ -182,6 +186,39 @@ TEMPLATE_LIST_TEST_CASE("Resident step: 1e4 protocol steps give the launches' bi
   CHECK(countDifferences(launches, resident) == 0);
 }
 
+TEMPLATE_LIST_TEST_CASE("Resident step: several teams per sample give the launches' bits",
+                        "[resident]", gavel::test::Backends) {
+  using Catch::Contains;
+  using Space = TestType;
+  constexpr bool card =
+      !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+  if constexpr (!card) {
+    // a host backend runs a sample's resident step on one thread
+    CHECK_THROWS_WITH(run<Space>(host::StepPath::Resident, 100, 1.0, 700, 0,
+                                 host::StepLayout::Pairs, 2),
+                      Contains("run.resident_teams = 2") && Contains("expected 0 (choose) to 1"));
+    const Outcome one = run<Space>(host::StepPath::Resident, 2000, 1.0, 700, 0,
+                                   host::StepLayout::Pairs, 1);
+    CHECK(countDifferences(run<Space>(host::StepPath::Resident, 2000), one) == 0);
+  } else {
+    constexpr std::int64_t steps = 10000;
+    const Outcome launches = run<Space>(host::StepPath::Launches, steps);
+    // 1252 disks: 10 particle blocks, about 24 pair blocks; 0 takes one team per pair block
+    for (const int teams : {2, 7, 0}) {
+      const Outcome resident =
+          run<Space>(host::StepPath::Resident, steps, 1.0, 700, 0, host::StepLayout::Pairs, teams);
+      INFO(Space::name() << ", run.resident_teams = " << teams);
+      CHECK(resident.calls == launches.calls);
+      CHECK(resident.rebuilds == launches.rebuilds);
+      CHECK(countDifferences(launches, resident) == 0);
+    }
+    CHECK_THROWS_WITH(run<Space>(host::StepPath::Resident, 100, 1.0, 700, 0,
+                                 host::StepLayout::Pairs, 100000),
+                      Contains("run.resident_teams = 100000") &&
+                          Contains("the teams must all run at once"));
+  }
+}
+
 TEMPLATE_LIST_TEST_CASE("Resident step: a kernel error stops it at the launches' step",
                         "[resident]", gavel::test::Backends) {
   using Catch::Contains;
@@ -191,6 +228,9 @@ TEMPLATE_LIST_TEST_CASE("Resident step: a kernel error stops it at the launches'
   INFO(launches);
   CHECK_THAT(launches, Contains("particle 25 overlaps a neighbour by more than its radius"));
   CHECK(resident == launches); // the same step number and particle
+  if constexpr (!Kokkos::SpaceAccessibility<Kokkos::HostSpace,
+                                            typename Space::memory_space>::accessible)
+    CHECK(overlapError<Space>(host::StepPath::Resident, host::StepLayout::Pairs, 3) == launches);
 }
 
 TEMPLATE_LIST_TEST_CASE("Resident group: three samples in one launch per batch keep their bits",
