@@ -268,10 +268,9 @@ void checkAgainstConfig(const Checkpoint& c, const Config& config) {
       std::string la, lb, keys;
       while (std::getline(a, la) && std::getline(b, lb))
         if (la != lb) keys += (keys.empty() ? "" : ", ") + la.substr(0, la.find(" = "));
-      throw Error(
-          "/config/toml no longer matches the physics it was written with (changed: " +
-          (keys.empty() ? std::string("the key set") : keys) +
-          "); only " + changeableOnResumeKeys() + " may change on resume");
+      throw Error("/config/toml no longer matches the physics it was written with (changed: " +
+                  (keys.empty() ? std::string("the key set") : keys) + "); only " +
+                  changeableOnResumeKeys() + " may change on resume");
     }
   }
 }

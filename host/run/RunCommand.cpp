@@ -307,8 +307,8 @@ int runCommand(const RunOptions& options) {
       for (const auto& key : differingKeys(stored, config)) {
         if (!changeableOnResume(key))
           throw Error("gavel run --resume: key '" + key +
-                      "' would change the physics of the run in " + path +
-                      "; only " + changeableOnResumeKeys() + " may change on resume");
+                      "' would change the physics of the run in " + path + "; only " +
+                      changeableOnResumeKeys() + " may change on resume");
       }
       // the whole checkpoint is read and checked before anything is written
       std::vector<std::string> skipped;

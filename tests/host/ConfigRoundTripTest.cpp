@@ -25,6 +25,7 @@ Config everyKeyChanged() {
   c.run.seed = 987654321012LL;
   c.run.backend = "openmp";
   c.run.step_kernel = "resident";
+  c.run.resident_teams = 17;
   c.sample.particles = 777;
   c.sample.radius_min = 0.1 + 0.2; // 0.30000000000000004
   c.sample.radius_max = 1.0 / 3.0;

@@ -32,6 +32,7 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
   same("run.seed", a.run.seed == b.run.seed);
   same("run.backend", a.run.backend == b.run.backend);
   same("run.step_kernel", a.run.step_kernel == b.run.step_kernel);
+  same("run.resident_teams", a.run.resident_teams == b.run.resident_teams);
   same("sample.particles", a.sample.particles == b.sample.particles);
   real("sample.radius_min", a.sample.radius_min, b.sample.radius_min);
   real("sample.radius_max", a.sample.radius_max, b.sample.radius_max);
@@ -108,7 +109,7 @@ inline std::vector<std::string> fieldDifferences(const Config& a, const Config& 
 }
 
 /// The number of members fieldDifferences() compares.
-inline constexpr std::size_t field_count = 59;
+inline constexpr std::size_t field_count = 60;
 
 /// The message of the gavel::Error that `action` throws, or "" when it throws none.
 inline std::string errorOf(const std::function<void()>& action) {

@@ -194,11 +194,11 @@ TEMPLATE_LIST_TEST_CASE("Resident step: several teams per sample give the launch
       !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
   if constexpr (!card) {
     // a host backend runs a sample's resident step on one thread
-    CHECK_THROWS_WITH(run<Space>(host::StepPath::Resident, 100, 1.0, 700, 0,
-                                 host::StepLayout::Pairs, 2),
-                      Contains("run.resident_teams = 2") && Contains("expected 0 (choose) to 1"));
-    const Outcome one = run<Space>(host::StepPath::Resident, 2000, 1.0, 700, 0,
-                                   host::StepLayout::Pairs, 1);
+    CHECK_THROWS_WITH(
+        run<Space>(host::StepPath::Resident, 100, 1.0, 700, 0, host::StepLayout::Pairs, 2),
+        Contains("run.resident_teams = 2") && Contains("expected 0 (choose) to 1"));
+    const Outcome one =
+        run<Space>(host::StepPath::Resident, 2000, 1.0, 700, 0, host::StepLayout::Pairs, 1);
     CHECK(countDifferences(run<Space>(host::StepPath::Resident, 2000), one) == 0);
   } else {
     constexpr std::int64_t steps = 10000;
@@ -212,10 +212,9 @@ TEMPLATE_LIST_TEST_CASE("Resident step: several teams per sample give the launch
       CHECK(resident.rebuilds == launches.rebuilds);
       CHECK(countDifferences(launches, resident) == 0);
     }
-    CHECK_THROWS_WITH(run<Space>(host::StepPath::Resident, 100, 1.0, 700, 0,
-                                 host::StepLayout::Pairs, 100000),
-                      Contains("run.resident_teams = 100000") &&
-                          Contains("the teams must all run at once"));
+    CHECK_THROWS_WITH(
+        run<Space>(host::StepPath::Resident, 100, 1.0, 700, 0, host::StepLayout::Pairs, 100000),
+        Contains("run.resident_teams = 100000") && Contains("the teams must all run at once"));
   }
 }
 
