@@ -26,6 +26,8 @@
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -122,9 +124,41 @@ public:
     _arrivals = Kokkos::View<unsigned long long*, memory_space>(
         Kokkos::view_alloc(std::string("gavel::System::arrivals"), _space), 2);
     _arrivals_host = Kokkos::create_mirror_view(_arrivals);
+    if (std::getenv("GAVEL_RESIDENT_CYCLES") != nullptr)
+      _cycles = Kokkos::View<unsigned long long*, memory_space>(
+          Kokkos::view_alloc(std::string("gavel::System::cycles"), _space),
+          kernels::kResidentPhases);
     _state.list.skin = _state.old_list.skin = parameters.skin;
     setParticles(init);
   }
+
+  /// With GAVEL_RESIDENT_CYCLES set (a benchmark's diagnostic, docs/benchmarks.md), prints the
+  /// resident batches' clock cycles per step by phase (kernels/ResidentStep.hpp PhaseClock).
+  ~System() {
+    if (_cycles.extent(0) == 0) return;
+    try {
+      auto c = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), _cycles);
+      const double steps = static_cast<double>(c(kernels::kPhaseSteps));
+      if (steps <= 0) return;
+      unsigned long long any = 0;
+      for (int k = 0; k < kernels::kPhaseSteps; ++k) any += c(k);
+      if (any == 0) { // no clock on the host backends
+        std::fprintf(stderr, "gavel: resident step: no clock cycles on %s\n", ExecSpace::name());
+        return;
+      }
+      const char* names[] = {"pairs",          "pairs wait", "particles",
+                             "particles wait", "controller", "controller wait"};
+      std::ostringstream line;
+      line << "gavel: resident step, first team, clock cycles per step over " << steps << " steps ("
+           << _last_teams << " teams):";
+      for (int k = 0; k < kernels::kPhaseSteps; ++k)
+        line << " " << names[k] << " " << static_cast<double>(c(k)) / steps;
+      std::fprintf(stderr, "%s\n", line.str().c_str());
+    } catch (...) {
+    }
+  }
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
 
   int size() const { return _state.size(); }
   const ExecSpace& space() const { return _space; }
@@ -284,8 +318,9 @@ public:
       int teams = 1;
       if (_parameters.step_path == StepPath::Resident) {
         teams = residentTeams(step);
-        const kernels::ResidentStep<ExecSpace, memory_space> resident{step, controller, batch,
-                                                                      teams, _arrivals};
+        _last_teams = teams;
+        const kernels::ResidentStep<ExecSpace, memory_space> resident{step,  controller, batch,
+                                                                      teams, _arrivals,  _cycles};
         if (SampleGroup::member()) {
           phase(SampleGroup::kControlUp);
           SampleGroup::active()->launch(resident, _space, _group_pace); // one for the group
@@ -606,6 +641,8 @@ private:
   DeviceState<ExecSpace> _state;
   /// The resident step's barrier across teams (kernels/ResidentStep.hpp ResidentStep::arrivals)
   Kokkos::View<unsigned long long*, memory_space> _arrivals;
+  Kokkos::View<unsigned long long*, memory_space> _cycles; ///< GAVEL_RESIDENT_CYCLES: PhaseClock
+  int _last_teams = 1;                                     ///< of the last resident batch
   typename Kokkos::View<unsigned long long*, memory_space>::host_mirror_type _arrivals_host;
   std::int64_t _rebuilds = 0;
   bool _group_pace = false;       ///< see setGroupPace

@@ -52,6 +52,45 @@
 
 namespace gavel::kernels {
 
+/// Clock cycles of the phases of a resident batch, as seen by the first thread of the first
+/// team (on CUDA; on the host backends every reading is 0): [kPhasePairs] its pair blocks,
+/// [kPhasePairsWait] the barrier after the pair pass (the wait for the other teams' pair
+/// blocks), [kPhaseParticles], [kPhaseParticlesWait], [kPhaseControl] the controller,
+/// [kPhaseControlWait] the barrier after it; [kPhaseSteps] the steps counted.
+enum ResidentPhase : int {
+  kPhasePairs,
+  kPhasePairsWait,
+  kPhaseParticles,
+  kPhaseParticlesWait,
+  kPhaseControl,
+  kPhaseControlWait,
+  kPhaseSteps,
+  kResidentPhases
+};
+
+struct PhaseClock {
+  bool on = false;
+  long long last = 0;
+  unsigned long long sum[kResidentPhases] = {};
+  KOKKOS_INLINE_FUNCTION explicit PhaseClock(bool measure)
+      : on(measure)
+      , last(now()) {}
+  KOKKOS_INLINE_FUNCTION static long long now() {
+#ifdef __CUDA_ARCH__
+    return clock64();
+#else
+    return 0;
+#endif
+  }
+  /// Adds the cycles since the last mark to `phase`.
+  KOKKOS_INLINE_FUNCTION void mark(int phase) {
+    if (!on) return;
+    const long long t = now();
+    sum[phase] += static_cast<unsigned long long>(t - last);
+    last = t;
+  }
+};
+
 /// Up to `batch` steps and their controller in one launch of one team (see the file comment).
 template <class ExecSpace, class MemorySpace>
 struct ResidentStep {
@@ -68,6 +107,9 @@ struct ResidentStep {
   /// The barrier across teams (teams > 1): [0] arrivals since the launch, [1] non-zero once a
   /// team gave up waiting. Zeroed by launch().
   Kokkos::View<unsigned long long*, MemorySpace> arrivals;
+  /// kResidentPhases sums of PhaseClock, added to by the first thread of the first team when
+  /// the View is allocated (System: GAVEL_RESIDENT_CYCLES set, a benchmark's diagnostic).
+  Kokkos::View<unsigned long long*, MemorySpace> cycles;
 
   /// A league of `teams` teams of Launch::team_size threads for one sample.
   Kokkos::TeamPolicy<ExecSpace> policy(const ExecSpace& space) const {
@@ -83,21 +125,32 @@ struct ResidentStep {
     // the team's rank among the sample's teams (in a ResidentGroup the league's rank is the
     // sample's, and each sample has one team)
     const int rank = teams > 1 ? team.league_rank() : 0;
+    PhaseClock clock(cycles.extent(0) > 0 && rank == 0 && team.team_rank() == 0);
+    steps(team, rank, clock);
+    if (clock.on)
+      for (int k = 0; k < kResidentPhases; ++k) cycles(k) += clock.sum[k];
+  }
+
+  KOKKOS_INLINE_FUNCTION void steps(const member_type& team, int rank, PhaseClock& clock) const {
     unsigned long long barriers = 0; // passed in this launch
     for (std::int64_t s = 0; s < batch; ++s) {
       // written by the controller of the step before, read after the barrier that followed it
       const StepKinematics kin = step.particles.control().kinematics;
       if (kin.stop) return;
-      if (!passes(team, rank, kin, barriers)) return;
+      clock.sum[kPhaseSteps] += 1;
+      if (!passes(team, rank, kin, barriers, clock)) return;
       if (!sync(team, barriers)) return; // the block tallies are complete
+      clock.mark(kPhaseParticlesWait);
       if (rank == 0) control(team);
+      clock.mark(kPhaseControl);
       if (!sync(team, barriers)) return; // the controller's state (walls, stop) is visible
+      clock.mark(kPhaseControlWait);
     }
   }
 
   /// The pair pass and the particle pass of one step; false if a barrier gave up.
   KOKKOS_INLINE_FUNCTION bool passes(const member_type& team, int rank, const StepKinematics& kin,
-                                     unsigned long long& barriers) const {
+                                     unsigned long long& barriers, PhaseClock& clock) const {
     if constexpr (host_memory) {
       if (step.plan.segments > 0) { // the fused walk of WavefrontStep, segment after segment
         const WavefrontStep<ExecSpace, MemorySpace> fused{step.pairs, step.particles, step.plan};
@@ -115,9 +168,12 @@ struct ResidentStep {
           begin + Launch::pair_block_size < pairs ? begin + Launch::pair_block_size : pairs;
       step.pairs.evaluate(team, begin, end, kin.dt, 0);
     }
+    clock.mark(kPhasePairs);
     if (!sync(team, barriers)) return false; // every pair's results are in its slots
+    clock.mark(kPhasePairsWait);
     const int blocks = (step.particles.n + Launch::block_size - 1) / Launch::block_size;
     for (int m = rank; m < blocks; m += teams) step.particles.integrate(team, m, kin, 0, 0);
+    clock.mark(kPhaseParticles);
     return true;
   }
 
