@@ -51,7 +51,9 @@ enum class StepPath {
 /// - OpenMP: the launches, which spread a step over every thread (the resident step is one).
 /// - Cuda (any device memory space): the launches. On an H100 the resident step (one team) is
 ///   4.9 times faster at N = 200, 3.7 times slower at N = 1593 and 13 times slower at N = 6374;
-///   every sample of the paper has N >= 1593.
+///   every sample of the paper has N >= 1593. On several teams per sample (run.resident_teams
+///   chosen) it is 6 to 7 % faster than the launches at N = 1593 and 6374 on an H200, too little
+///   for a path that needs every team on the card at once.
 template <class ExecSpace>
 StepPath chooseStepPath(StepPath requested, [[maybe_unused]] std::int64_t particles) {
   if (requested != StepPath::Auto) return requested;

@@ -35,8 +35,10 @@
 /// that the team's loads after the barrier see every team's writes before it; a team barrier
 /// on each side gives the same to the other threads of the team. It needs all the teams on
 /// the card at once: System launches at most one team per SM, and a team that waits a few
-/// seconds (the teams were not all resident, e.g. another process held SMs) sets a flag that
-/// ends the batch in every team; System then throws.
+/// seconds (the teams were not all resident, e.g. another process held SMs) sets a flag, and
+/// every team ends the batch at its next barrier (a team that arrives at the given-up barrier
+/// last passes it and stops at the next one; tests/unit/ResidentStepTest.cpp); System then
+/// throws.
 ///
 /// Memory visibility: every phase reads what another thread of the team wrote in the phase
 /// before (pair results, block tallies, the controller's state), and on CUDA team_barrier is

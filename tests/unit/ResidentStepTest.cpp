@@ -218,6 +218,34 @@ TEMPLATE_LIST_TEST_CASE("Resident step: several teams per sample give the launch
   }
 }
 
+#ifdef KOKKOS_ENABLE_SERIAL
+TEST_CASE("Resident step: the barrier across teams gives up when a team never arrives",
+          "[resident]") {
+  // On Serial the teams of a league run one after the other, so team 0 waits at the barrier
+  // for team 1, which cannot start: team 0 gives up (the teams were not all resident) and sets
+  // the flag. Team 1 then arrives last and passes that barrier (every team has arrived), and
+  // gives up at its next one, where it sees the flag.
+  using Space = Kokkos::Serial;
+  using Step = kernels::ResidentStep<Space, Space::memory_space>;
+  Step step;
+  step.teams = 2;
+  step.arrivals = Kokkos::View<unsigned long long*, Space::memory_space>("arrivals", 2);
+  Kokkos::View<int*, Space::memory_space> first("first", 2), second("second", 2);
+  Kokkos::parallel_for("barrier", Kokkos::TeamPolicy<Space>(Space(), 2, 1),
+                       [=](const Step::member_type& team) {
+                         const int t = team.league_rank();
+                         unsigned long long barriers = 0;
+                         first(t) = step.sync(team, barriers) ? 1 : 0;
+                         if (first(t)) second(t) = step.sync(team, barriers) ? 1 : 0;
+                       });
+  CHECK(first(0) == 0);
+  CHECK(first(1) == 1);
+  CHECK(second(1) == 0);
+  CHECK(step.arrivals(0) == 3); // both at the first barrier, team 1 at the second
+  CHECK(step.arrivals(1) == 1); // the flag
+}
+#endif
+
 TEMPLATE_LIST_TEST_CASE("Resident step: a kernel error stops it at the launches' step",
                         "[resident]", gavel::test::Backends) {
   using Catch::Contains;
