@@ -140,7 +140,8 @@ std::vector<KeyEntry> buildEntries() {
                         {"auto", "launches", "resident"},
                         "How a batch of steps is launched: \"launches\" (per step the pair and "
                         "particle passes, then the controller), \"resident\" (one launch per "
-                        "batch, one team per sample: kernels/ResidentStep.hpp) or \"auto\" "
+                        "batch, one team per sample or on Cuda several: run.resident_teams, "
+                        "kernels/ResidentStep.hpp) or \"auto\" "
                         "(\"resident\" on Serial, \"launches\" on OpenMP and Cuda: "
                         "host/System.hpp chooseStepPath). The same bits either way."));
   e.push_back(integer(
