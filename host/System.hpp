@@ -129,7 +129,7 @@ public:
     if (std::getenv("GAVEL_RESIDENT_CYCLES") != nullptr)
       _cycles = Kokkos::View<unsigned long long*, memory_space>(
           Kokkos::view_alloc(std::string("gavel::System::cycles"), _space),
-          kernels::kResidentPhases);
+          kernels::kResidentPhases + _state.blocks);
     _state.list.skin = _state.old_list.skin = parameters.skin;
     setParticles(init);
   }
@@ -155,6 +155,10 @@ public:
            << _last_teams << " teams):";
       for (int k = 0; k < kernels::kPhaseSteps; ++k)
         line << " " << names[k] << " " << static_cast<double>(c(k)) / steps;
+      line << "; particle blocks run by the first team:";
+      for (std::size_t m = kernels::kResidentPhases; m < c.extent(0); ++m)
+        if (c(m) > 0)
+          line << " " << (m - kernels::kResidentPhases) << ":" << static_cast<double>(c(m)) / steps;
       std::fprintf(stderr, "%s\n", line.str().c_str());
     } catch (...) {
     }

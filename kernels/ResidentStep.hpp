@@ -58,7 +58,9 @@ namespace gavel::kernels {
 /// team (on CUDA; on the host backends every reading is 0): [kPhasePairs] its pair blocks,
 /// [kPhasePairsWait] the barrier after the pair pass (the wait for the other teams' pair
 /// blocks), [kPhaseParticles], [kPhaseParticlesWait], [kPhaseControl] the controller,
-/// [kPhaseControlWait] the barrier after it; [kPhaseSteps] the steps counted.
+/// [kPhaseControlWait] the barrier after it; [kPhaseSteps] the steps counted. After them, one
+/// entry per particle block: the cycles of that block's integration when the first team ran it
+/// (every block with one team).
 enum ResidentPhase : int {
   kPhasePairs,
   kPhasePairsWait,
@@ -109,8 +111,9 @@ struct ResidentStep {
   /// The barrier across teams (teams > 1): [0] arrivals since the launch, [1] non-zero once a
   /// team gave up waiting. Zeroed by launch().
   Kokkos::View<unsigned long long*, MemorySpace> arrivals;
-  /// kResidentPhases sums of PhaseClock, added to by the first thread of the first team when
-  /// the View is allocated (System: GAVEL_RESIDENT_CYCLES set, a benchmark's diagnostic).
+  /// kResidentPhases sums of PhaseClock, then one per particle block, added to by the first
+  /// thread of the first team when the View is allocated (System: GAVEL_RESIDENT_CYCLES set, a
+  /// benchmark's diagnostic).
   Kokkos::View<unsigned long long*, MemorySpace> cycles;
 
   /// A league of `teams` teams of Launch::team_size threads for one sample.
@@ -174,7 +177,12 @@ struct ResidentStep {
     if (!sync(team, barriers)) return false; // every pair's results are in its slots
     clock.mark(kPhasePairsWait);
     const int blocks = (step.particles.n + Launch::block_size - 1) / Launch::block_size;
-    for (int m = rank; m < blocks; m += teams) step.particles.integrate(team, m, kin, 0, 0);
+    for (int m = rank; m < blocks; m += teams) {
+      const long long begin = clock.on ? PhaseClock::now() : 0;
+      step.particles.integrate(team, m, kin, 0, 0);
+      if (clock.on && kResidentPhases + m < static_cast<int>(cycles.extent(0)))
+        cycles(kResidentPhases + m) += static_cast<unsigned long long>(PhaseClock::now() - begin);
+    }
     clock.mark(kPhaseParticles);
     return true;
   }
