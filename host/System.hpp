@@ -121,6 +121,7 @@ public:
       _parameters.step_path = chooseStepPath<ExecSpace>(parameters.step_path, n);
     }
     if (n < 1) throw Error("gavel::System: at least one particle is needed, got 0");
+    _multiprocessors = multiprocessors();
     checkResidentTeams(parameters.resident_teams);
     _state = DeviceState<ExecSpace>(n, parameters.batch_steps);
     _arrivals = Kokkos::View<unsigned long long*, memory_space>(
@@ -598,8 +599,8 @@ private:
       return 1;
     }
     if (requested > 0) return requested;
-    if (multiprocessors() <= 1) return 1;
-    return std::max(1, std::min(step.pairBlocks(), multiprocessors()));
+    if (_multiprocessors <= 1) return 1;
+    return std::max(1, std::min(step.pairBlocks(), _multiprocessors));
   }
 
   /// The card's SMs on Cuda (the most teams that surely run at once), 1 on the host backends.
@@ -619,7 +620,7 @@ private:
 
   /// run.resident_teams must be >= 0, 1 on the host backends, at most the SMs on Cuda.
   void checkResidentTeams(int requested) const {
-    const int most = multiprocessors();
+    const int most = _multiprocessors;
     if (requested < 0 || requested > most)
       throw Error("gavel::System: run.resident_teams = " + std::to_string(requested) + " on " +
                   ExecSpace::name() + ": expected 0 (choose) to " + std::to_string(most) +
@@ -649,6 +650,7 @@ private:
   Kokkos::View<unsigned long long*, memory_space> _arrivals;
   Kokkos::View<unsigned long long*, memory_space> _cycles; ///< GAVEL_RESIDENT_CYCLES: PhaseClock
   int _last_teams = 1;                                     ///< of the last resident batch
+  int _multiprocessors = 1;                                ///< multiprocessors(), read once
   typename Kokkos::View<unsigned long long*, memory_space>::host_mirror_type _arrivals_host;
   std::int64_t _rebuilds = 0;
   bool _group_pace = false;       ///< see setGroupPace
