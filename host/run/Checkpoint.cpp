@@ -284,15 +284,25 @@ hdf5::Group currentSlot(const hdf5::File& f, const std::string& path) {
 }
 } // namespace
 
+namespace {
+/// The keys that may change on resume, and the section all of whose keys may ("output.").
+constexpr const char* kChangeableKeys[] = {"loading.until_strain", "loading.max_avalanches",
+                                           "run.backend", "run.step_kernel", "run.resident_teams"};
+constexpr const char* kChangeableSection = "output.";
+} // namespace
+
 bool changeableOnResume(const std::string& key) {
-  return key == "loading.until_strain" || key == "loading.max_avalanches" ||
-         key.rfind("output.", 0) == 0 || key == "run.backend" || key == "run.step_kernel" ||
-         key == "run.resident_teams";
+  if (key.rfind(kChangeableSection, 0) == 0) return true;
+  for (const char* k : kChangeableKeys)
+    if (key == k) return true;
+  return false;
 }
 
 std::string changeableOnResumeKeys() {
-  return "loading.until_strain, loading.max_avalanches, run.backend, run.step_kernel, "
-         "run.resident_teams and output.*";
+  std::string words;
+  for (const char* k : kChangeableKeys) words += std::string(k) + ", ";
+  words.resize(words.size() - 2);
+  return words + " and " + kChangeableSection + "*";
 }
 
 std::string physicsToml(const Config& config) {

@@ -21,8 +21,9 @@
 #               GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel of
 #               GAVEL_RESIDENT_KERNELS (default "launches resident"; resident:T sets
 #               run.resident_teams=T) (at most GAVEL_RESIDENT_SECONDS, default 90, each):
-#               loading steps per second, each end state compared with the launches'. GAVEL_RESIDENT_CI=0 skips the ci part. A later reproduce
-#               stage takes the resident step when it kept the bits and was faster
+#               loading steps per second, each end state compared with the launches'.
+#               GAVEL_RESIDENT_CI=0 skips the ci part. A later reproduce stage takes the
+#               resident step when it kept the bits and was faster
 #   fig1        scripts/experiments/dense-vs-loose.sh on the Serial backend (CPU cores, background)
 #   production  D2kSc5 (calibrated preparation) to eps_y = 0.02, stopped with SIGTERM before
 #               the end of the call (GAVEL_CALL_SECONDS, default 570) and resumed by the next call from the run
@@ -211,15 +212,14 @@ for stage in "$@"; do
           # "gavel: stopped at step S, ... of loading (K steps, R steps/s)": the loading rate
           rate[$preset-$name]=$(grep -E "^gavel: (finished|stopped)" "$out/resident-protocol-$preset-$name.log" | grep -oE "[0-9.e+]+ steps/s\)" | tail -n 1 | cut -d' ' -f1)
           note "gavel-gpu: $preset loading steps/s, $name: ${rate[$preset-$name]:-?}"
+          same=0
           if [ "$name" != launches ]; then
-            cmp -s <(state "$runs/resident-$preset-launches.h5") <(state "$runs/resident-$preset-$name.h5") && s=yes || s=NO
-            note "gavel-gpu: $preset resumed to eps_y ${GAVEL_PROTOCOL_STRAIN:-0.0002}, launches = $name final state: $s"
+            cmp -s <(state "$runs/resident-$preset-launches.h5") <(state "$runs/resident-$preset-$name.h5") && same=1
+            note "gavel-gpu: $preset resumed to eps_y ${GAVEL_PROTOCOL_STRAIN:-0.0002}, launches = $name final state: $([ $same -eq 1 ] && echo yes || echo NO)"
           fi
+          if [ "$name" = resident ]; then same_resident=$same; fi
         done
-        same=0
-        cmp -s <(state "$runs/resident-$preset-launches.h5") <(state "$runs/resident-$preset-resident.h5") && same=1
-        note "gavel-gpu: $preset resumed to eps_y ${GAVEL_PROTOCOL_STRAIN:-0.0002}, launches = resident final state: $([ $same -eq 1 ] && echo yes || echo NO)"
-        note "gavel-gpu: $preset loading steps/s: launches ${rate[$preset-launches]:-?}, resident ${rate[$preset-resident]:-?}"
+        same=${same_resident:-0}; unset same_resident
         # the reproduce stage's Cuda runs take the resident step when it kept the bits and was faster
         if [ $bitwise -eq 1 ] && [ $same -eq 1 ] && [ -n "${rate[$preset-resident]}" ] && [ -n "${rate[$preset-launches]}" ] && \
            awk -v a="${rate[$preset-resident]}" -v b="${rate[$preset-launches]}" 'BEGIN { exit !(a + 0 > b + 0) }'; then
