@@ -149,8 +149,9 @@ public:
         std::fprintf(stderr, "gavel: resident step: no clock cycles on %s\n", ExecSpace::name());
         return;
       }
-      const char* names[] = {"pairs",          "pairs wait", "particles",
-                             "particles wait", "controller", "controller wait"};
+      const char* names[] = {"pairs",          "pairs wait", "particles",      "particles wait",
+                             "controller sum", "controller", "controller wait"};
+      static_assert(sizeof(names) / sizeof(names[0]) == kernels::kPhaseSteps);
       std::ostringstream line;
       line << "gavel: resident step, first team, clock cycles per step over " << steps << " steps ("
            << _last_teams << " teams):";

@@ -235,11 +235,17 @@ struct ControlFunctor {
 
   KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
     if (control().kinematics.stop) return;
+    const StepTally total = sum(team);
+    Kokkos::single(Kokkos::PerTeam(team), [&]() { finish(total); });
+  }
+
+  /// The block tallies reduced by the team (every thread has the total).
+  KOKKOS_INLINE_FUNCTION StepTally sum(const member_type& team) const {
     StepTally total;
     Kokkos::parallel_reduce(
         Kokkos::TeamThreadRange(team, 0, blocks),
         [&](int b, StepTally& acc) { acc += block_tally(b); }, total);
-    Kokkos::single(Kokkos::PerTeam(team), [&]() { finish(total); });
+    return total;
   }
 
   /// The same on the host thread, for host memory spaces (saves a parallel launch per step).
@@ -250,11 +256,20 @@ struct ControlFunctor {
     finish(total);
   }
 
+  /// controlStep on a copy of the state in the thread's registers (or local memory), written
+  /// back with the step's record at the end: through references into global memory the
+  /// compiler must assume that every store to the record might change the state, and it loads
+  /// the state's fields again, one round trip to the L2 after another, where the copy loads
+  /// them once, all together. The same operations on the same values: the same bits.
   KOKKOS_INLINE_FUNCTION void finish(const StepTally& total) const {
-    ControlState& c = control();
+    ControlState c = control();
     bool failed = false;
     for (int k = 0; k < kErrorKinds; ++k) failed = failed || errors(k) != INT_MAX;
-    controlStep(c, total, records(c.step - c.batch_base), failed);
+    const std::int64_t row = c.step - c.batch_base;
+    StepRecord record{};
+    controlStep(c, total, record, failed);
+    records(row) = record;
+    control() = c;
   }
 };
 

@@ -57,15 +57,17 @@ namespace gavel::kernels {
 /// Clock cycles of the phases of a resident batch, as seen by the first thread of the first
 /// team (on CUDA; on the host backends every reading is 0): [kPhasePairs] its pair blocks,
 /// [kPhasePairsWait] the barrier after the pair pass (the wait for the other teams' pair
-/// blocks), [kPhaseParticles], [kPhaseParticlesWait], [kPhaseControl] the controller,
-/// [kPhaseControlWait] the barrier after it; [kPhaseSteps] the steps counted. After them, one
-/// entry per particle block: the cycles of that block's integration when the first team ran it
-/// (every block with one team).
+/// blocks), [kPhaseParticles], [kPhaseParticlesWait], [kPhaseControlSum] the controller's sum
+/// of the block tallies, [kPhaseControl] the rest of the controller (controlStep),
+/// [kPhaseControlWait] the barrier after it; [kPhaseSteps] the steps counted. After them, one entry
+/// per particle block: the cycles of that block's integration when the first team ran it (every
+/// block with one team).
 enum ResidentPhase : int {
   kPhasePairs,
   kPhasePairsWait,
   kPhaseParticles,
   kPhaseParticlesWait,
+  kPhaseControlSum,
   kPhaseControl,
   kPhaseControlWait,
   kPhaseSteps,
@@ -146,7 +148,7 @@ struct ResidentStep {
       if (!passes(team, rank, kin, barriers, clock)) return;
       if (!sync(team, barriers)) return; // the block tallies are complete
       clock.mark(kPhaseParticlesWait);
-      if (rank == 0) control(team);
+      if (rank == 0) control(team, clock);
       clock.mark(kPhaseControl);
       if (!sync(team, barriers)) return; // the controller's state (walls, stop) is visible
       clock.mark(kPhaseControlWait);
@@ -213,14 +215,16 @@ struct ResidentStep {
     return passed != 0;
   }
 
-  /// ControlFunctor's work: the block tallies summed in block order, then controlStep.
-  KOKKOS_INLINE_FUNCTION void control(const member_type& team) const {
+  /// ControlFunctor's work: the block tallies summed, then controlStep.
+  KOKKOS_INLINE_FUNCTION void control(const member_type& team, PhaseClock& clock) const {
     if constexpr (Launch::team_size == 1) { // ControlFunctor::runOnHost, on the team's thread
       StepTally total;
       for (int b = 0; b < controller.blocks; ++b) total += controller.block_tally(b);
       controller.finish(total);
-    } else {
-      controller(team);
+    } else { // ControlFunctor::operator() (the stop flag is clear here)
+      const StepTally total = controller.sum(team);
+      clock.mark(kPhaseControlSum);
+      Kokkos::single(Kokkos::PerTeam(team), [&]() { controller.finish(total); });
     }
   }
 };

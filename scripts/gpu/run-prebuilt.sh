@@ -20,7 +20,9 @@
 #               prepared once and resumed to eps_y
 #               GAVEL_PROTOCOL_STRAIN (default 2e-4) with each step kernel of
 #               GAVEL_RESIDENT_KERNELS (default "launches resident"; resident:T sets
-#               run.resident_teams=T) (at most GAVEL_RESIDENT_SECONDS, default 90, each):
+#               run.resident_teams=T; baseline:KERNEL runs KERNEL with .gpu-bin/baseline/
+#               gavel.gz, pack-prebuilt.sh GAVEL_BASELINE_GAVEL) (at most GAVEL_RESIDENT_SECONDS,
+#               default 90, each):
 #               loading steps per second, each end state compared with the launches'.
 #               GAVEL_RESIDENT_CI=0 skips the ci part. A later reproduce stage takes the
 #               resident step when it kept the bits and was faster
@@ -202,10 +204,20 @@ for stage in "$@"; do
         # GAVEL_RESIDENT_KERNELS: launches, resident (run.resident_teams chosen) and
         # resident:T (T teams per sample); each one's end state is compared with the launches'
         for kernel in ${GAVEL_RESIDENT_KERNELS:-launches resident}; do
-          teams=(); name=$kernel
-          if [[ $kernel == *:* ]]; then teams=(--set "run.resident_teams=${kernel#*:}"); name=${kernel/:/-T}; fi
+          # baseline:KERNEL runs KERNEL with .gpu-bin/baseline/gavel.gz (an earlier build)
+          gavel="$exe/gavel"; prefix=""
+          if [[ $kernel == baseline:* ]]; then
+            kernel=${kernel#baseline:}; prefix=baseline-; gavel="$root/build-gpu/baseline-gavel"
+            if [ -z "${baseline_unpacked:-}" ]; then
+              baseline_unpacked=1
+              gzip -dc "$bin/baseline/gavel.gz" > "$gavel" && chmod +x "$gavel"
+              note "gavel-gpu: baseline gavel: $(grep '^# baseline/gavel.gz' "$bin/MANIFEST" | cut -c3-)"
+            fi
+          fi
+          teams=(); name=$prefix$kernel
+          if [[ $kernel == *:* ]]; then teams=(--set "run.resident_teams=${kernel#*:}"); name=$prefix${kernel/:/-T}; fi
           cp "$runs/resident-prep-$preset.h5" "$runs/resident-$preset-$name.h5"
-          timed "resident-protocol-$preset-$name" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$exe/gavel" run \
+          timed "resident-protocol-$preset-$name" timeout -s TERM -k 20 "${GAVEL_RESIDENT_SECONDS:-90}" "$gavel" run \
             --resume "$runs/resident-$preset-$name.h5" --set run.step_kernel=${kernel%%:*} "${teams[@]}" \
             --until-strain "${GAVEL_PROTOCOL_STRAIN:-0.0002}"
           grep -E "^gavel: (finished|stopped)|steps/s" "$out/resident-protocol-$preset-$name.log" | tail -n 3 | tee -a "$summary"
