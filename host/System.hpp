@@ -130,7 +130,7 @@ public:
     if (std::getenv("GAVEL_RESIDENT_CYCLES") != nullptr)
       _cycles = Kokkos::View<unsigned long long*, memory_space>(
           Kokkos::view_alloc(std::string("gavel::System::cycles"), _space),
-          kernels::kResidentPhases + _state.blocks);
+          kernels::kResidentPhases + _state.blocks + kMaxTimedTeams);
     _state.list.skin = _state.old_list.skin = parameters.skin;
     setParticles(init);
   }
@@ -157,10 +157,14 @@ public:
            << _last_teams << " teams):";
       for (int k = 0; k < kernels::kPhaseSteps; ++k)
         line << " " << names[k] << " " << static_cast<double>(c(k)) / steps;
-      line << "; particle blocks run by the first team:";
-      for (std::size_t m = kernels::kResidentPhases; m < c.extent(0); ++m)
+      const std::size_t blocks_end = kernels::kResidentPhases + _state.blocks;
+      line << "; particle blocks (the first thread of the team that ran each):";
+      for (std::size_t m = kernels::kResidentPhases; m < blocks_end; ++m)
         if (c(m) > 0)
           line << " " << (m - kernels::kResidentPhases) << ":" << static_cast<double>(c(m)) / steps;
+      line << "; pair blocks per team:";
+      for (std::size_t m = blocks_end; m < c.extent(0); ++m)
+        if (c(m) > 0) line << " " << (m - blocks_end) << ":" << static_cast<double>(c(m)) / steps;
       std::fprintf(stderr, "%s\n", line.str().c_str());
     } catch (...) {
     }
@@ -651,7 +655,9 @@ private:
   Kokkos::View<unsigned long long*, memory_space> _arrivals;
   Kokkos::View<unsigned long long*, memory_space> _cycles; ///< GAVEL_RESIDENT_CYCLES: PhaseClock
   int _last_teams = 1;                                     ///< of the last resident batch
-  int _multiprocessors = 1;                                ///< multiprocessors(), read once
+  /// GAVEL_RESIDENT_CYCLES: teams whose pair blocks are timed (more than any card's SMs) [1]
+  static constexpr int kMaxTimedTeams = 1024;
+  int _multiprocessors = 1; ///< multiprocessors(), read once
   typename Kokkos::View<unsigned long long*, memory_space>::host_mirror_type _arrivals_host;
   std::int64_t _rebuilds = 0;
   bool _group_pace = false;       ///< see setGroupPace

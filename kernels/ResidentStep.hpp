@@ -60,8 +60,8 @@ namespace gavel::kernels {
 /// blocks), [kPhaseParticles], [kPhaseParticlesWait], [kPhaseControlSum] the controller's sum
 /// of the block tallies, [kPhaseControl] the rest of the controller (controlStep),
 /// [kPhaseControlWait] the barrier after it; [kPhaseSteps] the steps counted. After them, one entry
-/// per particle block: the cycles of that block's integration when the first team ran it (every
-/// block with one team).
+/// per particle block, the cycles of its integration as seen by the first thread of the team that
+/// ran it, and then one per team, the cycles of that team's pair blocks.
 enum ResidentPhase : int {
   kPhasePairs,
   kPhasePairsWait,
@@ -113,9 +113,9 @@ struct ResidentStep {
   /// The barrier across teams (teams > 1): [0] arrivals since the launch, [1] non-zero once a
   /// team gave up waiting. Zeroed by launch().
   Kokkos::View<unsigned long long*, MemorySpace> arrivals;
-  /// kResidentPhases sums of PhaseClock, then one per particle block, added to by the first
-  /// thread of the first team when the View is allocated (System: GAVEL_RESIDENT_CYCLES set, a
-  /// benchmark's diagnostic).
+  /// kResidentPhases sums of PhaseClock (the first thread of the first team), then one per
+  /// particle block and one per team (ResidentPhase's comment), when the View is allocated
+  /// (System: GAVEL_RESIDENT_CYCLES set, a benchmark's diagnostic).
   Kokkos::View<unsigned long long*, MemorySpace> cycles;
 
   /// A league of `teams` teams of Launch::team_size threads for one sample.
@@ -169,20 +169,26 @@ struct ResidentStep {
     // the blocks of StepKernels::launch: pair blocks of Launch::pair_block_size pairs, particle
     // blocks of Launch::block_size particles, every teams-th one from the team's rank
     const int pairs = step.pairs.pairs;
+    const int blocks = (step.particles.n + Launch::block_size - 1) / Launch::block_size;
+    // GAVEL_RESIDENT_CYCLES: every team's first thread times its own blocks (cycles' layout above)
+    const bool timing = cycles.extent(0) > 0 && team.team_rank() == 0;
+    const long long pairs_begin = timing ? PhaseClock::now() : 0;
     for (int begin = rank * Launch::pair_block_size; begin < pairs;
          begin += teams * Launch::pair_block_size) {
       const int end =
           begin + Launch::pair_block_size < pairs ? begin + Launch::pair_block_size : pairs;
       step.pairs.evaluate(team, begin, end, kin.dt, 0);
     }
+    if (timing && kResidentPhases + blocks + rank < static_cast<int>(cycles.extent(0)))
+      cycles(kResidentPhases + blocks + rank) +=
+          static_cast<unsigned long long>(PhaseClock::now() - pairs_begin);
     clock.mark(kPhasePairs);
     if (!sync(team, barriers)) return false; // every pair's results are in its slots
     clock.mark(kPhasePairsWait);
-    const int blocks = (step.particles.n + Launch::block_size - 1) / Launch::block_size;
     for (int m = rank; m < blocks; m += teams) {
-      const long long begin = clock.on ? PhaseClock::now() : 0;
+      const long long begin = timing ? PhaseClock::now() : 0;
       step.particles.integrate(team, m, kin, 0, 0);
-      if (clock.on && kResidentPhases + m < static_cast<int>(cycles.extent(0)))
+      if (timing && kResidentPhases + m < static_cast<int>(cycles.extent(0)))
         cycles(kResidentPhases + m) += static_cast<unsigned long long>(PhaseClock::now() - begin);
     }
     clock.mark(kPhaseParticles);
