@@ -4,6 +4,7 @@
 /// order by one team, and the block results are combined in block order on the host. The
 /// result does not depend on the number of threads (OMP_NUM_THREADS=1 and 2 give the same bits).
 #include "kernels/StepLaunch.hpp"
+#include "kernels/TeamReduce.hpp"
 #include <Kokkos_Core.hpp>
 #include <string>
 
@@ -28,7 +29,8 @@ Value blockReduce(const ExecSpace& space, int n, const Body& body, const char* l
           const int begin = team.league_rank() * block_size;
           const int end = (begin + block_size < n) ? begin + block_size : n;
           Value block{};
-          Kokkos::parallel_reduce(Kokkos::TeamThreadRange(team, begin, end), body, block);
+          convergedTeamReduce<ExecSpace>(
+              team, end - begin, [&](int k, Value& acc) { body(begin + k, acc); }, block);
           Kokkos::single(Kokkos::PerTeam(team), [&]() { partial(team.league_rank()) = block; });
         });
   }

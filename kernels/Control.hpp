@@ -10,6 +10,7 @@
 #include "kernels/LoadingReference.hpp"
 #include "kernels/Math.hpp"
 #include "kernels/StepTally.hpp"
+#include "kernels/TeamReduce.hpp"
 #include <Kokkos_Core.hpp>
 #include <climits>
 #include <cstdint>
@@ -242,9 +243,8 @@ struct ControlFunctor {
   /// The block tallies reduced by the team (every thread has the total).
   KOKKOS_INLINE_FUNCTION StepTally sum(const member_type& team) const {
     StepTally total;
-    Kokkos::parallel_reduce(
-        Kokkos::TeamThreadRange(team, 0, blocks),
-        [&](int b, StepTally& acc) { acc += block_tally(b); }, total);
+    convergedTeamReduce<ExecSpace>(
+        team, blocks, [&](int b, StepTally& acc) { acc += block_tally(b); }, total);
     return total;
   }
 

@@ -11,6 +11,7 @@
 #include "kernels/ParticleState.hpp"
 #include "kernels/StepLaunch.hpp"
 #include "kernels/StepTally.hpp"
+#include "kernels/TeamReduce.hpp"
 #include <Kokkos_Core.hpp>
 
 namespace gavel::kernels {
@@ -76,8 +77,8 @@ struct StepFunctor {
     const int end = (begin + block_size < n) ? begin + block_size : n;
     const int chunks = (end - begin + chunk - 1) / chunk;
     StepTally block;
-    Kokkos::parallel_reduce(
-        Kokkos::TeamThreadRange(team, 0, chunks),
+    convergedTeamReduce<ExecSpace>(
+        team, chunks,
         [&](int c, StepTally& tally) {
           const int first = begin + c * chunk;
           advance(first, (first + chunk < end ? first + chunk : end) - first, kin, tally,

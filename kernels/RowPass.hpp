@@ -32,6 +32,7 @@
 #include "kernels/ParticleState.hpp"
 #include "kernels/StepLaunch.hpp"
 #include "kernels/StepTally.hpp"
+#include "kernels/TeamReduce.hpp"
 #include <Kokkos_Core.hpp>
 
 namespace gavel::kernels {
@@ -61,8 +62,8 @@ struct RowStep {
     const int end = (begin + base.block_size < base.n) ? begin + base.block_size : base.n;
     const int chunks = (end - begin + chunk - 1) / chunk;
     StepTally block;
-    Kokkos::parallel_reduce(
-        Kokkos::TeamThreadRange(team, 0, chunks),
+    convergedTeamReduce<ExecSpace>(
+        team, chunks,
         [&](int c, StepTally& tally) {
           const int first = begin + c * chunk;
           advance(first, (first + chunk < end ? first + chunk : end) - first, kin, tally);
