@@ -12,9 +12,9 @@ namespace gavel::kernels {
 /// after it. Without that, the lanes of a partly filled warp that had no element went on to the
 /// team reduction while the others were still in the body, and the reduction's warp shuffles
 /// (36 per level for a StepTally of 144 bytes) ran with the warp split in two: on an H200 a
-/// particle block of 57 disks (the last of 1593) took 48000 clock cycles, one of 128 disks
-/// 12000, and the controller's sum of 13 block tallies 3800 (docs/benchmarks.md, "The H200 of
-/// 2026-12-24, night"). The host backends (teams of one thread) run the plain range.
+/// particle block of 57 disks (the last of 1593) took 48000 clock cycles and one of 128 disks
+/// 12000 (docs/benchmarks.md, "The H200 of 2026-12-24, night"). The host backends (teams of one
+/// thread) run the plain range.
 template <class ExecSpace, class Member, class Body, class Value>
 KOKKOS_INLINE_FUNCTION void convergedTeamReduce(const Member& team, int count, const Body& body,
                                                 Value& result) {
