@@ -12,6 +12,7 @@ add_executable(gavel_unit_tests
   InvariantTest.cpp
   ResidentStepTest.cpp
   StepTallyTest.cpp
+  TeamReduceTest.cpp
   ControlTest.cpp
   ObservablesTest.cpp
 )
