@@ -66,6 +66,10 @@
 #               on Cuda with --max-wall-time GAVEL_CROSSCARD_SECONDS (default 200), as the
 #               reproduce driver starts a run: the run file comes back, to be resumed on another
 #               backend and compared with a run of the same seed (tests/regression/same_trajectory.py)
+#   chain       one run, GAVEL_CHAIN_PRESET (D5kSc5) seed GAVEL_CHAIN_SEED (1), started or resumed
+#               on Cuda by scripts/reproduce/reproduce.py (run.step_kernel GAVEL_REPRO_STEP_KERNEL,
+#               default resident) until the call's time is nearly up (GAVEL_CALL_SECONDS, default
+#               570); the full run file, its ledger and log come back in results.tar.gz
 #   wait        waits for background stages (fig1)
 # The `gavel run` stages do not pass --quiet: with it gavel prints nothing, and the summary's
 # "finished" / steps-per-second lines come from those logs (one progress line per 30 s).
@@ -395,10 +399,28 @@ for stage in "$@"; do
       grep -E "^gavel: " "$out/crosscard.log" | tail -n 6 | tee -a "$summary"
       [ -f "$out/$name.h5" ] && echo "$name.h5" >> "$out/.returned"
       ;;
+    chain)
+      # one run on Cuda, started or resumed, for the rest of the call; the full run file, its
+      # ledger and log come back in results.tar.gz (sha256 in the summary), to be resumed by the
+      # next call on a warm machine (the file stays in build-gpu/runs), from .gpu-bin/runs/ on a
+      # fresh one, or on another backend
+      preset=${GAVEL_CHAIN_PRESET:-D5kSc5} seed=${GAVEL_CHAIN_SEED:-1}
+      name=$(printf '%s-seed%04d' "$preset" "$seed")
+      limit=$(( call_start + ${GAVEL_CALL_SECONDS:-570} - $(date +%s) - 10 ))
+      kernel=${GAVEL_REPRO_STEP_KERNEL:-resident}
+      note "gavel-gpu: chain $name on Cuda (run.step_kernel=$kernel) for at most $limit s"
+      timed chain python3 scripts/reproduce/reproduce.py run --gavel "$exe/gavel" --runs "$runs" \
+        --presets "$preset" --seeds "$seed" --backend cuda --step-kernel "$kernel" \
+        --budget "$limit" --chunk "$limit" --min-chunk 30 --jobs 1
+      grep -E "^gavel: |steps/s" "$runs/$name.log" | tail -n 4 | tee -a "$summary"
+      mkdir -p "$out/chain"
+      [ -f "$runs/$name.h5" ] && (cd "$runs" && sha256sum "$name.h5") | tee -a "$summary"
+      cp "$runs/$name.h5" "$runs/$name.ledger.jsonl" "$runs/$name.log" "$out/chain/" 2>/dev/null
+      ;;
     wait)
       wait; note "gavel-gpu: background jobs done"; tail -n 5 "$out/fig1/summary.txt" 2>/dev/null | tee -a "$summary"
       ;;
-    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci resident bench protocol fig1 production lprep consistency quickbench launches layouts reproduce ensemble groupbits crosscard wait)" ;;
+    *) note "run-prebuilt.sh: unknown stage '$stage' (tests ci resident bench protocol fig1 production lprep consistency quickbench launches layouts reproduce ensemble groupbits crosscard chain wait)" ;;
   esac
 done
 wait
