@@ -341,8 +341,7 @@ public:
           resident.launch(_space);
         }
       } else {
-        const auto control_policy = kernels::withTallyScratch<ExecSpace>(
-            kernels::stepPolicy<decltype(controller)>(_space, 1));
+        const auto control_policy = kernels::stepPolicy<decltype(controller)>(_space, 1);
         constexpr bool host_controller =
             Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible;
         for (std::int64_t s = 0; s < batch; ++s) {

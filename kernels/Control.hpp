@@ -10,7 +10,7 @@
 #include "kernels/LoadingReference.hpp"
 #include "kernels/Math.hpp"
 #include "kernels/StepTally.hpp"
-#include "kernels/TallySum.hpp"
+#include "kernels/TeamReduce.hpp"
 #include <Kokkos_Core.hpp>
 #include <climits>
 #include <cstdint>
@@ -236,15 +236,16 @@ struct ControlFunctor {
 
   KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
     if (control().kinematics.stop) return;
-    const StepTally total = sum(team, tallyScratch<ExecSpace>(team));
+    const StepTally total = sum(team);
     Kokkos::single(Kokkos::PerTeam(team), [&]() { finish(total); });
   }
 
-  /// The block tallies summed by the team in block order (every thread has the total; the
-  /// bits of runOnHost's loop over the same tallies). `scratch`: the team's tallyScratch
-  /// (TallySum.hpp), which the launch's policy provides (withTallyScratch).
-  KOKKOS_INLINE_FUNCTION StepTally sum(const member_type& team, StepTally* scratch) const {
-    return sumTallies<ExecSpace>(team, block_tally.data(), blocks, scratch);
+  /// The block tallies reduced by the team (every thread has the total).
+  KOKKOS_INLINE_FUNCTION StepTally sum(const member_type& team) const {
+    StepTally total;
+    convergedTeamReduce<ExecSpace>(
+        team, blocks, [&](int b, StepTally& acc) { acc += block_tally(b); }, total);
+    return total;
   }
 
   /// The same on the host thread, for host memory spaces (saves a parallel launch per step).

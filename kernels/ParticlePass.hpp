@@ -11,7 +11,7 @@
 #include "kernels/ParticleState.hpp"
 #include "kernels/StepLaunch.hpp"
 #include "kernels/StepTally.hpp"
-#include "kernels/TallySum.hpp"
+#include "kernels/TeamReduce.hpp"
 #include <Kokkos_Core.hpp>
 
 namespace gavel::kernels {
@@ -66,26 +66,26 @@ struct StepFunctor {
   KOKKOS_INLINE_FUNCTION void operator()(const member_type& team) const {
     const StepKinematics kin = control().kinematics;
     if (kin.stop) return;
-    integrate(team, team.league_rank(), kin, 0, 0, tallyScratch<ExecSpace>(team));
+    integrate(team, team.league_rank(), kin, 0, 0);
   }
 
   /// Block m by the team; its results are read from slot k - slot_shift and energy entry
-  /// p - energy_shift (WavefrontPlan; 0 for the compact layout). `scratch`: the team's
-  /// tallyScratch (TallySum.hpp; nullptr on the host backends).
+  /// p - energy_shift (WavefrontPlan; 0 for the compact layout).
   KOKKOS_INLINE_FUNCTION void integrate(const member_type& team, int m, const StepKinematics& kin,
-                                        int slot_shift, int energy_shift,
-                                        StepTally* scratch) const {
+                                        int slot_shift, int energy_shift) const {
     const int begin = m * block_size;
     const int end = (begin + block_size < n) ? begin + block_size : n;
     const int chunks = (end - begin + chunk - 1) / chunk;
-    blockTally<ExecSpace>(
-        team, chunks, scratch,
+    StepTally block;
+    convergedTeamReduce<ExecSpace>(
+        team, chunks,
         [&](int c, StepTally& tally) {
           const int first = begin + c * chunk;
           advance(first, (first + chunk < end ? first + chunk : end) - first, kin, tally,
                   slot_shift, energy_shift);
         },
-        block_tally(m));
+        block);
+    Kokkos::single(Kokkos::PerTeam(team), [&]() { block_tally(m) = block; });
   }
 
   /// Adds the energies of the pairs [next, end) to the tally, in order; next becomes end.

@@ -49,7 +49,6 @@
 #include "kernels/StepKernel.hpp"
 #include "kernels/StepLaunch.hpp"
 #include "kernels/StepTally.hpp"
-#include "kernels/TallySum.hpp"
 #include <Kokkos_Core.hpp>
 #include <cstdint>
 
@@ -121,7 +120,7 @@ struct ResidentStep {
 
   /// A league of `teams` teams of Launch::team_size threads for one sample.
   Kokkos::TeamPolicy<ExecSpace> policy(const ExecSpace& space) const {
-    return withTallyScratch<ExecSpace>(Kokkos::TeamPolicy<ExecSpace>(space, teams, Launch::team_size));
+    return Kokkos::TeamPolicy<ExecSpace>(space, teams, Launch::team_size);
   }
 
   void launch(const ExecSpace& space) const {
@@ -134,23 +133,22 @@ struct ResidentStep {
     // sample's, and each sample has one team)
     const int rank = teams > 1 ? team.league_rank() : 0;
     PhaseClock clock(cycles.extent(0) > 0 && rank == 0 && team.team_rank() == 0);
-    steps(team, rank, clock, tallyScratch<ExecSpace>(team));
+    steps(team, rank, clock);
     if (clock.on)
       for (int k = 0; k < kResidentPhases; ++k) cycles(k) += clock.sum[k];
   }
 
-  KOKKOS_INLINE_FUNCTION void steps(const member_type& team, int rank, PhaseClock& clock,
-                                    StepTally* scratch) const {
+  KOKKOS_INLINE_FUNCTION void steps(const member_type& team, int rank, PhaseClock& clock) const {
     unsigned long long barriers = 0; // passed in this launch
     for (std::int64_t s = 0; s < batch; ++s) {
       // written by the controller of the step before, read after the barrier that followed it
       const StepKinematics kin = step.particles.control().kinematics;
       if (kin.stop) return;
       clock.sum[kPhaseSteps] += 1;
-      if (!passes(team, rank, kin, barriers, clock, scratch)) return;
+      if (!passes(team, rank, kin, barriers, clock)) return;
       if (!sync(team, barriers)) return; // the block tallies are complete
       clock.mark(kPhaseParticlesWait);
-      if (rank == 0) control(team, clock, scratch);
+      if (rank == 0) control(team, clock);
       clock.mark(kPhaseControl);
       if (!sync(team, barriers)) return; // the controller's state (walls, stop) is visible
       clock.mark(kPhaseControlWait);
@@ -159,8 +157,7 @@ struct ResidentStep {
 
   /// The pair pass and the particle pass of one step; false if a barrier gave up.
   KOKKOS_INLINE_FUNCTION bool passes(const member_type& team, int rank, const StepKinematics& kin,
-                                     unsigned long long& barriers, PhaseClock& clock,
-                                     StepTally* scratch) const {
+                                     unsigned long long& barriers, PhaseClock& clock) const {
     if constexpr (host_memory) {
       if (step.plan.segments > 0) { // the fused walk of WavefrontStep, segment after segment
         const WavefrontStep<ExecSpace, MemorySpace> fused{step.pairs, step.particles, step.plan};
@@ -190,7 +187,7 @@ struct ResidentStep {
     clock.mark(kPhasePairsWait);
     for (int m = rank; m < blocks; m += teams) {
       const long long begin = timing ? PhaseClock::now() : 0;
-      step.particles.integrate(team, m, kin, 0, 0, scratch);
+      step.particles.integrate(team, m, kin, 0, 0);
       if (timing && kResidentPhases + m < static_cast<int>(cycles.extent(0)))
         cycles(kResidentPhases + m) += static_cast<unsigned long long>(PhaseClock::now() - begin);
     }
@@ -225,14 +222,13 @@ struct ResidentStep {
   }
 
   /// ControlFunctor's work: the block tallies summed, then controlStep.
-  KOKKOS_INLINE_FUNCTION void control(const member_type& team, PhaseClock& clock,
-                                      StepTally* scratch) const {
+  KOKKOS_INLINE_FUNCTION void control(const member_type& team, PhaseClock& clock) const {
     if constexpr (Launch::team_size == 1) { // ControlFunctor::runOnHost, on the team's thread
       StepTally total;
       for (int b = 0; b < controller.blocks; ++b) total += controller.block_tally(b);
       controller.finish(total);
     } else { // ControlFunctor::operator() (the stop flag is clear here)
-      const StepTally total = controller.sum(team, scratch);
+      const StepTally total = controller.sum(team);
       clock.mark(kPhaseControlSum);
       Kokkos::single(Kokkos::PerTeam(team), [&]() { controller.finish(total); });
     }
@@ -255,8 +251,7 @@ struct ResidentGroup {
 
   void launch(const ExecSpace& space) const {
     Kokkos::parallel_for("gavel::ResidentGroup",
-                         withTallyScratch<ExecSpace>(Kokkos::TeamPolicy<ExecSpace>(
-                             space, samples, Step::Launch::team_size)),
+                         Kokkos::TeamPolicy<ExecSpace>(space, samples, Step::Launch::team_size),
                          *this);
   }
 

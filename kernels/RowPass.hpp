@@ -32,7 +32,7 @@
 #include "kernels/ParticleState.hpp"
 #include "kernels/StepLaunch.hpp"
 #include "kernels/StepTally.hpp"
-#include "kernels/TallySum.hpp"
+#include "kernels/TeamReduce.hpp"
 #include <Kokkos_Core.hpp>
 
 namespace gavel::kernels {
@@ -61,13 +61,15 @@ struct RowStep {
     const int begin = m * base.block_size;
     const int end = (begin + base.block_size < base.n) ? begin + base.block_size : base.n;
     const int chunks = (end - begin + chunk - 1) / chunk;
-    blockTally<ExecSpace>(
-        team, chunks, tallyScratch<ExecSpace>(team),
+    StepTally block;
+    convergedTeamReduce<ExecSpace>(
+        team, chunks,
         [&](int c, StepTally& tally) {
           const int first = begin + c * chunk;
           advance(first, (first + chunk < end ? first + chunk : end) - first, kin, tally);
         },
-        base.block_tally(m));
+        block);
+    Kokkos::single(Kokkos::PerTeam(team), [&]() { base.block_tally(m) = block; });
   }
 
   /// Particles [first, first + width), width <= chunk: their rows, walls, then the particle

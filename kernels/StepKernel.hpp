@@ -83,8 +83,7 @@ struct StepKernels {
   void launch(const ExecSpace& space, int parity = 0) const {
     if (by_rows) {
       using Rows = RowStep<ExecSpace, MemorySpace>;
-      Kokkos::parallel_for("gavel::RowStep",
-                           withTallyScratch<ExecSpace>(stepPolicy<Rows>(space, particleBlocks())),
+      Kokkos::parallel_for("gavel::RowStep", stepPolicy<Rows>(space, particleBlocks()),
                            rows[parity & 1]);
       return;
     }
@@ -110,8 +109,7 @@ struct StepKernels {
                            stepPolicy<PairFunctor<ExecSpace, MemorySpace>>(space, pair_blocks),
                            pairs);
     Kokkos::parallel_for("gavel::StepKernel",
-                         withTallyScratch<ExecSpace>(
-                             stepPolicy<StepFunctor<ExecSpace, MemorySpace>>(space, particleBlocks())),
+                         stepPolicy<StepFunctor<ExecSpace, MemorySpace>>(space, particleBlocks()),
                          particles);
   }
 };

@@ -41,7 +41,7 @@ struct WavefrontStep {
                      plan.energy_shift(j));
       for (int q = plan.after_start(j); q < plan.after_start(j + 1); ++q) {
         const int m = plan.after(q);
-        particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m), nullptr);
+        particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m));
       }
     }
   }
@@ -79,7 +79,7 @@ struct WavefrontStep {
   KOKKOS_INLINE_FUNCTION void integrateDeferred(const member_type& team, int q,
                                                 const StepKinematics& kin) const {
     const int m = plan.deferred(q);
-    particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m), nullptr);
+    particles.integrate(team, m, kin, plan.slot_shift(m), plan.energy_shift(m));
   }
 };
 

@@ -13,7 +13,6 @@ add_executable(gavel_unit_tests
   ResidentStepTest.cpp
   StepTallyTest.cpp
   TeamReduceTest.cpp
-  TallySumTest.cpp
   ControlTest.cpp
   ObservablesTest.cpp
 )
