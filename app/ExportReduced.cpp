@@ -31,14 +31,16 @@ void exportReducedRun(const std::string& path, const std::string& out, std::int6
     for (const char* group : {"config", "sample"})
       if (f.exists(group)) o.copyMember(f, group);
     // the columns of /catalog and /timeseries as fixed datasets of exactly their rows (the run
-    // file's are extendible, in chunks of thousands of rows); /timeseries every stride-th row
+    // file's are extendible, in chunks of thousands of rows); /timeseries every stride-th row.
+    // Deflated at level 6 (byte-shuffled): a reduced file is written once and committed, and
+    // level 6 takes a D2kSc5 reduced file (14024 catalog rows) from 4.7 to 3.0 MB
     const auto columns = [&](const char* group, std::int64_t stride) {
       const auto from = f.openGroup(group);
       auto to = o.createGroup(group);
       to.copyAttributesFrom(from);
       for (auto const& name : from.members())
         if (from.isDataset(name) && from.openDataset(name).shape().size() == 1)
-          to.writeEveryNth(from.openDataset(name), name, static_cast<hsize_t>(stride));
+          to.writeEveryNth(from.openDataset(name), name, static_cast<hsize_t>(stride), 6);
     };
     if (f.isGroup("catalog")) columns("catalog", 1);
     std::int64_t stride = 0;
@@ -56,7 +58,7 @@ void exportReducedRun(const std::string& path, const std::string& out, std::int6
     o.writeAttribute(
         "reduced_content",
         "root attributes, /config, /sample and /catalog as in the run file (columns as "
-        "fixed datasets); every reduced_timeseries_stride-th row of /timeseries; no "
+        "fixed datasets, deflated); every reduced_timeseries_stride-th row of /timeseries; no "
         "checkpoint, traces or snapshots");
     o.flush();
   }

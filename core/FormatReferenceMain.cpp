@@ -223,8 +223,9 @@ reading; a resume by another version that finds different sizes says so.
 
 - `gavel export run.h5 --format catalog` writes a reduced file with the same root attributes
   (plus `reduced_from`, `reduced_timeseries_stride` and `reduced_content`), `/config`, `/sample`
-  and `/catalog` as fixed datasets, and every n-th row of `/timeseries`; `gavel analyze` and
-  `gavel plot` read it like the run file.
+  and `/catalog` as fixed datasets, and every n-th row of `/timeseries`, the `/catalog` and
+  `/timeseries` columns byte-shuffled and deflated at level 6 (any HDF5 reader with zlib reads
+  them); `gavel analyze` and `gavel plot` read it like the run file.
 - `gavel analyze --store sidecar` writes `<run>.analysis.h5` (root attribute `format` =
   "gavel-analysis"); `--store file` adds an `/analysis` group to the run file
   ([analysis.md](analysis.md)).

@@ -729,10 +729,14 @@ void Group::copyMember(const Group& source, const std::string& path) {
         "cannot copy " + source.where(path) + " to " + where(path));
 }
 
-Dataset Group::writeEveryNth(const Dataset& source, const std::string& name, hsize_t stride) {
+Dataset Group::writeEveryNth(const Dataset& source, const std::string& name, hsize_t stride,
+                             int deflate_level) {
   const std::string what = "cannot copy every " + std::to_string(stride) + "th row of '" +
                            source.objectPath() + "' in " + source.fileName() + " to " + where(name);
   if (stride == 0) throw Error("gavel::hdf5: " + what + ": the stride must be positive");
+  if (deflate_level < 0 || deflate_level > 9)
+    throw Error("gavel::hdf5: " + what + ": deflate_level must be in 0..9, got " +
+                std::to_string(deflate_level));
   if (source.shape().size() != 1) throw Error("gavel::hdf5: " + what + ": it is not 1-D");
   const hsize_t rows = source.rows();
   const hsize_t count = rows == 0 ? 0 : (rows - 1) / stride + 1;
@@ -752,8 +756,16 @@ Dataset Group::writeEveryNth(const Dataset& source, const std::string& name, hsi
                   buffer.data()),
           what);
   }
+  // deflated: chunks of at most 65536 rows, byte-shuffled (an empty dataset cannot be chunked)
+  Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), what), H5Pclose);
+  if (deflate_level > 0 && count > 0 && deflateAvailable()) {
+    const hsize_t chunk_rows = std::min<hsize_t>(count, 65536);
+    check(H5Pset_chunk(dcpl.get(), 1, &chunk_rows), what);
+    check(H5Pset_shuffle(dcpl.get()), what);
+    check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), what);
+  }
   Handle target(check(H5Dcreate2(id(), name.c_str(), type.get(), memory_space.get(), H5P_DEFAULT,
-                                 H5P_DEFAULT, H5P_DEFAULT),
+                                 dcpl.get(), H5P_DEFAULT),
                       what),
                 H5Dclose);
   if (count > 0)

@@ -185,8 +185,10 @@ public:
   /// their attributes; H5Ocopy) to the same path here; its parent groups must exist here.
   void copyMember(const Group& source, const std::string& path);
   /// Writes every `stride`-th row (0, stride, 2 stride, ...) of the 1-D dataset `source` as a new
-  /// fixed 1-D dataset `name`, of the source's element type and with its attributes.
-  Dataset writeEveryNth(const Dataset& source, const std::string& name, hsize_t stride);
+  /// fixed 1-D dataset `name`, of the source's element type and with its attributes;
+  /// deflate_level 1..9 byte-shuffles and deflates it (where the library has zlib), 0 does not.
+  Dataset writeEveryNth(const Dataset& source, const std::string& name, hsize_t stride,
+                        int deflate_level = 0);
 
   Dataset openDataset(const std::string& path) const;
   /// Fixed 1-D dataset with `unit` and `description` attributes.

@@ -151,6 +151,11 @@ def main():
             if "checkpoint" in f or "traces" in f or f.attrs["format"] != "gavel-run":
                 failures.append(f"{name}: the reduced file holds a checkpoint or traces, or is "
                                 "not format gavel-run")
+            plain = [f"{group}/{column}" for group in ("catalog", "timeseries")
+                     for column, d in f[group].items()
+                     if d.size > 0 and not (d.compression == "gzip" and d.shuffle)]
+            if plain:
+                failures.append(f"{name}: columns not shuffled and deflated: {plain[:3]}")
         reports = []
         for source in (full, reduced):
             out = work / f"{source.stem}.analysis.json"
