@@ -586,6 +586,23 @@ bool deflateAvailable() {
   return (config & H5Z_FILTER_CONFIG_ENCODE_ENABLED) != 0;
 }
 
+namespace {
+/// A deflate level outside 0..9 is refused.
+void checkDeflateLevel(int deflate_level, const std::string& what) {
+  if (deflate_level < 0 || deflate_level > 9)
+    throw Error("gavel::hdf5: " + what + ": deflate_level must be in 0..9, got " +
+                std::to_string(deflate_level));
+}
+/// Byte-shuffle and deflate at `deflate_level` (0: neither) on a chunked dataset's creation
+/// properties, where the library can deflate (the run file's columns, the reduced file's).
+void shuffleAndDeflate(hid_t dcpl, int deflate_level, const std::string& what) {
+  checkDeflateLevel(deflate_level, what);
+  if (deflate_level == 0 || !deflateAvailable()) return;
+  check(H5Pset_shuffle(dcpl), what);
+  check(H5Pset_deflate(dcpl, static_cast<unsigned>(deflate_level)), what);
+}
+} // namespace
+
 std::uint64_t storedChunkBound(std::uint64_t bytes, int deflate_level) {
   if (deflate_level <= 0 || !deflateAvailable()) return bytes;
   return bytes + (bytes + 999) / 1000 + 13;
@@ -597,18 +614,12 @@ Column<T> Group::createColumn(const std::string& name, const std::string& unit,
                               int deflate_level) {
   const std::string what = "cannot create " + std::string(typeName<T>()) + " column " + where(name);
   if (chunk_rows == 0) throw Error("gavel::hdf5: " + what + ": chunk_rows must be positive");
-  if (deflate_level < 0 || deflate_level > 9)
-    throw Error("gavel::hdf5: " + what + ": deflate_level must be in 0..9, got " +
-                std::to_string(deflate_level));
   const hsize_t initial = 0;
   const hsize_t maximum = H5S_UNLIMITED;
   Handle space(check(H5Screate_simple(1, &initial, &maximum), what), H5Sclose);
   Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), what), H5Pclose);
   check(H5Pset_chunk(dcpl.get(), 1, &chunk_rows), what);
-  if (deflate_level > 0 && deflateAvailable()) {
-    check(H5Pset_shuffle(dcpl.get()), what);
-    check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), what);
-  }
+  shuffleAndDeflate(dcpl.get(), deflate_level, what);
   Handle lcpl = intermediateGroupsLcpl(what);
   Handle dataset(check(H5Dcreate2(id(), name.c_str(), nativeType<T>(), space.get(), lcpl.get(),
                                   dcpl.get(), H5P_DEFAULT),
@@ -734,9 +745,7 @@ Dataset Group::writeEveryNth(const Dataset& source, const std::string& name, hsi
   const std::string what = "cannot copy every " + std::to_string(stride) + "th row of '" +
                            source.objectPath() + "' in " + source.fileName() + " to " + where(name);
   if (stride == 0) throw Error("gavel::hdf5: " + what + ": the stride must be positive");
-  if (deflate_level < 0 || deflate_level > 9)
-    throw Error("gavel::hdf5: " + what + ": deflate_level must be in 0..9, got " +
-                std::to_string(deflate_level));
+  checkDeflateLevel(deflate_level, what);
   if (source.shape().size() != 1) throw Error("gavel::hdf5: " + what + ": it is not 1-D");
   const hsize_t rows = source.rows();
   const hsize_t count = rows == 0 ? 0 : (rows - 1) / stride + 1;
@@ -761,8 +770,7 @@ Dataset Group::writeEveryNth(const Dataset& source, const std::string& name, hsi
   if (deflate_level > 0 && count > 0 && deflateAvailable()) {
     const hsize_t chunk_rows = std::min<hsize_t>(count, 65536);
     check(H5Pset_chunk(dcpl.get(), 1, &chunk_rows), what);
-    check(H5Pset_shuffle(dcpl.get()), what);
-    check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), what);
+    shuffleAndDeflate(dcpl.get(), deflate_level, what);
   }
   Handle target(check(H5Dcreate2(id(), name.c_str(), type.get(), memory_space.get(), H5P_DEFAULT,
                                  dcpl.get(), H5P_DEFAULT),
