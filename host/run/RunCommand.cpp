@@ -94,6 +94,17 @@ SystemParameters loadingParameters(const Config& c) {
 template <class ExecSpace>
 RunOutcome loadAndRun(const Config& config, System<ExecSpace>& system, RunFile& file,
                       Progress& progress, const RunOptions& options, const Checkpoint* checkpoint) {
+  // The resident step is one team per sample, and a team on a host backend is one thread: a
+  // single run on it leaves the other threads idle (a run made on Cuda with the resident step
+  // and resumed on OpenMP keeps the key from its file).
+  const int threads = static_cast<int>(ExecSpace().concurrency());
+  if (!options.grouped && config.run.step_kernel == "resident" && threads > 1 &&
+      Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename ExecSpace::memory_space>::accessible)
+    progress.warn(std::string("gavel: warning: run.step_kernel = \"resident\" runs this sample "
+                              "on one of ") +
+                  ExecSpace::name() + "'s " + std::to_string(threads) +
+                  " threads; --set run.step_kernel=launches (allowed on --resume) spreads each "
+                  "step over all of them, with the same bits");
   BiaxialRun<ExecSpace> run(config, system, file, progress);
   if (checkpoint)
     run.resume(*checkpoint);

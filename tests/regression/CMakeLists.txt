@@ -86,6 +86,13 @@ set_tests_properties(run.resume_bitwise PROPERTIES TIMEOUT 900)
 add_test(NAME run.wall_time
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/wall_time_test.py $<TARGET_FILE:gavel> ${_work}/wall_time)
 set_tests_properties(run.wall_time PROPERTIES TIMEOUT 900)
+# a single run on the resident step on OpenMP of two threads says that it uses one of them
+if("OPENMP" IN_LIST GAVEL_BACKENDS)
+  add_test(NAME run.step_kernel_warning
+           COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/step_kernel_warning_test.py
+                   $<TARGET_FILE:gavel> ${_work}/step_kernel_warning)
+  set_tests_properties(run.step_kernel_warning PROPERTIES TIMEOUT 600 PROCESSORS 2)
+endif()
 add_test(NAME reproduce.driver
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_test.py $<TARGET_FILE:gavel> ${_work}/reproduce)
 set_tests_properties(reproduce.driver PROPERTIES TIMEOUT 900)
