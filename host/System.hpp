@@ -49,11 +49,11 @@ enum class StepPath {
 ///   fused step) without their per-step launch and host controller call: as fast at N = 1593,
 ///   5 to 37 % faster at N = 200 on the CPU machine.
 /// - OpenMP: the launches, which spread a step over every thread (the resident step is one).
-/// - Cuda (any device memory space): the launches. On an H100 the resident step (one team) is
-///   4.9 times faster at N = 200, 3.7 times slower at N = 1593 and 13 times slower at N = 6374;
-///   every sample of the paper has N >= 1593. On several teams per sample (run.resident_teams
-///   chosen) it is 6 to 7 % faster than the launches at N = 1593 and 6374 on an H200, too little
-///   for a path that needs every team on the card at once.
+/// - Cuda (any device memory space): the launches. On one team per sample the resident step is
+///   slower at the paper's N (an H100: 3.7 times at N = 1593, 13 times at 6374); on the chosen
+///   teams (run.resident_teams = 0) it is 18 and 15 % faster than the launches at N = 1593 and
+///   6374 on an H200 (5.76e4 and 5.39e4 loading steps/s), but it needs every team on the card at
+///   once, which a shared card may not give (the batch then waits, gives up and System throws).
 template <class ExecSpace>
 StepPath chooseStepPath(StepPath requested, [[maybe_unused]] std::int64_t particles) {
   if (requested != StepPath::Auto) return requested;
