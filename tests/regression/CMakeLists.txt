@@ -96,6 +96,13 @@ endif()
 add_test(NAME reproduce.driver
          COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_test.py $<TARGET_FILE:gavel> ${_work}/reproduce)
 set_tests_properties(reproduce.driver PROPERTIES TIMEOUT 900)
+# The committed reproduction is what its reduced files give: checksums against the manifest, the
+# analyses, tables.md and exponents.txt made again, docs/reproduction.md's rows against tables.md.
+add_test(NAME reproduce.committed_files
+         COMMAND ${GAVEL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reproduction_files_test.py $<TARGET_FILE:gavel>
+                 ${PROJECT_SOURCE_DIR}/docs/reproduction ${PROJECT_SOURCE_DIR}/docs/reproduction.md
+                 ${_work}/reproduction_files)
+set_tests_properties(reproduce.committed_files PROPERTIES TIMEOUT 300)
 # Progress lines in a log (stderr a pipe), then the time series' sampling while relaxing and the
 # columns' compression against a second run (tests/regression/output_test.py).
 add_test(NAME run.progress_piped
