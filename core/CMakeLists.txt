@@ -1,8 +1,9 @@
 # The leaf layer under host/ and analysis/: the project's error type (Error.hpp), the RAII
-# wrapper over the HDF5 C API (Hdf5.*), the advisory file locks (FileLock.*) and the run-file
+# wrapper over the HDF5 C API (Hdf5.*), the advisory file locks (FileLock.*), durable whole-file
+# copies (DurableCopy.*, the run files' backups) and the run-file
 # schema (RunFileSchema.*). Plain host C++17: no Kokkos. Includes nothing of host/ or analysis/
 # (the test layers.direction checks).
-add_library(gavel_core Hdf5.cpp FileLock.cpp QuotedString.cpp RunFileSchema.cpp)
+add_library(gavel_core Hdf5.cpp FileLock.cpp DurableCopy.cpp QuotedString.cpp RunFileSchema.cpp)
 add_library(gavel::core ALIAS gavel_core)
 target_include_directories(gavel_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(gavel_core PUBLIC gavel::hdf5)

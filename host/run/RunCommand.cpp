@@ -309,6 +309,11 @@ int runCommand(const RunOptions& options) {
     } else {
       path = options.resume;
       RunFile file = RunFile::openForResume(path);
+      if (file.restoredFromBackup())
+        progress.warn("gavel: warning: " + path +
+                      " was not closed by the process that wrote it (killed, or it ended "
+                      "with an error); restored from " +
+                      RunFile::backupPath(path) + ", its copy at its last checkpoint");
       Config config = Config::fromToml(file.configToml(), path + ":/config/toml");
       const Config stored = config;
       for (const auto& s : options.sets) config.set(s);

@@ -1,4 +1,5 @@
 #include "host/run/RunFile.hpp"
+#include "core/DurableCopy.hpp"
 #include "host/run/Blob.hpp"
 #include "host/run/RowColumns.hpp"
 #include <cmath>
@@ -102,7 +103,8 @@ RunFile::RunFile(RunFile&& other) noexcept
     , _physics(std::move(other._physics))
     , _current(std::move(other._current))
     , _checkpoint_step(other._checkpoint_step)
-    , _failed(other._failed) {
+    , _failed(other._failed)
+    , _restored(other._restored) {
   other._partial.clear();
 }
 
@@ -114,6 +116,12 @@ RunFile::~RunFile() {
       try {
         _file.flush();
         _file.trimReserve();
+        // closed cleanly: the file is whole on disk, and its backup is no longer needed (nor
+        // the part of one that a kill during a copy left)
+        _file.close();
+        std::error_code error;
+        std::filesystem::remove(backupPath(_path), error);
+        std::filesystem::remove(backupPath(_path) + ".partial", error);
       } catch (const Error&) {
       }
     }
@@ -131,6 +139,11 @@ RunFile::~RunFile() {
 void RunFile::promote() {
   if (_partial.empty()) return;
   std::error_code error;
+  // a backup left beside the name by an earlier run that was killed is that run's, not this one's
+  std::filesystem::remove(backupPath(_path), error);
+  if (error)
+    throw Error("gavel run: cannot remove " + backupPath(_path) + ", the backup of the run that " +
+                _path + " held (" + error.message() + ")");
   std::filesystem::rename(_partial, _path, error);
   if (error)
     throw Error("gavel run: cannot rename " + _partial + " to " + _path + " (" + error.message() +
@@ -160,10 +173,28 @@ RunFile RunFile::openForResume(const std::string& path) {
                      ? "is being prepared now"
                      : "was stopped before its first checkpoint (nothing to resume); start it "
                        "again with gavel run"));
-  if (!hdf5::File::isHdf5(path))
-    throw Error("gavel run --resume: " + path + " is not an HDF5 file (or does not exist)");
+  const std::string backup = backupPath(path);
+  if (!std::filesystem::exists(path, error))
+    throw Error("gavel run --resume: " + path + " does not exist" +
+                (std::filesystem::exists(backup, error)
+                     ? "; " + backup + " is a copy of it at a checkpoint (copy it to " + path +
+                           " to resume from there)"
+                     : std::string()));
+  // a backup beside the file: the process that wrote it did not close it (killed, or it ended
+  // with an error), and the backup is the file as it was at its last checkpoint, whole. It is
+  // restored once the file is locked (a run still writing it refuses the lock).
+  const bool restore = std::filesystem::is_regular_file(backup, error);
+  if (!restore && !hdf5::File::isHdf5(path))
+    throw Error("gavel run --resume: " + path + " is not an HDF5 file");
   FileLock lock = FileLock::acquire(path, FileLock::Mode::Exclusive, "gavel run --resume");
+  if (restore) {
+    restoreFileDurably(backup, path);
+    if (!hdf5::File::isHdf5(path))
+      throw Error("gavel run --resume: " + path + " (restored from " + backup +
+                  ") is not an HDF5 file");
+  }
   RunFile rf(hdf5::File::open(path, hdf5::Access::ReadWrite), path, std::move(lock));
+  rf._restored = restore;
   checkFormat(rf._file, path);
   if (!rf.hasCheckpoint())
     throw Error("gavel run --resume: " + path +
@@ -426,6 +457,22 @@ void RunFile::writeCheckpoint(const Checkpoint& c) {
   // a run that replaces a file does so only once it has taken steps: the checkpoint at the
   // start of loading does not prove that it can (loading.strain_rate = 1e300 fails at step 2)
   if (c.driver.seen_any || !_replaced_lock.held()) promote();
+  if (_partial.empty()) writeBackup();
+}
+
+void RunFile::writeBackup() {
+  // HDF5 writes its metadata in place, in an order that a kill can interrupt anywhere (an
+  // object header pointing to a block not yet written, docs/runs.md): a kill during a later
+  // write may leave this file unreadable. The copy, made while nothing is being written, is
+  // whole; openForResume restores the file from it.
+  try {
+    copyFileDurably(_path, backupPath(_path));
+  } catch (const Error&) {
+    // the file itself is whole (just flushed): an older backup must not stand for it
+    std::error_code error;
+    std::filesystem::remove(backupPath(_path), error);
+    throw;
+  }
 }
 
 Checkpoint RunFile::readCheckpoint(const Config& config, std::vector<std::string>* skipped) {

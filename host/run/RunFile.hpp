@@ -59,8 +59,16 @@ public:
   static RunFile create(const std::string& path, bool overwrite, const RunIdentity& identity,
                         const std::string& config_toml);
   /// Opens a run file to continue it from its checkpoint (locks it, checks it is a gavel run
-  /// file with a checkpoint); writes nothing.
+  /// file with a checkpoint). Writes nothing, except when `<path>.bak` exists: the process
+  /// that wrote the file did not close it (a kill, a power loss, an error), and HDF5 may
+  /// have left it half written, so the file is first restored from that copy of it at its
+  /// last checkpoint (restoredFromBackup()).
   static RunFile openForResume(const std::string& path);
+  /// `<path>.bak`: the copy of the run file that each checkpoint leaves beside it while the run
+  /// runs (removed when the file is closed cleanly).
+  static std::string backupPath(const std::string& path) { return path + ".bak"; }
+  /// Whether openForResume restored the file from its backup.
+  bool restoredFromBackup() const { return _restored; }
 
   RunFile(RunFile&& other) noexcept;
   RunFile& operator=(RunFile&&) = delete;
@@ -122,6 +130,9 @@ private:
       , _lock(std::move(lock)) {}
   void createColumns();
   void flushTrace();
+  /// After a checkpoint under the final name: the file as flushed, copied to `<path>.bak`
+  /// (written as `<path>.bak.partial`, synced, renamed).
+  void writeBackup();
 
   hdf5::File _file;
   std::string _path;
@@ -136,6 +147,7 @@ private:
   std::string _current;               ///< slot of the checkpoint in use ("" = as the file says)
   std::int64_t _checkpoint_step = -1; ///< step of the checkpoint in use
   bool _failed = false;               ///< a write failed: nothing more is written
+  bool _restored = false;             ///< openForResume restored the file from its backup
 };
 
 /// The disk-disk contacts of a state, from its neighbour rows: each touching pair once.

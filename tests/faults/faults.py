@@ -17,6 +17,10 @@ Usage: faults.py GAVEL WORKDIR CASE
               while running and while resuming; then resume with room
   corrupt     damaged checkpoints: garbage, NaN, a broken current slot with a good older one,
               physics keys edited in /config/toml; resume must check before it writes
+  backup      the backup beside a running file (<file>.bak): a kill, then the file damaged as a
+              kill inside HDF5's metadata writes leaves it, then resume restores it from the
+              backup and finishes bitwise; a clean end leaves no backup; a second --resume on a
+              running file is refused before it touches anything
   inputs      --until-strain nan/-1/-0.5; --until-strain as a stop that resume continues;
               an energy residual beyond its bound (contact.friction = 3); SIGTERM while a large
               configuration is parsed; loading.strain_rate = 1e300 with --overwrite
@@ -101,7 +105,7 @@ def reference_seconds(work):
 # --------------------------------------------------------------------------------------------
 def case_reference(gavel, work):
     out = os.path.join(work, "reference.h5")
-    for stale in (out, out + ".partial"):
+    for stale in (out, out + ".partial", out + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
     start = time.monotonic()
@@ -198,7 +202,7 @@ def wait_for(path, process, seconds=120):
 
 def case_locking(gavel, work):
     x = os.path.join(work, "locked.h5")
-    for stale in (x, x + ".partial"):
+    for stale in (x, x + ".partial", x + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
     first = subprocess.Popen(base(gavel, x), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -255,7 +259,7 @@ def case_kills(gavel, work):
     restarted = False
     for seed in range(len(times) + len(fractions)):
         x = os.path.join(work, f"kill{seed}.h5")
-        for stale in (x, x + ".partial"):
+        for stale in (x, x + ".partial", x + ".bak"):
             if os.path.exists(stale):
                 os.remove(stale)
         start = time.monotonic()
@@ -295,7 +299,7 @@ def case_kills(gavel, work):
     # SIGTERM, SIGINT, SIGHUP while loading: a checkpoint, the shell's status, then resume
     for sig, status in [(signal.SIGTERM, 143), (signal.SIGINT, 130), (signal.SIGHUP, 129)]:
         x = os.path.join(work, f"signal{int(sig)}.h5")
-        for stale in (x, x + ".partial"):
+        for stale in (x, x + ".partial", x + ".bak"):
             if os.path.exists(stale):
                 os.remove(stale)
         p = subprocess.Popen(base(gavel, x), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -307,6 +311,73 @@ def case_kills(gavel, work):
         if p.returncode == status:
             rc, text = run([gavel, "run", "--resume", x, "-q"], expect=0)
         same_as_reference(work, x, f"{sig.name} and resume")
+
+
+# --------------------------------------------------------------------------------------------
+def damage_timeseries(path):
+    """Zeros the object header of /timeseries, as a kill inside HDF5's metadata writes can leave
+    it (docs/runs.md, "A known failure": the header written, the block it points to not)."""
+    with h5py.File(path, "r") as f:
+        address = f.id.links.get_info(b"timeseries").u
+    with open(path, "r+b") as f:
+        f.seek(address)
+        f.write(b"\0" * 64)
+    try:
+        with h5py.File(path, "r") as f:
+            f["timeseries"].attrs["rows"]
+    except Exception:  # noqa: BLE001 - any failure to read it is the damage wanted
+        return
+    raise SystemExit(f"faults.py: {path}: /timeseries still readable after the damage")
+
+
+def case_backup(gavel, work):
+    x = os.path.join(work, "backup.h5")
+    bak = x + ".bak"
+    for stale in (x, x + ".partial", bak):
+        if os.path.exists(stale):
+            os.remove(stale)
+    total = reference_seconds(work)
+    p = subprocess.Popen(base(gavel, x), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    check(wait_for(x, p), "the run file appears with the first checkpoint")
+    # the backup is written right after the file takes its name
+    end = time.monotonic() + 30
+    while not os.path.exists(bak) and p.poll() is None and time.monotonic() < end:
+        time.sleep(0.02)
+    check(os.path.exists(bak), "a running file has its backup beside it")
+    rc, text = run([gavel, "run", "--resume", x, "-q"])
+    check(rc == 1 and "in use by another process" in text and os.path.exists(bak),
+          f"--resume on a running file is refused, the backup left (got {rc})")
+    time.sleep(min(1.0, 0.3 * total))
+    running = p.poll() is None
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    check(running, "the run was still loading when killed")
+    check(os.path.exists(bak), "a killed run leaves its backup")
+    damage_timeseries(x)
+    with open(bak + ".partial", "wb") as f:  # as a kill during a copy leaves it
+        f.write(b"part of a copy")
+    rc, text = run([gavel, "run", "--resume", x], expect=0)
+    check(rc == 0, f"resume of the damaged file finishes (got {rc})")
+    check("restored from" in text and ".bak" in text, "resume says it restored the backup")
+    check(not os.path.exists(bak) and not os.path.exists(bak + ".partial"),
+          "the finished run leaves no backup")
+    same_as_reference(work, x, "damaged file restored from its backup")
+    # a clean stop (SIGTERM) leaves no backup either, and --resume then uses the file itself
+    for stale in (x, x + ".partial", bak):
+        if os.path.exists(stale):
+            os.remove(stale)
+    p = subprocess.Popen(base(gavel, x), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wait_for(x, p)
+    time.sleep(0.2)
+    p.send_signal(signal.SIGTERM)
+    p.wait()
+    check(p.returncode == 143, f"SIGTERM: status 143 (got {p.returncode})")
+    check(os.path.exists(x) and not os.path.exists(bak), "a clean stop leaves no backup")
+    rc, text = run([gavel, "run", "--resume", x, "-q"], expect=0)
+    check(rc == 0 and "restored" not in text, "its resume uses the file itself")
+    same_as_reference(work, x, "resumed after SIGTERM")
+    check(not os.path.exists(os.path.join(work, "reference.h5.bak")),
+          "the uninterrupted reference run left no backup")
 
 
 # --------------------------------------------------------------------------------------------
@@ -330,7 +401,7 @@ def case_disk(gavel, work):
     # smaller than the margin, so fractions of its size alone would all fail at the first write)
     for fraction in (0.0, 0.5, 0.9):
         x = os.path.join(work, f"full{int(fraction * 100)}.h5")
-        for stale in (x, x + ".partial"):
+        for stale in (x, x + ".partial", x + ".bak"):
             if os.path.exists(stale):
                 os.remove(stale)
         limit = RESERVE_MARGIN + int(size * fraction)
@@ -381,7 +452,7 @@ def case_disk(gavel, work):
 def two_slot_file(gavel, work, name):
     """A run file with two complete checkpoints (slot0 older, slot1 current)."""
     x = os.path.join(work, name)
-    for stale in (x, x + ".partial"):
+    for stale in (x, x + ".partial", x + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
     run(base(gavel, x, "--stop-at-step", "100000"), expect=0)
@@ -483,7 +554,7 @@ def case_inputs(gavel, work):
           "a run that fails before its first checkpoint leaves the file it would replace intact")
     # --until-strain is a stop that a resume continues to loading.until_strain (README's promise)
     stop = os.path.join(work, "until.h5")
-    for stale in (stop, stop + ".partial"):
+    for stale in (stop, stop + ".partial", stop + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
     rc, text = run(base(gavel, stop, "--until-strain", "0.0004"), expect=0)
@@ -495,7 +566,7 @@ def case_inputs(gavel, work):
     same_as_reference(work, stop, "--until-strain then --resume continues to loading.until_strain")
     # a residual beyond the documented bound is said in the log, the file and gavel info
     loose = os.path.join(work, "friction3.h5")
-    for stale in (loose, loose + ".partial"):
+    for stale in (loose, loose + ".partial", loose + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
     rc, text = run(base(gavel, loose, "--set", "contact.friction=3"), expect=0)
@@ -512,7 +583,7 @@ def case_inputs(gavel, work):
               "the reference run is within the bound")
     # SIGTERM during preparation (no checkpoint yet): 143, and no file
     early = os.path.join(work, "early.h5")
-    for stale in (early, early + ".partial"):
+    for stale in (early, early + ".partial", early + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
     p = subprocess.Popen(base(gavel, early), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
@@ -545,13 +616,14 @@ def case_inputs(gavel, work):
         stopped = False
     check(not parsing or stopped,
           f"SIGTERM while the configuration is read ends the process (status {p.returncode})")
-    for stale in (never, never + ".partial"):
+    for stale in (never, never + ".partial", never + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
 
 
 CASES = {"reference": case_reference, "outputs": case_outputs, "locking": case_locking,
-         "kills": case_kills, "disk": case_disk, "corrupt": case_corrupt, "inputs": case_inputs}
+         "kills": case_kills, "disk": case_disk, "corrupt": case_corrupt, "inputs": case_inputs,
+         "backup": case_backup}
 
 
 def main():

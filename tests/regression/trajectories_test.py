@@ -87,7 +87,7 @@ def brute_force_pairs(position, radius):
 # --------------------------------------------------------------------------------------------
 def case_run(gavel, work, _):
     path = run_file(work)
-    for stale in (path, path + ".partial"):
+    for stale in (path, path + ".partial", path + ".bak"):
         if os.path.exists(stale):
             os.remove(stale)
     p = run([gavel, "run", "ci", "--set", f"loading.until_strain={UNTIL}", "--out", path, "-q"])
