@@ -5,6 +5,7 @@
 #include "app/RunFileAccess.hpp"
 #include "host/config/Config.hpp"
 #include "host/run/RunFile.hpp"
+#include <filesystem>
 #include <iostream>
 
 namespace gavel::app {
@@ -13,7 +14,9 @@ using detail::attr;
 using detail::openRun;
 using detail::rows;
 
-void printRunInfo(const std::string& path) {
+namespace {
+
+void printInfo(const std::string& path, bool unclosed) {
   FileLock lock;
   auto f = openRun(path, "gavel info", lock);
   std::cout << path << ": gavel run file, format version "
@@ -74,6 +77,37 @@ void printRunInfo(const std::string& path) {
               << attr<double>(f, "energy_residual_max_relative")
               << "): the energy balance does not close (docs/runs.md)\n";
   if (f.isGroup("analysis")) std::cout << "  analysis: stored (/analysis)\n";
+  if (unclosed)
+    std::cout << "  warning: the process that wrote this file did not close it (killed, or it "
+                 "ended with an error); "
+              << host::RunFile::backupPath(path)
+              << " holds it as it was at its last checkpoint, and gavel run --resume " << path
+              << " restores it from there\n";
+}
+
+} // namespace
+
+void printRunInfo(const std::string& path) {
+  // a backup beside the file: its writer did not close it, and the file may be half written
+  // (host/run/RunFile.hpp); said, and named in an error that reading the file meets
+  const std::string backup = host::RunFile::backupPath(path);
+  std::error_code error;
+  bool unclosed = false;
+  if (std::filesystem::is_regular_file(backup, error)) {
+    // while a run writes the file its backup is there too: that file is refused, as without one
+    if (std::filesystem::exists(path, error))
+      FileLock probe = FileLock::acquire(path, FileLock::Mode::Shared, "gavel info");
+    unclosed = true;
+  }
+  try {
+    printInfo(path, unclosed);
+  } catch (const Error& e) {
+    if (!unclosed) throw;
+    throw Error(std::string(e.what()) + "; " + backup +
+                " beside it is the file as it was at its last checkpoint (its writer did not "
+                "close it): gavel run --resume " +
+                path + " restores it from there");
+  }
 }
 
 } // namespace gavel::app

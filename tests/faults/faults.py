@@ -20,7 +20,8 @@ Usage: faults.py GAVEL WORKDIR CASE
   backup      the backup beside a running file (<file>.bak): a kill, then the file damaged as a
               kill inside HDF5's metadata writes leaves it, then resume restores it from the
               backup and finishes bitwise; a clean end leaves no backup; a second --resume on a
-              running file is refused before it touches anything
+              running file is refused before it touches anything; gavel info says the file was
+              not closed, or names the backup in its error
   inputs      --until-strain nan/-1/-0.5; --until-strain as a stop that resume continues;
               an energy residual beyond its bound (contact.friction = 3); SIGTERM while a large
               configuration is parsed; loading.strain_rate = 1e300 with --overwrite
@@ -347,13 +348,22 @@ def case_backup(gavel, work):
     rc, text = run([gavel, "run", "--resume", x, "-q"])
     check(rc == 1 and "in use by another process" in text and os.path.exists(bak),
           f"--resume on a running file is refused, the backup left (got {rc})")
+    rc, text = run([gavel, "info", x])
+    check(rc == 1 and "being written by another process" in text and "did not close" not in text,
+          f"gavel info on a running file is refused as without a backup (got {rc}: {text})")
     time.sleep(min(1.0, 0.3 * total))
     running = p.poll() is None
     p.send_signal(signal.SIGKILL)
     p.wait()
     check(running, "the run was still loading when killed")
     check(os.path.exists(bak), "a killed run leaves its backup")
+    rc, text = run([gavel, "info", x])
+    check(rc == 0 and "did not close it" in text and bak in text and "--resume" in text,
+          f"gavel info on the killed run's file says that it was not closed (got {rc}: {text})")
     damage_timeseries(x)
+    rc, text = run([gavel, "info", x])
+    check(rc == 1 and bak in text and "restores it from there" in text,
+          f"gavel info on the damaged file fails and names the backup (got {rc}: {text})")
     with open(bak + ".partial", "wb") as f:  # as a kill during a copy leaves it
         f.write(b"part of a copy")
     rc, text = run([gavel, "run", "--resume", x], expect=0)
@@ -375,6 +385,8 @@ def case_backup(gavel, work):
     check(os.path.exists(x) and not os.path.exists(bak), "a clean stop leaves no backup")
     rc, text = run([gavel, "run", "--resume", x, "-q"], expect=0)
     check(rc == 0 and "restored" not in text, "its resume uses the file itself")
+    rc, text = run([gavel, "info", x])
+    check(rc == 0 and "did not close" not in text, "gavel info on a closed file has no warning")
     same_as_reference(work, x, "resumed after SIGTERM")
     check(not os.path.exists(os.path.join(work, "reference.h5.bak")),
           "the uninterrupted reference run left no backup")
