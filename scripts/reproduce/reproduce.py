@@ -169,9 +169,14 @@ def _plain(value):
 
 
 def file_state(path):
-    """'absent', 'unprepared' (no checkpoint: cut off in preparation), 'running' or 'finished'."""
+    """'absent', 'unprepared' (no checkpoint: cut off in preparation), 'running' or 'finished'.
+    A file with its backup beside it (`<file>.bak`, RunFile::backupPath in host/run/RunFile.hpp:
+    its gavel was killed or failed after a checkpoint) is 'running' whether it reads or not:
+    `gavel run --resume` restores it from the backup, where a new run would replace it."""
     if not path.exists():
         return "absent"
+    if Path(str(path) + ".bak").is_file():
+        return "running"
     try:
         root, _, checkpoint, _ = h5_attributes(path)
     except Exception:  # unreadable: a file cut off before its first flush

@@ -27,6 +27,7 @@ Usage: faults.py GAVEL WORKDIR CASE
               configuration is parsed; loading.strain_rate = 1e300 with --overwrite
 """
 import hashlib
+import json
 import os
 import random
 import resource
@@ -390,6 +391,43 @@ def case_backup(gavel, work):
     same_as_reference(work, x, "resumed after SIGTERM")
     check(not os.path.exists(os.path.join(work, "reference.h5.bak")),
           "the uninterrupted reference run left no backup")
+    # the reproduction driver (scripts/reproduce/reproduce.py run) on such a file resumes it
+    # from the backup: it must not take the unreadable file for one cut off in preparation and
+    # start the run again (which would replace the file and remove the backup)
+    runs = os.path.join(work, "driver")
+    shutil.rmtree(runs, ignore_errors=True)
+    os.makedirs(runs)
+    y = os.path.join(runs, "ci-seed0001.h5")
+    p = subprocess.Popen(base(gavel, y), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wait_for(y, p)
+    end = time.monotonic() + 30
+    while not os.path.exists(y + ".bak") and p.poll() is None and time.monotonic() < end:
+        time.sleep(0.02)
+    running = p.poll() is None
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    check(running and os.path.exists(y + ".bak"), "the driver's run killed while loading")
+    damage_timeseries(y)
+    driver = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts",
+                          "reproduce", "reproduce.py")
+    # without h5py, as on the GPU machine: the driver reads the file with gavel info, which
+    # fails on the damaged /timeseries (h5py would read the attributes it needs around it)
+    hidden = os.path.join(work, "no-h5py")
+    os.makedirs(hidden, exist_ok=True)
+    with open(os.path.join(hidden, "h5py.py"), "w") as f:
+        f.write('raise ImportError("h5py hidden by faults.py")\n')
+    rc, text = run([sys.executable, driver, "run", "--gavel", gavel, "--runs", runs, "--presets",
+                    "ci", "--seeds", "1", "--until-strain", UNTIL, "--budget", "600",
+                    "--chunk", "600", "--min-chunk", "1"], expect=0,
+                   env={**os.environ, "PYTHONPATH": hidden})
+    with open(os.path.join(runs, "ci-seed0001.ledger.jsonl")) as f:
+        commands = [json.loads(line)["command"] for line in f]
+    with open(os.path.join(runs, "ci-seed0001.log")) as f:
+        log = f.read()
+    check(rc == 0 and commands[:1] == [["run", "--resume"]] and "restored from" in log,
+          f"the driver resumes the damaged file from its backup (exit {rc}, invocations "
+          f"{commands})")
+    same_as_reference(work, y, "the driver's run restored from its backup")
 
 
 # --------------------------------------------------------------------------------------------
