@@ -21,7 +21,8 @@ Usage: faults.py GAVEL WORKDIR CASE
               kill inside HDF5's metadata writes leaves it, then resume restores it from the
               backup and finishes bitwise; a clean end leaves no backup; a second --resume on a
               running file is refused before it touches anything; gavel info says the file was
-              not closed, or names the backup in its error
+              not closed, or names the backup in its error; reproduce.py run (without h5py)
+              resumes such a file rather than starting it again
   inputs      --until-strain nan/-1/-0.5; --until-strain as a stop that resume continues;
               an energy residual beyond its bound (contact.friction = 3); SIGTERM while a large
               configuration is parsed; loading.strain_rate = 1e300 with --overwrite
