@@ -215,10 +215,14 @@ def stop_on_signals():
 
 
 def run_gavel(cmd, out):
-    """cmd's exit status, or None when a stop signal came before it could start."""
+    """cmd's exit status, or None when a stop signal came before it could start. The log's
+    `== ` line of the invocation is written only once it starts, so that every such line has
+    its ledger entry."""
     with _children_lock:
         if _stop:
             return None
+        out.write(f"== {now_iso()} {' '.join(cmd)}\n")
+        out.flush()
         child = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
         _children.add(child)
     if _stop and child.poll() is None:  # the signal came between the check and the start
@@ -272,8 +276,6 @@ def run_one(args, preset, seed, deadline):
         log(f"{path.name}: {' '.join(cmd[1:])}")
         logfile = runs / f"{run_name(preset, seed)}.log"
         with open(logfile, "a") as out:
-            out.write(f"== {now_iso()} {' '.join(cmd)}\n")
-            out.flush()
             rc = run_gavel(cmd, out)
         if rc is None:
             continue  # not started: the stop is logged at the top of the loop
